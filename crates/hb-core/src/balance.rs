@@ -1,0 +1,187 @@
+//! The harmonic-balance residual `R(X) = omega D X - P f(E X, t)` and its exact Jacobian,
+//! evaluated by FFT collocation.
+//!
+//! `E` maps coefficients to `N` time samples (inverse real FFT), `f` is evaluated at each sample
+//! time `t_j = tau_j / omega`, and `P` projects back onto each state's kept harmonics (forward
+//! real FFT). `D` differentiates with respect to `tau = omega t`. All buffers are made in
+//! [`Balance::new`]; [`Balance::residual`] and [`Balance::jacobian`] do not allocate.
+
+use crate::basis::SpectralBasis;
+use crate::collocation::Collocation;
+use crate::dynamics::{Dynamics, JacobianEntry};
+use crate::error::HbError;
+use crate::jacobian::JacobianLayout;
+use crate::pattern::SparsityPattern;
+
+/// The AFT evaluator of one system on one basis, with all its buffers.
+pub struct Balance<'a> {
+    system: &'a dyn Dynamics,
+    basis: SpectralBasis,
+    entries: Vec<JacobianEntry>,
+    layout: JacobianLayout,
+    col: Collocation,
+    names: Vec<String>,
+    /// State samples, state-major: `xs[i * N + j]`.
+    xs: Vec<f64>,
+    /// Right-hand side samples, state-major.
+    fs: Vec<f64>,
+    /// Jacobian-entry samples, entry-major: `js[e * N + j]`.
+    js: Vec<f64>,
+    x_at: Vec<f64>,
+    f_at: Vec<f64>,
+    j_at: Vec<f64>,
+    coeff: Vec<f64>,
+}
+
+impl<'a> Balance<'a> {
+    /// Sets up the evaluator: plans the FFTs, analyses the Jacobian's block structure and
+    /// allocates every buffer.
+    pub fn new(system: &'a dyn Dynamics, basis: SpectralBasis) -> Result<Self, HbError> {
+        let n_states = system.dim();
+        if basis.states().len() != n_states {
+            return Err(HbError::InvalidInput(format!(
+                "the basis has {} states but the system `{}` has {n_states}",
+                basis.states().len(),
+                system.name()
+            )));
+        }
+        let entries = system.jacobian_pattern();
+        if let Some(bad) = entries
+            .iter()
+            .find(|e| e.row >= n_states || e.col >= n_states)
+        {
+            return Err(HbError::InvalidInput(format!(
+                "Jacobian pattern entry ({}, {}) is outside the {n_states} states",
+                bad.row, bad.col
+            )));
+        }
+        let n = basis.samples();
+        let layout = JacobianLayout::new(&basis, &entries);
+        let max_len = basis.states().iter().map(|s| s.len()).max().unwrap_or(0);
+        Ok(Self {
+            system,
+            col: Collocation::new(n),
+            names: system.state_names(),
+            xs: vec![0.0; n_states * n],
+            fs: vec![0.0; n_states * n],
+            js: vec![0.0; entries.len() * n],
+            x_at: vec![0.0; n_states],
+            f_at: vec![0.0; n_states],
+            j_at: vec![0.0; entries.len()],
+            coeff: vec![0.0; max_len],
+            layout,
+            entries,
+            basis,
+        })
+    }
+
+    /// The spectral basis.
+    pub fn basis(&self) -> &SpectralBasis {
+        &self.basis
+    }
+
+    /// The system.
+    pub fn system(&self) -> &'a dyn Dynamics {
+        self.system
+    }
+
+    /// The sparsity pattern of `dR/dX`.
+    pub fn pattern(&self) -> &SparsityPattern {
+        self.layout.pattern()
+    }
+
+    /// The number of unknown coefficients.
+    pub fn len(&self) -> usize {
+        self.basis.len()
+    }
+
+    /// Whether there are no unknowns.
+    pub fn is_empty(&self) -> bool {
+        self.basis.is_empty()
+    }
+
+    /// The time of sample `j` at base frequency `omega`.
+    pub fn sample_time(&self, j: usize, omega: f64) -> f64 {
+        self.basis.tau(j) / omega
+    }
+
+    /// Samples every state from the coefficients `x` into the internal buffer.
+    fn to_time(&mut self, x: &[f64]) {
+        let n = self.basis.samples();
+        for (i, sb) in self.basis.states().iter().enumerate() {
+            self.col
+                .to_time(sb, &x[sb.offset..sb.offset + sb.len()], &mut self.xs[i * n..(i + 1) * n]);
+        }
+    }
+
+    fn gather(&mut self, j: usize) {
+        let n = self.basis.samples();
+        for (i, xa) in self.x_at.iter_mut().enumerate() {
+            *xa = self.xs[i * n + j];
+        }
+    }
+
+    /// Writes `R(X)` into `r` at base frequency `omega` and parameters `p`.
+    pub fn residual(&mut self, x: &[f64], omega: f64, p: &[f64], r: &mut [f64]) -> Result<(), HbError> {
+        let n = self.basis.samples();
+        self.to_time(x);
+        for j in 0..n {
+            self.gather(j);
+            let t = self.sample_time(j, omega);
+            self.system.rhs(t, &self.x_at, p, &mut self.f_at);
+            for (i, &fv) in self.f_at.iter().enumerate() {
+                if !fv.is_finite() {
+                    return Err(HbError::NonFinite {
+                        what: "f",
+                        state: self.names[i].clone(),
+                        sample: j,
+                        time: t,
+                    });
+                }
+                self.fs[i * n + j] = fv;
+            }
+        }
+        for (i, sb) in self.basis.states().iter().enumerate() {
+            let len = sb.len();
+            self.col
+                .to_coeffs(sb, &self.fs[i * n..(i + 1) * n], &mut self.coeff[..len]);
+            let xi = &x[sb.offset..sb.offset + len];
+            let ri = &mut r[sb.offset..sb.offset + len];
+            for (a, v) in ri.iter_mut().enumerate() {
+                *v = -self.coeff[a];
+            }
+            for (m, &k) in sb.harmonics.iter().enumerate() {
+                let a = sb.cos_index(m);
+                let kw = omega * k as f64;
+                ri[a] += kw * xi[a + 1];
+                ri[a + 1] -= kw * xi[a];
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes the values of `dR/dX` (in the order of [`Balance::pattern`]) at `x` into `values`.
+    pub fn jacobian(&mut self, x: &[f64], omega: f64, p: &[f64], values: &mut [f64]) -> Result<(), HbError> {
+        let n = self.basis.samples();
+        self.to_time(x);
+        for j in 0..n {
+            self.gather(j);
+            let t = self.sample_time(j, omega);
+            self.system.jacobian(t, &self.x_at, p, &mut self.j_at);
+            for (e, &jv) in self.j_at.iter().enumerate() {
+                if !jv.is_finite() {
+                    return Err(HbError::NonFinite {
+                        what: "df/dx",
+                        state: self.names[self.entries[e].row].clone(),
+                        sample: j,
+                        time: t,
+                    });
+                }
+                self.js[e * n + j] = jv;
+            }
+        }
+        self.layout
+            .assemble(&self.basis, omega, &self.js, &mut self.col, values);
+        Ok(())
+    }
+}

@@ -1,0 +1,237 @@
+//! The spectral basis: which harmonics each state keeps, where its coefficients live in the
+//! unknown vector, and how many time samples the FFT collocation uses.
+//!
+//! # Coefficient layout
+//! The unknown vector `X` is state-major. State `i` owns the contiguous range
+//! `offset_i .. offset_i + len_i` holding, in order,
+//! `[mean (if k = 0 is kept), cos_k1, sin_k1, cos_k2, sin_k2, ...]` for its kept `k >= 1`
+//! in ascending order, so that
+//! `x_i(tau) = mean_i + sum_k (cos_ik cos(k tau) + sin_ik sin(k tau))`, `tau = omega t`.
+//!
+//! # Sample count
+//! A product of degree `d` of signals band-limited to `H` contains harmonics up to `d H`.
+//! Sampled at `N` points, harmonic `m` aliases onto `N - m`; the Galerkin projection onto
+//! `k <= H` is exact when `d H < N - H`, i.e. `N >= (d + 1) H + 1`. The default is that bound
+//! (with `d = 3` for systems that are not polynomial, and never fewer than `2 H + 1` or 8
+//! samples), rounded up to the next `2^a 3^b 5^c`, a size the FFT handles fastest.
+
+use crate::error::HbError;
+use crate::selection::HarmonicSelection;
+
+/// The largest harmonic count accepted.
+pub const MAX_HARMONICS: usize = 100_000;
+
+/// The basis of one state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateBasis {
+    /// Whether the mean (`k = 0`) is kept.
+    pub has_mean: bool,
+    /// The kept harmonics `k >= 1`, ascending.
+    pub harmonics: Vec<usize>,
+    /// The index of this state's first coefficient in `X`.
+    pub offset: usize,
+}
+
+impl StateBasis {
+    /// The number of real coefficients of this state.
+    pub fn len(&self) -> usize {
+        usize::from(self.has_mean) + 2 * self.harmonics.len()
+    }
+
+    /// Whether the state keeps no coefficient at all.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The local index of `cos_k` (and `sin_k` is the next one) for the `m`-th kept harmonic.
+    pub fn cos_index(&self, m: usize) -> usize {
+        usize::from(self.has_mean) + 2 * m
+    }
+
+    /// The local index of a coefficient, if this state keeps it.
+    pub fn index(&self, c: Coefficient) -> Option<usize> {
+        match c {
+            Coefficient::Mean => self.has_mean.then_some(0),
+            Coefficient::Cos(k) | Coefficient::Sin(k) => {
+                let m = self.harmonics.iter().position(|&q| q == k)?;
+                let a = self.cos_index(m);
+                Some(if matches!(c, Coefficient::Sin(_)) { a + 1 } else { a })
+            }
+        }
+    }
+
+    /// The kind (mean, cos k or sin k) of local coefficient `a`.
+    pub fn describe(&self, a: usize) -> Coefficient {
+        if self.has_mean && a == 0 {
+            return Coefficient::Mean;
+        }
+        let r = a - usize::from(self.has_mean);
+        let k = self.harmonics[r / 2];
+        if r % 2 == 0 {
+            Coefficient::Cos(k)
+        } else {
+            Coefficient::Sin(k)
+        }
+    }
+}
+
+/// The meaning of one real coefficient.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Coefficient {
+    /// The mean (`k = 0`).
+    Mean,
+    /// The cosine coefficient of harmonic `k`.
+    Cos(usize),
+    /// The sine coefficient of harmonic `k`.
+    Sin(usize),
+}
+
+/// The spectral basis of a whole system.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpectralBasis {
+    harmonics: usize,
+    samples: usize,
+    states: Vec<StateBasis>,
+    len: usize,
+}
+
+impl SpectralBasis {
+    /// A basis with `h` harmonics, the given per-state selections and `samples` time samples
+    /// (`None`: the alias-free default for polynomial degree `degree`, see the module docs).
+    pub fn new(
+        h: usize,
+        selections: &[HarmonicSelection],
+        degree: Option<u32>,
+        samples: Option<usize>,
+    ) -> Result<Self, HbError> {
+        if h == 0 || h > MAX_HARMONICS {
+            return Err(HbError::InvalidInput(format!(
+                "the harmonic count H must be between 1 and {MAX_HARMONICS}, got {h}"
+            )));
+        }
+        let samples = match samples {
+            Some(n) => {
+                if n < 2 * h + 1 {
+                    return Err(HbError::InvalidInput(format!(
+                        "{n} samples cannot resolve H = {h}: at least 2H + 1 = {} are needed",
+                        2 * h + 1
+                    )));
+                }
+                n
+            }
+            None => default_samples(h, degree),
+        };
+        let mut states = Vec::with_capacity(selections.len());
+        let mut offset = 0;
+        for sel in selections {
+            let ks = sel.resolve(h);
+            let has_mean = ks.first() == Some(&0);
+            let harmonics: Vec<usize> = ks.into_iter().filter(|&k| k > 0).collect();
+            let s = StateBasis {
+                has_mean,
+                harmonics,
+                offset,
+            };
+            offset += s.len();
+            states.push(s);
+        }
+        Ok(Self {
+            harmonics: h,
+            samples,
+            states,
+            len: offset,
+        })
+    }
+
+    /// The highest harmonic index `H`.
+    pub fn harmonics(&self) -> usize {
+        self.harmonics
+    }
+
+    /// The number of time samples per period `N`.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// The per-state bases.
+    pub fn states(&self) -> &[StateBasis] {
+        &self.states
+    }
+
+    /// The basis of state `i`.
+    pub fn state(&self, i: usize) -> &StateBasis {
+        &self.states[i]
+    }
+
+    /// The total number of real coefficients (the length of `X`).
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether the basis holds no coefficient.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The normalised times `tau_j = 2 pi j / N` of the samples.
+    pub fn tau(&self, j: usize) -> f64 {
+        2.0 * std::f64::consts::PI * j as f64 / self.samples as f64
+    }
+}
+
+/// The default, alias-free sample count for `h` harmonics and polynomial degree `degree`
+/// (`None`: treated as cubic). See the module docs for the rule.
+pub fn default_samples(h: usize, degree: Option<u32>) -> usize {
+    let d = degree.unwrap_or(3).max(1) as usize;
+    let need = ((d + 1) * h + 1).max(2 * h + 1).max(8);
+    next_fast_size(need)
+}
+
+/// The smallest `n >= m` of the form `2^a 3^b 5^c`.
+pub fn next_fast_size(m: usize) -> usize {
+    let mut n = m.max(1);
+    loop {
+        let mut r = n;
+        for p in [2, 3, 5] {
+            while r % p == 0 {
+                r /= p;
+            }
+        }
+        if r == 1 {
+            return n;
+        }
+        n += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sample_rule() {
+        // cubic, H = 5: 4H + 1 = 21 -> 24
+        assert_eq!(default_samples(5, Some(3)), 24);
+        // quadratic, H = 2: 3H + 1 = 7 -> floor 8
+        assert_eq!(default_samples(2, Some(2)), 8);
+        assert_eq!(next_fast_size(257), 270);
+        assert_eq!(next_fast_size(1025), 1080);
+    }
+
+    #[test]
+    fn layout() {
+        let b = SpectralBasis::new(
+            3,
+            &[HarmonicSelection::Even, HarmonicSelection::Odd],
+            Some(2),
+            None,
+        )
+        .unwrap();
+        assert_eq!(b.state(0).len(), 3); // mean, cos2, sin2
+        assert_eq!(b.state(1).len(), 4); // cos1 sin1 cos3 sin3
+        assert_eq!(b.state(1).offset, 3);
+        assert_eq!(b.len(), 7);
+        assert_eq!(b.state(1).describe(3), Coefficient::Sin(3));
+        assert!(SpectralBasis::new(3, &[HarmonicSelection::All], None, Some(6)).is_err());
+    }
+}

@@ -1,0 +1,193 @@
+//! The conformance harness every [`Dynamics`] implementor's tests call.
+//!
+//! [`check_dynamics`] compares the exact `df/dx` against central differences at random states
+//! and times, checks that entries outside the declared pattern vanish, that entries declared
+//! constant are constant, and that even/odd harmonic selections agree with the equations.
+//! [`check_balance_jacobian`] compares the assembled HB Jacobian against central differences of
+//! the HB residual.
+
+use crate::balance::Balance;
+use crate::basis::SpectralBasis;
+use crate::collocation::Collocation;
+use crate::dynamics::Dynamics;
+use crate::problem::HbProblem;
+use crate::selection::HarmonicSelection;
+
+/// A small deterministic generator (SplitMix64) for reproducible random tests.
+#[derive(Clone, Debug)]
+pub struct SplitMix(u64);
+
+impl SplitMix {
+    /// A generator with a seed.
+    pub fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+
+    /// A uniform number in `[lo, hi)`.
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
+
+/// Checks `system` at parameters `p` on `trials` random states in `[-scale, scale]` and random
+/// times. Returns a description of the first failure.
+pub fn check_dynamics(system: &dyn Dynamics, p: &[f64], scale: f64, trials: usize) -> Result<(), String> {
+    let n = system.dim();
+    if system.state_names().len() != n {
+        return Err("dim() disagrees with state_names()".into());
+    }
+    if p.len() != system.parameters().len() {
+        return Err("parameter vector has the wrong length".into());
+    }
+    let pattern = system.jacobian_pattern();
+    let mut rng = SplitMix::new(0x5eed);
+    let mut x = vec![0.0; n];
+    let mut vals = vec![0.0; pattern.len()];
+    let mut first_vals: Option<Vec<f64>> = None;
+    let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+    for _ in 0..trials {
+        x.iter_mut().for_each(|v| *v = rng.uniform(-scale, scale));
+        let t = rng.uniform(0.0, 10.0);
+        system.jacobian(t, &x, p, &mut vals);
+        for j in 0..n {
+            let h = 1e-6 * (1.0 + x[j].abs());
+            let xj = x[j];
+            x[j] = xj + h;
+            system.rhs(t, &x, p, &mut fp);
+            x[j] = xj - h;
+            system.rhs(t, &x, p, &mut fm);
+            x[j] = xj;
+            for i in 0..n {
+                let fd = (fp[i] - fm[i]) / (2.0 * h);
+                let exact = pattern
+                    .iter()
+                    .position(|e| e.row == i && e.col == j)
+                    .map(|e| vals[e]);
+                match exact {
+                    Some(v) => {
+                        if (v - fd).abs() > 1e-6 * (1.0 + fd.abs()) {
+                            return Err(format!(
+                                "df{i}/dx{j} = {v} but finite differences give {fd} at x = {x:?}, t = {t}"
+                            ));
+                        }
+                    }
+                    None => {
+                        if fd.abs() > 1e-7 * (1.0 + fp[i].abs()) {
+                            return Err(format!(
+                                "df{i}/dx{j} is outside the pattern but finite differences give {fd}"
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+        match &first_vals {
+            None => first_vals = Some(vals.clone()),
+            Some(first) => {
+                for (e, entry) in pattern.iter().enumerate() {
+                    if !entry.varies && (vals[e] - first[e]).abs() > 1e-12 * (1.0 + first[e].abs()) {
+                        return Err(format!(
+                            "entry ({}, {}) is declared constant but changes from {} to {}",
+                            entry.row, entry.col, first[e], vals[e]
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    check_selection(system, p, scale)
+}
+
+/// For states declared even or odd, `f_i` of an orbit with the declared selections must carry
+/// only harmonics of that parity.
+fn check_selection(system: &dyn Dynamics, p: &[f64], scale: f64) -> Result<(), String> {
+    let n = system.dim();
+    let sels: Vec<HarmonicSelection> = (0..n).map(|i| system.harmonics(i)).collect();
+    if sels
+        .iter()
+        .all(|s| !matches!(s, HarmonicSelection::Even | HarmonicSelection::Odd))
+    {
+        return Ok(());
+    }
+    let h = 3;
+    let basis = SpectralBasis::new(h, &sels, Some(3), Some(64)).map_err(|e| e.to_string())?;
+    let omega = match system.frequency() {
+        crate::dynamics::FrequencyKind::Parameter(i) => p[i],
+        crate::dynamics::FrequencyKind::Autonomous => 1.0,
+    };
+    let mut rng = SplitMix::new(7);
+    let coeffs: Vec<f64> = (0..basis.len()).map(|_| rng.uniform(-scale, scale) / 3.0).collect();
+    let nsamp = basis.samples();
+    let mut col = Collocation::new(nsamp);
+    let mut xs = vec![0.0; n * nsamp];
+    for (i, sb) in basis.states().iter().enumerate() {
+        col.to_time(sb, &coeffs[sb.offset..sb.offset + sb.len()], &mut xs[i * nsamp..(i + 1) * nsamp]);
+    }
+    let mut fs = vec![0.0; n * nsamp];
+    let (mut xa, mut fa) = (vec![0.0; n], vec![0.0; n]);
+    for j in 0..nsamp {
+        for i in 0..n {
+            xa[i] = xs[i * nsamp + j];
+        }
+        system.rhs(basis.tau(j) / omega, &xa, p, &mut fa);
+        for i in 0..n {
+            fs[i * nsamp + j] = fa[i];
+        }
+    }
+    for (i, sel) in sels.iter().enumerate() {
+        let parity = match sel {
+            HarmonicSelection::Even => 0,
+            HarmonicSelection::Odd => 1,
+            _ => continue,
+        };
+        let c = col.spectrum(&fs[i * nsamp..(i + 1) * nsamp]);
+        let total: f64 = c.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+        let wrong: f64 = c
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| k % 2 != parity)
+            .map(|(_, z)| z.norm_sqr())
+            .sum::<f64>()
+            .sqrt();
+        if wrong > 1e-10 * (1.0 + total) {
+            return Err(format!(
+                "state {i} is declared {sel:?} but its equation produces harmonics of the other parity ({wrong:e} of {total:e})"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The largest difference between the assembled HB Jacobian and central differences of the HB
+/// residual, at the coefficients `x`, relative to `1 + |entry|`.
+pub fn check_balance_jacobian(problem: &HbProblem<'_>, x: &[f64]) -> Result<f64, String> {
+    let omega = problem.forcing_frequency().map_err(|e| e.to_string())?;
+    let p = problem.parameters();
+    let mut bal = Balance::new(problem.system(), problem.basis().clone()).map_err(|e| e.to_string())?;
+    let m = bal.len();
+    let mut values = vec![0.0; bal.pattern().nnz()];
+    bal.jacobian(x, omega, p, &mut values).map_err(|e| e.to_string())?;
+    let dense = bal.pattern().to_dense(&values);
+    let (mut rp, mut rm) = (vec![0.0; m], vec![0.0; m]);
+    let mut xx = x.to_vec();
+    let mut worst: f64 = 0.0;
+    for j in 0..m {
+        let h = 1e-6 * (1.0 + x[j].abs());
+        xx[j] = x[j] + h;
+        bal.residual(&xx, omega, p, &mut rp).map_err(|e| e.to_string())?;
+        xx[j] = x[j] - h;
+        bal.residual(&xx, omega, p, &mut rm).map_err(|e| e.to_string())?;
+        xx[j] = x[j];
+        for i in 0..m {
+            let fd = (rp[i] - rm[i]) / (2.0 * h);
+            let d = (dense[i * m + j] - fd).abs() / (1.0 + fd.abs());
+            worst = worst.max(d);
+        }
+    }
+    Ok(worst)
+}

@@ -1,0 +1,34 @@
+//! Errors of the harmonic-balance core.
+
+use thiserror::Error;
+
+/// Everything that can go wrong in hb-core, as a value.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum HbError {
+    /// An input (harmonic count, sample count, parameter vector, guess) is not acceptable.
+    #[error("invalid input: {0}")]
+    InvalidInput(String),
+    /// The right-hand side or its Jacobian produced a non-finite value.
+    #[error("the system produced a non-finite value in {what} of state `{state}` at time sample {sample} (t = {time})")]
+    NonFinite {
+        /// `"f"` or `"df/dx"`.
+        what: &'static str,
+        /// The state (equation) name.
+        state: String,
+        /// The collocation sample index.
+        sample: usize,
+        /// The time of that sample.
+        time: f64,
+    },
+    /// The linear solve failed or produced non-finite values: the Jacobian is singular or nearly
+    /// so (e.g. at a fold; continuation passes such points).
+    #[error("the Jacobian is singular or nearly singular at iteration {iteration}; near a fold or bifurcation, use continuation")]
+    SingularJacobian {
+        /// The Newton iteration at which it happened.
+        iteration: usize,
+    },
+    /// The time integrator failed.
+    #[error("time integration failed: {0}")]
+    Integration(String),
+}

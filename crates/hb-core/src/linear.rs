@@ -1,0 +1,283 @@
+//! Linear solves with a fixed sparsity pattern: dense LU for small systems, sparse LU for large
+//! ones, chosen automatically with an override.
+//!
+//! Both paths analyse once and refactor numerically each time into buffers made at set-up:
+//! the dense path runs faer's in-place partial-pivoting LU (sequential, which is faster than
+//! faer's parallel default below a few hundred unknowns), the sparse path keeps faer's symbolic
+//! LU (fill-reducing ordering and supernodal analysis) and refactors with the new values.
+//! Knows nothing of harmonics.
+
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::lu::partial_pivoting::{factor as dense_factor, solve as dense_solve};
+use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuRef, NumericLu, SymbolicLu};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::{Conj, Mat, MatMut, Par};
+
+use crate::pattern::SparsityPattern;
+
+/// Which factorisation to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum LinearSolverKind {
+    /// Dense when the matrix is small (`n <= 400`) or dense enough (`nnz >= n^2 / 4` and
+    /// `n <= 3000`), sparse otherwise.
+    #[default]
+    Auto,
+    /// Dense LU with partial pivoting.
+    Dense,
+    /// Sparse LU with a fill-reducing ordering.
+    Sparse,
+}
+
+impl LinearSolverKind {
+    /// The concrete kind `Auto` picks for a pattern.
+    pub fn resolve(self, pattern: &SparsityPattern) -> LinearSolverKind {
+        match self {
+            LinearSolverKind::Auto => {
+                let n = pattern.dim();
+                if n <= 400 || (4 * pattern.nnz() >= n * n && n <= 3000) {
+                    LinearSolverKind::Dense
+                } else {
+                    LinearSolverKind::Sparse
+                }
+            }
+            k => k,
+        }
+    }
+}
+
+/// Why a linear solve failed.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum LinearError {
+    /// The factorisation met a zero pivot or produced non-finite values.
+    #[error("singular matrix")]
+    Singular,
+    /// The sparse analysis failed (out of memory or an index overflow).
+    #[error("sparse analysis failed: {0}")]
+    Analysis(String),
+}
+
+enum Backend {
+    Dense {
+        mat: Mat<f64>,
+        perm: Vec<usize>,
+        perm_inv: Vec<usize>,
+        buf: MemBuffer,
+    },
+    Sparse {
+        symbolic: SymbolicSparseColMat<usize>,
+        lu: SymbolicLu<usize>,
+        numeric: NumericLu<usize, f64>,
+        buf: MemBuffer,
+    },
+}
+
+/// A reusable factor-and-solve for matrices with one fixed pattern.
+pub struct LinearSolver {
+    pattern: SparsityPattern,
+    kind: LinearSolverKind,
+    backend: Backend,
+    factored: bool,
+}
+
+impl LinearSolver {
+    /// Sets up the solver for `pattern`: allocates the dense matrix or runs the sparse symbolic
+    /// analysis, and sizes all scratch.
+    pub fn new(pattern: &SparsityPattern, kind: LinearSolverKind) -> Result<Self, LinearError> {
+        let n = pattern.dim();
+        let kind = kind.resolve(pattern);
+        let backend = match kind {
+            LinearSolverKind::Sparse => {
+                let symbolic = SymbolicSparseColMat::<usize>::new_checked(
+                    n,
+                    n,
+                    pattern.col_ptr().to_vec(),
+                    None,
+                    pattern.row_idx().to_vec(),
+                );
+                let lu = factorize_symbolic_lu(symbolic.as_ref(), Default::default())
+                    .map_err(|e| LinearError::Analysis(format!("{e:?}")))?;
+                let req = StackReq::any_of(&[
+                    lu.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default()),
+                    lu.solve_in_place_scratch::<f64>(1, Par::Seq),
+                ]);
+                Backend::Sparse {
+                    symbolic,
+                    lu,
+                    numeric: NumericLu::new(),
+                    buf: MemBuffer::new(req),
+                }
+            }
+            _ => {
+                let req = StackReq::any_of(&[
+                    dense_factor::lu_in_place_scratch::<usize, f64>(
+                        n,
+                        n,
+                        Par::Seq,
+                        Default::default(),
+                    ),
+                    dense_solve::solve_in_place_scratch::<usize, f64>(n, 1, Par::Seq),
+                ]);
+                Backend::Dense {
+                    mat: Mat::zeros(n, n),
+                    perm: vec![0; n],
+                    perm_inv: vec![0; n],
+                    buf: MemBuffer::new(req),
+                }
+            }
+        };
+        Ok(Self {
+            pattern: pattern.clone(),
+            kind,
+            backend,
+            factored: false,
+        })
+    }
+
+    /// The concrete kind in use (never `Auto`).
+    pub fn kind(&self) -> LinearSolverKind {
+        self.kind
+    }
+
+    /// The pattern this solver was built for.
+    pub fn pattern(&self) -> &SparsityPattern {
+        &self.pattern
+    }
+
+    /// Factors the matrix whose values, in pattern order, are `values`.
+    pub fn factor(&mut self, values: &[f64]) -> Result<(), LinearError> {
+        self.factored = false;
+        if values.iter().any(|v| !v.is_finite()) {
+            return Err(LinearError::Singular);
+        }
+        match &mut self.backend {
+            Backend::Dense {
+                mat,
+                perm,
+                perm_inv,
+                buf,
+            } => {
+                mat.fill(0.0);
+                for ((r, c), v) in self.pattern.positions().zip(values) {
+                    mat[(r, c)] = *v;
+                }
+                dense_factor::lu_in_place(
+                    mat.as_mut(),
+                    perm,
+                    perm_inv,
+                    Par::Seq,
+                    MemStack::new(buf),
+                    Default::default(),
+                );
+                let n = mat.nrows();
+                let mut dmax: f64 = 0.0;
+                let mut dmin = f64::INFINITY;
+                for i in 0..n {
+                    let d = mat[(i, i)].abs();
+                    dmax = dmax.max(d);
+                    dmin = dmin.min(d);
+                }
+                if n > 0 && (!(dmin > 1e-14 * dmax) || !dmax.is_finite()) {
+                    return Err(LinearError::Singular);
+                }
+            }
+            Backend::Sparse {
+                symbolic,
+                lu,
+                numeric,
+                buf,
+            } => {
+                let a = SparseColMatRef::new(symbolic.as_ref(), values);
+                lu.factorize_numeric_lu(
+                    numeric,
+                    a,
+                    Par::Seq,
+                    MemStack::new(buf),
+                    Default::default(),
+                )
+                .map_err(|_| LinearError::Singular)?;
+            }
+        }
+        self.factored = true;
+        Ok(())
+    }
+
+    /// Solves `A x = rhs` with the last factorisation, overwriting `rhs` with `x`.
+    pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> Result<(), LinearError> {
+        if !self.factored {
+            return Err(LinearError::Singular);
+        }
+        let n = rhs.len();
+        let rhs_mat = MatMut::from_column_major_slice_mut(rhs, n, 1);
+        match &mut self.backend {
+            Backend::Dense {
+                mat,
+                perm,
+                perm_inv,
+                buf,
+            } => {
+                // Safety of the permutation: `perm`/`perm_inv` come from `lu_in_place`.
+                let p = unsafe { faer::perm::PermRef::new_unchecked(perm, perm_inv, n) };
+                dense_solve::solve_in_place(
+                    mat.as_ref(),
+                    mat.as_ref(),
+                    p,
+                    rhs_mat,
+                    Par::Seq,
+                    MemStack::new(buf),
+                );
+            }
+            Backend::Sparse {
+                lu, numeric, buf, ..
+            } => {
+                LuRef::new_unchecked(lu, numeric).solve_in_place_with_conj(
+                    Conj::No,
+                    rhs_mat,
+                    Par::Seq,
+                    MemStack::new(buf),
+                );
+            }
+        }
+        if rhs.iter().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(LinearError::Singular)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn check(kind: LinearSolverKind) {
+        // [[4, 1, 0], [1, 3, 0], [0, 2, 5]] x = [1, 2, 3]
+        let p = SparsityPattern::from_positions(
+            3,
+            vec![(0, 0), (1, 0), (0, 1), (1, 1), (2, 1), (2, 2)],
+        );
+        let vals = [4.0, 1.0, 1.0, 3.0, 2.0, 5.0];
+        let mut s = LinearSolver::new(&p, kind).unwrap();
+        s.factor(&vals).unwrap();
+        let mut b = [1.0, 2.0, 3.0];
+        s.solve_in_place(&mut b).unwrap();
+        let x0 = 1.0 / 11.0;
+        let x1 = 7.0 / 11.0;
+        assert_relative_eq!(b[0], x0, epsilon = 1e-14);
+        assert_relative_eq!(b[1], x1, epsilon = 1e-14);
+        assert_relative_eq!(b[2], (3.0 - 2.0 * x1) / 5.0, epsilon = 1e-14);
+    }
+
+    #[test]
+    fn dense_and_sparse_solve() {
+        check(LinearSolverKind::Dense);
+        check(LinearSolverKind::Sparse);
+    }
+
+    #[test]
+    fn singular_is_an_error() {
+        let p = SparsityPattern::dense(2);
+        let mut s = LinearSolver::new(&p, LinearSolverKind::Dense).unwrap();
+        assert_eq!(s.factor(&[1.0, 2.0, 2.0, 4.0]), Err(LinearError::Singular));
+    }
+}

@@ -1,0 +1,171 @@
+//! [`HbProblem`]: a system, its parameter values, the spectral basis and the solver options.
+//! The solvers take `&HbProblem`; nothing here runs an iteration.
+
+use crate::basis::SpectralBasis;
+use crate::dynamics::{Dynamics, FrequencyKind};
+use crate::error::HbError;
+use crate::newton::NewtonOptions;
+use crate::selection::HarmonicSelection;
+
+/// A harmonic-balance problem: what to solve, not how far a solver has got.
+///
+/// ```
+/// # use hb_core::{HbProblem, Dynamics};
+/// # fn demo(system: &dyn Dynamics) -> Result<(), hb_core::HbError> {
+/// let problem = HbProblem::new(system, 4)?.with_parameter("Omega", 1.2)?;
+/// assert_eq!(problem.basis().harmonics(), 4);
+/// # Ok(()) }
+/// ```
+#[derive(Clone)]
+pub struct HbProblem<'a> {
+    system: &'a dyn Dynamics,
+    parameters: Vec<f64>,
+    names: Vec<String>,
+    selections: Vec<HarmonicSelection>,
+    harmonics: usize,
+    samples: Option<usize>,
+    basis: SpectralBasis,
+    /// Options of Newton's method.
+    pub newton: NewtonOptions,
+}
+
+impl<'a> HbProblem<'a> {
+    /// A problem for `system` with `harmonics` harmonics, the system's default parameters and
+    /// harmonic selections, and the default (alias-free) sample count.
+    pub fn new(system: &'a dyn Dynamics, harmonics: usize) -> Result<Self, HbError> {
+        let parameters = system.parameters();
+        let selections: Vec<HarmonicSelection> =
+            (0..system.dim()).map(|i| system.harmonics(i)).collect();
+        let basis = SpectralBasis::new(harmonics, &selections, system.polynomial_degree(), None)?;
+        Ok(Self {
+            system,
+            names: parameters.iter().map(|p| p.name.clone()).collect(),
+            parameters: parameters.iter().map(|p| p.default).collect(),
+            selections,
+            harmonics,
+            samples: None,
+            basis,
+            newton: NewtonOptions::default(),
+        })
+    }
+
+    fn rebuild(mut self) -> Result<Self, HbError> {
+        self.basis = SpectralBasis::new(
+            self.harmonics,
+            &self.selections,
+            self.system.polynomial_degree(),
+            self.samples,
+        )?;
+        Ok(self)
+    }
+
+    /// Sets parameter `name` to `value`.
+    pub fn with_parameter(mut self, name: &str, value: f64) -> Result<Self, HbError> {
+        let i = self.parameter_index(name)?;
+        if !value.is_finite() {
+            return Err(HbError::InvalidInput(format!(
+                "parameter `{name}` must be finite, got {value}"
+            )));
+        }
+        self.parameters[i] = value;
+        Ok(self)
+    }
+
+    /// Sets the number of time samples per period (at least `2H + 1`).
+    pub fn with_samples(mut self, samples: usize) -> Result<Self, HbError> {
+        self.samples = Some(samples);
+        self.rebuild()
+    }
+
+    /// Changes the harmonic count `H`, keeping the selections (and a set sample count).
+    pub fn with_harmonics(mut self, harmonics: usize) -> Result<Self, HbError> {
+        self.harmonics = harmonics;
+        self.rebuild()
+    }
+
+    /// Sets which harmonics state `state` carries.
+    pub fn with_selection(mut self, state: &str, selection: HarmonicSelection) -> Result<Self, HbError> {
+        let i = self.state_index(state)?;
+        self.selections[i] = selection;
+        self.rebuild()
+    }
+
+    /// Replaces Newton's options.
+    pub fn with_newton(mut self, options: NewtonOptions) -> Self {
+        self.newton = options;
+        self
+    }
+
+    /// The system.
+    pub fn system(&self) -> &'a dyn Dynamics {
+        self.system
+    }
+
+    /// The spectral basis.
+    pub fn basis(&self) -> &SpectralBasis {
+        &self.basis
+    }
+
+    /// The parameter values, in the system's order.
+    pub fn parameters(&self) -> &[f64] {
+        &self.parameters
+    }
+
+    /// The parameter names, in the system's order.
+    pub fn parameter_names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The value of parameter `name`.
+    pub fn parameter(&self, name: &str) -> Result<f64, HbError> {
+        Ok(self.parameters[self.parameter_index(name)?])
+    }
+
+    /// The index of parameter `name`.
+    pub fn parameter_index(&self, name: &str) -> Result<usize, HbError> {
+        self.names.iter().position(|n| n == name).ok_or_else(|| {
+            HbError::InvalidInput(format!(
+                "system `{}` has no parameter `{name}` (it has: {})",
+                self.system.name(),
+                self.names.join(", ")
+            ))
+        })
+    }
+
+    /// The index of state `name`.
+    pub fn state_index(&self, name: &str) -> Result<usize, HbError> {
+        let states = self.system.state_names();
+        states.iter().position(|n| n == name).ok_or_else(|| {
+            HbError::InvalidInput(format!(
+                "system `{}` has no state `{name}` (it has: {})",
+                self.system.name(),
+                states.join(", ")
+            ))
+        })
+    }
+
+    /// The base angular frequency of a forced system (the value of its frequency parameter).
+    pub fn forcing_frequency(&self) -> Result<f64, HbError> {
+        match self.system.frequency() {
+            FrequencyKind::Parameter(i) => {
+                let omega = *self.parameters.get(i).ok_or_else(|| {
+                    HbError::InvalidInput(format!(
+                        "frequency parameter index {i} is out of range"
+                    ))
+                })?;
+                if omega > 0.0 && omega.is_finite() {
+                    Ok(omega)
+                } else {
+                    Err(HbError::InvalidInput(format!(
+                        "the base frequency `{}` must be positive and finite, got {omega}",
+                        self.names[i]
+                    )))
+                }
+            }
+            FrequencyKind::Autonomous => Err(HbError::InvalidInput(format!(
+                "system `{}` is autonomous: its frequency is an unknown",
+                self.system.name()
+            ))),
+        }
+    }
+}

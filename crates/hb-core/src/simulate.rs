@@ -1,0 +1,178 @@
+//! Time-domain simulation of any [`Dynamics`], with its auxiliary quantities, by the adaptive
+//! 8th-order Dormand-Prince method (DOP853) of the `ode_solvers` crate.
+//!
+//! Why DOP853 from `ode_solvers`: validation needs tight tolerances (relative errors near
+//! `1e-12` over hundreds of periods) on non-stiff periodic systems, where a high-order explicit
+//! method with step control is the standard reference (Hairer, Norsett and Wanner, *Solving
+//! ODEs I*, section II.10). `ode_solvers` is a small, maintained, pure-Rust port of Hairer's
+//! DOP853 with its 7th-order dense output, which we use to sample the trajectory on a uniform
+//! grid (e.g. a fixed number of samples per forcing period) independent of the steps taken.
+
+use ode_solvers::{DVector, Dop853, OutputType, System};
+
+use crate::dynamics::Dynamics;
+use crate::error::HbError;
+
+/// Options of the integrator. Every default is documented on its field.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimulationOptions {
+    /// Relative tolerance. Default `1e-12`.
+    pub rtol: f64,
+    /// Absolute tolerance. Default `1e-12`.
+    pub atol: f64,
+    /// The cap on integration steps. Default `50_000_000`.
+    pub max_steps: u32,
+}
+
+impl Default for SimulationOptions {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-12,
+            atol: 1e-12,
+            max_steps: 50_000_000,
+        }
+    }
+}
+
+/// A sampled trajectory: the states followed by the auxiliary quantities at each output time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory {
+    /// Output times, uniformly spaced from the start to the end.
+    pub times: Vec<f64>,
+    /// `values[s]` holds the states then the auxiliary quantities at `times[s]`.
+    pub values: Vec<Vec<f64>>,
+    /// The number of states (the auxiliary quantities follow them).
+    pub dim: usize,
+}
+
+impl Trajectory {
+    /// The state (or auxiliary, from index `dim` on) `i` along the trajectory.
+    pub fn component(&self, i: usize) -> Vec<f64> {
+        self.values.iter().map(|v| v[i]).collect()
+    }
+
+    /// The last sample.
+    pub fn last(&self) -> Option<&[f64]> {
+        self.values.last().map(|v| v.as_slice())
+    }
+}
+
+struct Rhs<'a> {
+    system: &'a dyn Dynamics,
+    p: &'a [f64],
+    n: usize,
+}
+
+impl System<f64, DVector<f64>> for Rhs<'_> {
+    fn system(&self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+        let (x, z) = y.as_slice().split_at(self.n);
+        let (dx, dz) = dy.as_mut_slice().split_at_mut(self.n);
+        self.system.rhs(t, x, self.p, dx);
+        if !z.is_empty() {
+            self.system.auxiliary_rhs(t, x, z, self.p, dz);
+        }
+    }
+}
+
+/// Integrates `system` at parameters `p` from the states `x0` and auxiliary values `z0` at
+/// time `t0` to `t_end`, returning samples every `dt` (the last one at `t_end`).
+///
+/// ```
+/// use hb_core::{simulate, Dynamics, FrequencyKind, Parameter, SimulationOptions};
+/// struct Decay;
+/// impl Dynamics for Decay {
+///     fn name(&self) -> &str { "decay" }
+///     fn state_names(&self) -> Vec<String> { vec!["x".into()] }
+///     fn parameters(&self) -> Vec<Parameter> { vec![Parameter::new("Omega", 1.0, "")] }
+///     fn frequency(&self) -> FrequencyKind { FrequencyKind::Parameter(0) }
+///     fn rhs(&self, _t: f64, x: &[f64], _p: &[f64], out: &mut [f64]) { out[0] = -x[0]; }
+///     fn jacobian(&self, _t: f64, _x: &[f64], _p: &[f64], v: &mut [f64]) { v[0] = -1.0; }
+/// }
+/// let traj = simulate(&Decay, &[1.0], &[1.0], &[], 0.0, 1.0, 0.5, &SimulationOptions::default())?;
+/// assert!((traj.last().unwrap()[0] - (-1.0f64).exp()).abs() < 1e-11);
+/// # Ok::<(), hb_core::HbError>(())
+/// ```
+#[allow(clippy::too_many_arguments)]
+pub fn simulate(
+    system: &dyn Dynamics,
+    p: &[f64],
+    x0: &[f64],
+    z0: &[f64],
+    t0: f64,
+    t_end: f64,
+    dt: f64,
+    options: &SimulationOptions,
+) -> Result<Trajectory, HbError> {
+    let n = system.dim();
+    let n_aux = system.auxiliary_names().len();
+    if x0.len() != n || z0.len() != n_aux {
+        return Err(HbError::InvalidInput(format!(
+            "initial values: expected {n} states and {n_aux} auxiliary values, got {} and {}",
+            x0.len(),
+            z0.len()
+        )));
+    }
+    if !(t_end > t0) || !(dt > 0.0) || !t_end.is_finite() || !t0.is_finite() {
+        return Err(HbError::InvalidInput(format!(
+            "simulation span [{t0}, {t_end}] with output step {dt} is not valid"
+        )));
+    }
+    if x0.iter().chain(z0).any(|v| !v.is_finite()) {
+        return Err(HbError::InvalidInput(
+            "initial values must be finite".to_string(),
+        ));
+    }
+    let mut y0 = DVector::zeros(n + n_aux);
+    y0.as_mut_slice()[..n].copy_from_slice(x0);
+    y0.as_mut_slice()[n..].copy_from_slice(z0);
+    let rhs = Rhs { system, p, n };
+    // ode_solvers' dense output at the very end of the span is less accurate than inside it
+    // (the last, shortened step is interpolated with the previous step length): integrate one
+    // output step further and drop the samples past `t_end`.
+    let mut stepper = Dop853::from_param(
+        rhs,
+        t0,
+        t_end + dt,
+        dt,
+        y0,
+        options.rtol,
+        options.atol,
+        0.9,
+        0.0,
+        0.333,
+        6.0,
+        t_end - t0 + dt,
+        0.0,
+        options.max_steps,
+        1000,
+        OutputType::Dense,
+    );
+    stepper
+        .integrate()
+        .map_err(|e| HbError::Integration(e.to_string()))?;
+    let keep = stepper
+        .x_out()
+        .iter()
+        .take_while(|&&t| t <= t_end + 1e-9 * dt)
+        .count();
+    let times = stepper.x_out()[..keep].to_vec();
+    let values: Vec<Vec<f64>> = stepper.y_out()[..keep]
+        .iter()
+        .map(|y| y.as_slice().to_vec())
+        .collect();
+    if let Some((s, _)) = values
+        .iter()
+        .enumerate()
+        .find(|(_, v)| v.iter().any(|x| !x.is_finite()))
+    {
+        return Err(HbError::Integration(format!(
+            "the solution became non-finite at t = {}",
+            times[s]
+        )));
+    }
+    Ok(Trajectory {
+        times,
+        values,
+        dim: n,
+    })
+}
