@@ -106,11 +106,14 @@ impl<'a> Balance<'a> {
     }
 
     /// Samples every state from the coefficients `x` into the internal buffer.
-    fn to_time(&mut self, x: &[f64]) {
+    fn synthesize(&mut self, x: &[f64]) {
         let n = self.basis.samples();
         for (i, sb) in self.basis.states().iter().enumerate() {
-            self.col
-                .to_time(sb, &x[sb.offset..sb.offset + sb.len()], &mut self.xs[i * n..(i + 1) * n]);
+            self.col.to_time(
+                sb,
+                &x[sb.offset..sb.offset + sb.len()],
+                &mut self.xs[i * n..(i + 1) * n],
+            );
         }
     }
 
@@ -122,9 +125,15 @@ impl<'a> Balance<'a> {
     }
 
     /// Writes `R(X)` into `r` at base frequency `omega` and parameters `p`.
-    pub fn residual(&mut self, x: &[f64], omega: f64, p: &[f64], r: &mut [f64]) -> Result<(), HbError> {
+    pub fn residual(
+        &mut self,
+        x: &[f64],
+        omega: f64,
+        p: &[f64],
+        r: &mut [f64],
+    ) -> Result<(), HbError> {
         let n = self.basis.samples();
-        self.to_time(x);
+        self.synthesize(x);
         for j in 0..n {
             self.gather(j);
             let t = self.sample_time(j, omega);
@@ -161,9 +170,15 @@ impl<'a> Balance<'a> {
     }
 
     /// Writes the values of `dR/dX` (in the order of [`Balance::pattern`]) at `x` into `values`.
-    pub fn jacobian(&mut self, x: &[f64], omega: f64, p: &[f64], values: &mut [f64]) -> Result<(), HbError> {
+    pub fn jacobian(
+        &mut self,
+        x: &[f64],
+        omega: f64,
+        p: &[f64],
+        values: &mut [f64],
+    ) -> Result<(), HbError> {
         let n = self.basis.samples();
-        self.to_time(x);
+        self.synthesize(x);
         for j in 0..n {
             self.gather(j);
             let t = self.sample_time(j, omega);

@@ -55,7 +55,11 @@ impl StateBasis {
             Coefficient::Cos(k) | Coefficient::Sin(k) => {
                 let m = self.harmonics.iter().position(|&q| q == k)?;
                 let a = self.cos_index(m);
-                Some(if matches!(c, Coefficient::Sin(_)) { a + 1 } else { a })
+                Some(if matches!(c, Coefficient::Sin(_)) {
+                    a + 1
+                } else {
+                    a
+                })
             }
         }
     }

@@ -36,7 +36,12 @@ impl SplitMix {
 
 /// Checks `system` at parameters `p` on `trials` random states in `[-scale, scale]` and random
 /// times. Returns a description of the first failure.
-pub fn check_dynamics(system: &dyn Dynamics, p: &[f64], scale: f64, trials: usize) -> Result<(), String> {
+pub fn check_dynamics(
+    system: &dyn Dynamics,
+    p: &[f64],
+    scale: f64,
+    trials: usize,
+) -> Result<(), String> {
     let n = system.dim();
     if system.state_names().len() != n {
         return Err("dim() disagrees with state_names()".into());
@@ -90,7 +95,8 @@ pub fn check_dynamics(system: &dyn Dynamics, p: &[f64], scale: f64, trials: usiz
             None => first_vals = Some(vals.clone()),
             Some(first) => {
                 for (e, entry) in pattern.iter().enumerate() {
-                    if !entry.varies && (vals[e] - first[e]).abs() > 1e-12 * (1.0 + first[e].abs()) {
+                    if !entry.varies && (vals[e] - first[e]).abs() > 1e-12 * (1.0 + first[e].abs())
+                    {
                         return Err(format!(
                             "entry ({}, {}) is declared constant but changes from {} to {}",
                             entry.row, entry.col, first[e], vals[e]
@@ -121,12 +127,18 @@ fn check_selection(system: &dyn Dynamics, p: &[f64], scale: f64) -> Result<(), S
         crate::dynamics::FrequencyKind::Autonomous => 1.0,
     };
     let mut rng = SplitMix::new(7);
-    let coeffs: Vec<f64> = (0..basis.len()).map(|_| rng.uniform(-scale, scale) / 3.0).collect();
+    let coeffs: Vec<f64> = (0..basis.len())
+        .map(|_| rng.uniform(-scale, scale) / 3.0)
+        .collect();
     let nsamp = basis.samples();
     let mut col = Collocation::new(nsamp);
     let mut xs = vec![0.0; n * nsamp];
     for (i, sb) in basis.states().iter().enumerate() {
-        col.to_time(sb, &coeffs[sb.offset..sb.offset + sb.len()], &mut xs[i * nsamp..(i + 1) * nsamp]);
+        col.to_time(
+            sb,
+            &coeffs[sb.offset..sb.offset + sb.len()],
+            &mut xs[i * nsamp..(i + 1) * nsamp],
+        );
     }
     let mut fs = vec![0.0; n * nsamp];
     let (mut xa, mut fa) = (vec![0.0; n], vec![0.0; n]);
@@ -168,10 +180,12 @@ fn check_selection(system: &dyn Dynamics, p: &[f64], scale: f64) -> Result<(), S
 pub fn check_balance_jacobian(problem: &HbProblem<'_>, x: &[f64]) -> Result<f64, String> {
     let omega = problem.forcing_frequency().map_err(|e| e.to_string())?;
     let p = problem.parameters();
-    let mut bal = Balance::new(problem.system(), problem.basis().clone()).map_err(|e| e.to_string())?;
+    let mut bal =
+        Balance::new(problem.system(), problem.basis().clone()).map_err(|e| e.to_string())?;
     let m = bal.len();
     let mut values = vec![0.0; bal.pattern().nnz()];
-    bal.jacobian(x, omega, p, &mut values).map_err(|e| e.to_string())?;
+    bal.jacobian(x, omega, p, &mut values)
+        .map_err(|e| e.to_string())?;
     let dense = bal.pattern().to_dense(&values);
     let (mut rp, mut rm) = (vec![0.0; m], vec![0.0; m]);
     let mut xx = x.to_vec();
@@ -179,9 +193,11 @@ pub fn check_balance_jacobian(problem: &HbProblem<'_>, x: &[f64]) -> Result<f64,
     for j in 0..m {
         let h = 1e-6 * (1.0 + x[j].abs());
         xx[j] = x[j] + h;
-        bal.residual(&xx, omega, p, &mut rp).map_err(|e| e.to_string())?;
+        bal.residual(&xx, omega, p, &mut rp)
+            .map_err(|e| e.to_string())?;
         xx[j] = x[j] - h;
-        bal.residual(&xx, omega, p, &mut rm).map_err(|e| e.to_string())?;
+        bal.residual(&xx, omega, p, &mut rm)
+            .map_err(|e| e.to_string())?;
         xx[j] = x[j];
         for i in 0..m {
             let fd = (rp[i] - rm[i]) / (2.0 * h);
@@ -190,4 +206,83 @@ pub fn check_balance_jacobian(problem: &HbProblem<'_>, x: &[f64]) -> Result<f64,
         }
     }
     Ok(worst)
+}
+
+/// The HB Jacobian `omega D - P diag(df/dx) E` formed the slow way, from explicit dense
+/// synthesis (`E`) and projection (`P`) matrices: an independent check of the block formulas.
+/// Row-major `M x M`. Only for small problems: cost `O(n^2 M^2 N)`.
+pub fn explicit_jacobian(problem: &HbProblem<'_>, x: &[f64]) -> Result<Vec<f64>, String> {
+    let omega = problem.forcing_frequency().map_err(|e| e.to_string())?;
+    let p = problem.parameters();
+    let system = problem.system();
+    let basis = problem.basis();
+    let (n, m, ns) = (system.dim(), basis.len(), basis.samples());
+    // E[j][a]: value of basis function a at sample j; P[a][j]: its projection weight.
+    let mut e = vec![0.0; ns * m];
+    let mut pw = vec![0.0; m * ns];
+    for sb in basis.states() {
+        for a in 0..sb.len() {
+            let col = sb.offset + a;
+            for j in 0..ns {
+                let tau = basis.tau(j);
+                let (val, w) = match sb.describe(a) {
+                    crate::Coefficient::Mean => (1.0, 1.0 / ns as f64),
+                    crate::Coefficient::Cos(k) => {
+                        let c = (k as f64 * tau).cos();
+                        (c, 2.0 * c / ns as f64)
+                    }
+                    crate::Coefficient::Sin(k) => {
+                        let s = (k as f64 * tau).sin();
+                        (s, 2.0 * s / ns as f64)
+                    }
+                };
+                e[j * m + col] = val;
+                pw[col * ns + j] = w;
+            }
+        }
+    }
+    // States at the samples.
+    let mut xs = vec![0.0; ns * n];
+    for (i, sb) in basis.states().iter().enumerate() {
+        for j in 0..ns {
+            xs[j * n + i] = (0..sb.len())
+                .map(|a| e[j * m + sb.offset + a] * x[sb.offset + a])
+                .sum();
+        }
+    }
+    let pattern = system.jacobian_pattern();
+    let mut vals = vec![0.0; pattern.len()];
+    let mut jac = vec![0.0; m * m];
+    for j in 0..ns {
+        system.jacobian(basis.tau(j) / omega, &xs[j * n..(j + 1) * n], p, &mut vals);
+        for (q, entry) in pattern.iter().enumerate() {
+            let (si, sj) = (basis.state(entry.row), basis.state(entry.col));
+            for a in 0..si.len() {
+                let r = si.offset + a;
+                for b in 0..sj.len() {
+                    let c = sj.offset + b;
+                    jac[r * m + c] -= pw[r * ns + j] * vals[q] * e[j * m + c];
+                }
+            }
+        }
+    }
+    for sb in basis.states() {
+        for (q, &k) in sb.harmonics.iter().enumerate() {
+            let a = sb.offset + sb.cos_index(q);
+            jac[a * m + a + 1] += omega * k as f64;
+            jac[(a + 1) * m + a] -= omega * k as f64;
+        }
+    }
+    Ok(jac)
+}
+
+/// The assembled HB Jacobian at `x` as a dense row-major `M x M` array.
+pub fn assembled_jacobian(problem: &HbProblem<'_>, x: &[f64]) -> Result<Vec<f64>, String> {
+    let omega = problem.forcing_frequency().map_err(|e| e.to_string())?;
+    let mut bal =
+        Balance::new(problem.system(), problem.basis().clone()).map_err(|e| e.to_string())?;
+    let mut values = vec![0.0; bal.pattern().nnz()];
+    bal.jacobian(x, omega, problem.parameters(), &mut values)
+        .map_err(|e| e.to_string())?;
+    Ok(bal.pattern().to_dense(&values))
 }

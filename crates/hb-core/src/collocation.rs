@@ -53,7 +53,9 @@ impl Collocation {
     /// Writes the `N` samples of the state with basis `sb` and coefficients `coeffs`
     /// (its local slice of `X`) into `out`.
     pub fn to_time(&mut self, sb: &StateBasis, coeffs: &[f64], out: &mut [f64]) {
-        self.spectrum.iter_mut().for_each(|z| *z = Complex64::new(0.0, 0.0));
+        self.spectrum
+            .iter_mut()
+            .for_each(|z| *z = Complex64::new(0.0, 0.0));
         if sb.has_mean {
             self.spectrum[0] = Complex64::new(coeffs[0], 0.0);
         }
@@ -129,7 +131,9 @@ mod tests {
         for &(h, n) in &[(1, 3), (2, 8), (3, 7), (5, 24), (7, 15), (16, 64), (20, 45)] {
             let b = SpectralBasis::new(h, &[HarmonicSelection::All], None, Some(n)).unwrap();
             let sb = b.state(0);
-            let coeffs: Vec<f64> = (0..sb.len()).map(|i| ((i * 7 + 3) % 11) as f64 - 5.0).collect();
+            let coeffs: Vec<f64> = (0..sb.len())
+                .map(|i| ((i * 7 + 3) % 11) as f64 - 5.0)
+                .collect();
             let mut col = Collocation::new(n);
             let mut x = vec![0.0; n];
             col.to_time(sb, &coeffs, &mut x);
@@ -138,7 +142,8 @@ mod tests {
                 let mut naive = coeffs[0];
                 for (m, &k) in sb.harmonics.iter().enumerate() {
                     let a = sb.cos_index(m);
-                    naive += coeffs[a] * (k as f64 * tau).cos() + coeffs[a + 1] * (k as f64 * tau).sin();
+                    naive +=
+                        coeffs[a] * (k as f64 * tau).cos() + coeffs[a + 1] * (k as f64 * tau).sin();
                 }
                 assert_relative_eq!(*xj, naive, epsilon = 1e-12, max_relative = 1e-12);
             }

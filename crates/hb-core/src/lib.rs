@@ -21,6 +21,7 @@ pub mod dynamics;
 pub mod error;
 pub mod jacobian;
 pub mod linear;
+pub mod measure;
 pub mod newton;
 pub mod orbit;
 pub mod pattern;

@@ -56,6 +56,7 @@ pub enum LinearError {
     Analysis(String),
 }
 
+#[allow(clippy::large_enum_variant)] // one per solver, made once
 enum Backend {
     Dense {
         mat: Mat<f64>,
@@ -176,7 +177,9 @@ impl LinearSolver {
                     dmax = dmax.max(d);
                     dmin = dmin.min(d);
                 }
-                if n > 0 && (!(dmin > 1e-14 * dmax) || !dmax.is_finite()) {
+                let tiny_pivot =
+                    dmin.partial_cmp(&(1e-14 * dmax)) != Some(std::cmp::Ordering::Greater);
+                if n > 0 && (tiny_pivot || !dmax.is_finite()) {
                     return Err(LinearError::Singular);
                 }
             }

@@ -74,7 +74,10 @@ pub enum StopReason {
 impl StopReason {
     /// Whether this reason means convergence.
     pub fn converged(self) -> bool {
-        matches!(self, StopReason::ResidualTolerance | StopReason::StepTolerance)
+        matches!(
+            self,
+            StopReason::ResidualTolerance | StopReason::StepTolerance
+        )
     }
 
     /// A short lowercase description.
@@ -148,7 +151,11 @@ impl Newton {
     ///
     /// A non-finite residual at the starting point is an error; elsewhere it makes the line
     /// search shorten the step. Not converging is not an error: see the report.
-    pub fn solve(&mut self, system: &mut dyn NewtonSystem, x: &mut [f64]) -> Result<NewtonReport, HbError> {
+    pub fn solve(
+        &mut self,
+        system: &mut dyn NewtonSystem,
+        x: &mut [f64],
+    ) -> Result<NewtonReport, HbError> {
         let n = system.len();
         if x.len() != n || self.r.len() != n {
             return Err(HbError::InvalidInput(format!(
@@ -194,7 +201,11 @@ impl Newton {
                     *t = xi + lambda * d;
                 }
                 let ok = system.residual(&self.trial, &mut self.r_trial).is_ok();
-                let tnorm = if ok { norm(&self.r_trial) } else { f64::INFINITY };
+                let tnorm = if ok {
+                    norm(&self.r_trial)
+                } else {
+                    f64::INFINITY
+                };
                 if tnorm.is_finite() && tnorm <= (1.0 - 1e-4 * lambda) * rnorm {
                     break Some(tnorm);
                 }

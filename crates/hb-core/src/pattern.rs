@@ -36,7 +36,10 @@ impl SparsityPattern {
 
     /// The dense pattern of an `n x n` matrix.
     pub fn dense(n: usize) -> Self {
-        Self::from_positions(n, (0..n).flat_map(|c| (0..n).map(move |r| (r, c))).collect())
+        Self::from_positions(
+            n,
+            (0..n).flat_map(|c| (0..n).map(move |r| (r, c))).collect(),
+        )
     }
 
     /// The dimension `n`.

@@ -84,7 +84,11 @@ impl<'a> HbProblem<'a> {
     }
 
     /// Sets which harmonics state `state` carries.
-    pub fn with_selection(mut self, state: &str, selection: HarmonicSelection) -> Result<Self, HbError> {
+    pub fn with_selection(
+        mut self,
+        state: &str,
+        selection: HarmonicSelection,
+    ) -> Result<Self, HbError> {
         let i = self.state_index(state)?;
         self.selections[i] = selection;
         self.rebuild()
@@ -149,9 +153,7 @@ impl<'a> HbProblem<'a> {
         match self.system.frequency() {
             FrequencyKind::Parameter(i) => {
                 let omega = *self.parameters.get(i).ok_or_else(|| {
-                    HbError::InvalidInput(format!(
-                        "frequency parameter index {i} is out of range"
-                    ))
+                    HbError::InvalidInput(format!("frequency parameter index {i} is out of range"))
                 })?;
                 if omega > 0.0 && omega.is_finite() {
                     Ok(omega)

@@ -63,10 +63,22 @@ struct Rhs<'a> {
     n: usize,
 }
 
+/// The right-hand side made autonomous: time is carried as the last component (`t' = 1`).
+///
+/// `ode_solvers` 0.6.2's DOP853 tableau has `c_12 = 0` instead of 1, so the 12th stage of a
+/// non-autonomous system is evaluated at the wrong time and the step-size control collapses
+/// (reported as "stiffness"). Carrying `t` as a state gives every stage its exact time,
+/// `x + h * sum_j a_sj = x + h * c_s`, whatever the tableau's `c` says; `t' = 1` is integrated
+/// exactly by any Runge-Kutta method and adds nothing to the error estimate.
 impl System<f64, DVector<f64>> for Rhs<'_> {
-    fn system(&self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
-        let (x, z) = y.as_slice().split_at(self.n);
-        let (dx, dz) = dy.as_mut_slice().split_at_mut(self.n);
+    fn system(&self, _t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+        let y = y.as_slice();
+        let t = y[y.len() - 1];
+        let (x, z) = y[..y.len() - 1].split_at(self.n);
+        let dy = dy.as_mut_slice();
+        let last = dy.len() - 1;
+        dy[last] = 1.0;
+        let (dx, dz) = dy[..last].split_at_mut(self.n);
         self.system.rhs(t, x, self.p, dx);
         if !z.is_empty() {
             self.system.auxiliary_rhs(t, x, z, self.p, dz);
@@ -75,7 +87,7 @@ impl System<f64, DVector<f64>> for Rhs<'_> {
 }
 
 /// Integrates `system` at parameters `p` from the states `x0` and auxiliary values `z0` at
-/// time `t0` to `t_end`, returning samples every `dt` (the last one at `t_end`).
+/// time `t0` to `t_end`, returning samples at `t0 + k dt` up to `t_end`.
 ///
 /// ```
 /// use hb_core::{simulate, Dynamics, FrequencyKind, Parameter, SimulationOptions};
@@ -112,7 +124,8 @@ pub fn simulate(
             z0.len()
         )));
     }
-    if !(t_end > t0) || !(dt > 0.0) || !t_end.is_finite() || !t0.is_finite() {
+    let ordered = t_end.is_finite() && t0.is_finite() && t_end > t0 && dt > 0.0 && dt.is_finite();
+    if !ordered {
         return Err(HbError::InvalidInput(format!(
             "simulation span [{t0}, {t_end}] with output step {dt} is not valid"
         )));
@@ -122,9 +135,10 @@ pub fn simulate(
             "initial values must be finite".to_string(),
         ));
     }
-    let mut y0 = DVector::zeros(n + n_aux);
+    let mut y0 = DVector::zeros(n + n_aux + 1);
     y0.as_mut_slice()[..n].copy_from_slice(x0);
-    y0.as_mut_slice()[n..].copy_from_slice(z0);
+    y0.as_mut_slice()[n..n + n_aux].copy_from_slice(z0);
+    y0.as_mut_slice()[n + n_aux] = t0;
     let rhs = Rhs { system, p, n };
     // ode_solvers' dense output at the very end of the span is less accurate than inside it
     // (the last, shortened step is interpolated with the previous step length): integrate one
@@ -150,15 +164,14 @@ pub fn simulate(
     stepper
         .integrate()
         .map_err(|e| HbError::Integration(e.to_string()))?;
-    let keep = stepper
-        .x_out()
-        .iter()
-        .take_while(|&&t| t <= t_end + 1e-9 * dt)
-        .count();
-    let times = stepper.x_out()[..keep].to_vec();
+    // The dense output advances its grid by repeated addition of `dt`; the grid is relabelled
+    // `t0 + k dt` (the drift is a few ulps) and cut after the sample at `t_end`.
+    let wanted = ((t_end - t0) / dt + 1e-9).floor() as usize + 1;
+    let keep = wanted.min(stepper.x_out().len());
+    let times: Vec<f64> = (0..keep).map(|k| t0 + k as f64 * dt).collect();
     let values: Vec<Vec<f64>> = stepper.y_out()[..keep]
         .iter()
-        .map(|y| y.as_slice().to_vec())
+        .map(|y| y.as_slice()[..n + n_aux].to_vec())
         .collect();
     if let Some((s, _)) = values
         .iter()

@@ -76,7 +76,10 @@ impl HbSolution {
 
     /// The value of output `name`, if the system has it.
     pub fn output(&self, name: &str) -> Option<f64> {
-        self.outputs.iter().find(|(n, _)| n == name).map(|(_, v)| *v)
+        self.outputs
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| *v)
     }
 
     /// The index of state `name`.

@@ -1,1 +1,29 @@
-//! s
+//! # hb-systems: concrete periodic systems for hb
+//!
+//! Each system implements [`hb_core::Dynamics`] with an exact Jacobian and ships the reference
+//! data its tests use (with the source cited).
+//!
+//! | name | system | states |
+//! | --- | --- | --- |
+//! | `sleigh` | [`Sleigh`]: dissipative Chaplygin sleigh with a rotor | `u`, `w` |
+//! | `duffing` | [`Duffing`]: forced Duffing oscillator | `x`, `v` |
+//!
+//! ```
+//! use hb_core::HbProblem;
+//! use hb_systems::Sleigh;
+//!
+//! // The paper's one-harmonic balance (u even, w odd, H = 2) at A = 2, Omega = 1.
+//! let sol = HbProblem::new(&Sleigh, 2)?.solve(None)?;
+//! assert!(sol.converged());
+//! assert!((sol.orbit.mean(0) - 0.6341).abs() < 5e-5);
+//! # Ok::<(), hb_core::HbError>(())
+//! ```
+#![warn(missing_docs)]
+
+pub mod duffing;
+pub mod registry;
+pub mod sleigh;
+
+pub use duffing::Duffing;
+pub use registry::{builtin, BUILTINS};
+pub use sleigh::Sleigh;

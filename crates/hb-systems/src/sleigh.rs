@@ -1,0 +1,194 @@
+//! The dissipative Chaplygin sleigh driven by a rotor torque (Fedonyuk, Tallapragada and Wang,
+//! "Limit cycle analysis and control of the dissipative Chaplygin sleigh"), eqs. (6)-(9):
+//!
+//! ```text
+//! u' = b w^2 - (c / m) u
+//! w' = (-m b u w - c_rot w + A sin(Omega t)) / alpha,   alpha = I + I_r + m b^2
+//! ```
+//!
+//! with the kinematics (4), (5), (8) as auxiliary quantities:
+//! `theta' = w`, `x' = u cos(theta) - b w sin(theta)`, `y' = u sin(theta) + b w cos(theta)`.
+//!
+//! `c_rot` is a rotational damping that the paper's equation (7) does not have but its
+//! printed harmonic balance (13) does (with `c_rot = b^2 c`); it defaults to 0, which is what
+//! the paper's numbers satisfy. The half-period shift `t -> t + T/2` maps `(u, w)` to `(u, -w)`,
+//! so `u` carries the even harmonics and `w` the odd ones.
+
+use std::f64::consts::PI;
+
+use hb_core::{Dynamics, FrequencyKind, HarmonicSelection, JacobianEntry, Orbit, Parameter};
+
+/// Parameter indices, in the order of [`Sleigh::parameters`].
+pub mod param {
+    /// Mass `m`.
+    pub const M: usize = 0;
+    /// Distance `b` from the knife edge to the centre of mass.
+    pub const B: usize = 1;
+    /// Viscous damping `c` at the wheel.
+    pub const C: usize = 2;
+    /// Moment of inertia `I` of the sleigh.
+    pub const I: usize = 3;
+    /// Moment of inertia `I_r` of the rotor.
+    pub const I_R: usize = 4;
+    /// Torque amplitude `A`.
+    pub const A: usize = 5;
+    /// Forcing frequency `Omega`.
+    pub const OMEGA: usize = 6;
+    /// Rotational damping `c_rot`.
+    pub const C_ROT: usize = 7;
+}
+
+/// The paper's numbers, for tests and docs.
+pub mod paper {
+    /// Section 4: one-harmonic balance at `A = 2`, `Omega = 1`:
+    /// `(u_c, A_u, B_u, A_w, B_w)` = (mean u, sin_u2, cos_u2, sin_w1, cos_w1).
+    pub const HB_A2: [f64; 5] = [0.6341, 0.1103, 0.1071, 0.2069, -0.7689];
+    /// Section 4: the paper's error (14) of that prediction against its simulation.
+    pub const ERROR_A2: f64 = 8.6e-3;
+    /// Section 5.2: `v_net = 0.2` gives these `(u_c, A_u, B_u, A_w, B_w, A)`.
+    pub const TARGET_V02: [f64; 6] = [0.2106, 0.0466, 0.0208, -0.0400, 0.4571, -1.1403];
+    /// Section 5.2: the simulated `v_net` at `A = -1.1403` in the paper.
+    pub const SIMULATED_V_NET: f64 = 0.20049;
+}
+
+/// The dissipative Chaplygin sleigh with a rotor (states `u`, `w`).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Sleigh;
+
+impl Sleigh {
+    /// `alpha = I + I_r + m b^2`.
+    pub fn alpha(p: &[f64]) -> f64 {
+        p[param::I] + p[param::I_R] + p[param::M] * p[param::B] * p[param::B]
+    }
+
+    /// The net velocity (eq. 10) of a periodic orbit: the distance the centre travels over one
+    /// period divided by the period, from the heading `theta = integral of w` (mean heading 0,
+    /// which does not change the distance) and the kinematics (4)-(5), integrated spectrally
+    /// (trapezoidal rule on a fine grid, exponentially accurate for periodic integrands).
+    pub fn v_net(orbit: &Orbit, p: &[f64]) -> f64 {
+        let b = p[param::B];
+        let omega = orbit.omega();
+        let w_mean = orbit.mean(1);
+        let m = (64 * (orbit.basis().harmonics() + 1)).max(512);
+        let (mut sx, mut sy) = (0.0, 0.0);
+        for j in 0..m {
+            let tau = 2.0 * PI * j as f64 / m as f64;
+            let u = orbit.eval_tau(0, tau, 0);
+            let w = orbit.eval_tau(1, tau, 0);
+            let mut theta = w_mean * tau / omega;
+            for (k, c, s) in orbit.harmonics(1) {
+                let kf = k as f64;
+                theta += (c * (kf * tau).sin() - s * (kf * tau).cos()) / (kf * omega);
+            }
+            let (st, ct) = theta.sin_cos();
+            sx += u * ct - b * w * st;
+            sy += u * st + b * w * ct;
+        }
+        // With a drifting heading (a mean in w, possible only when w is not odd) the sums
+        // are a trapezoidal estimate of the displacement over [0, T], no longer spectral.
+        let (mx, my) = (sx / m as f64, sy / m as f64);
+        (mx * mx + my * my).sqrt()
+    }
+}
+
+impl Dynamics for Sleigh {
+    fn name(&self) -> &str {
+        "sleigh"
+    }
+
+    fn state_names(&self) -> Vec<String> {
+        vec!["u".into(), "w".into()]
+    }
+
+    fn dim(&self) -> usize {
+        2
+    }
+
+    fn parameters(&self) -> Vec<Parameter> {
+        vec![
+            Parameter::new("m", 1.0, "mass of the sleigh"),
+            Parameter::new(
+                "b",
+                1.0,
+                "distance from the knife edge to the centre of mass",
+            ),
+            Parameter::new("c", 0.5, "viscous damping at the wheel"),
+            Parameter::new("I", 1.0, "moment of inertia of the sleigh"),
+            Parameter::new("I_r", 0.5, "moment of inertia of the rotor"),
+            Parameter::new("A", 2.0, "rotor torque amplitude: torque = A sin(Omega t)"),
+            Parameter::new("Omega", 1.0, "forcing angular frequency"),
+            Parameter::new(
+                "c_rot",
+                0.0,
+                "rotational damping (b^2 c reproduces the paper's printed eq. 13)",
+            ),
+        ]
+    }
+
+    fn frequency(&self) -> FrequencyKind {
+        FrequencyKind::Parameter(param::OMEGA)
+    }
+
+    fn rhs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
+        let (u, w) = (x[0], x[1]);
+        let (m, b, c) = (p[param::M], p[param::B], p[param::C]);
+        out[0] = b * w * w - (c / m) * u;
+        out[1] = (-m * b * u * w - p[param::C_ROT] * w + p[param::A] * (p[param::OMEGA] * t).sin())
+            / Self::alpha(p);
+    }
+
+    fn jacobian_pattern(&self) -> Vec<JacobianEntry> {
+        vec![
+            JacobianEntry::constant(0, 0),
+            JacobianEntry::varying(0, 1),
+            JacobianEntry::varying(1, 0),
+            JacobianEntry::varying(1, 1),
+        ]
+    }
+
+    fn jacobian(&self, _t: f64, x: &[f64], p: &[f64], v: &mut [f64]) {
+        let (u, w) = (x[0], x[1]);
+        let (m, b, c) = (p[param::M], p[param::B], p[param::C]);
+        let alpha = Self::alpha(p);
+        v[0] = -c / m;
+        v[1] = 2.0 * b * w;
+        v[2] = -m * b * w / alpha;
+        v[3] = (-m * b * u - p[param::C_ROT]) / alpha;
+    }
+
+    fn harmonics(&self, state: usize) -> HarmonicSelection {
+        if state == 0 {
+            HarmonicSelection::Even
+        } else {
+            HarmonicSelection::Odd
+        }
+    }
+
+    fn polynomial_degree(&self) -> Option<u32> {
+        Some(2)
+    }
+
+    fn output_names(&self) -> Vec<String> {
+        vec!["v_net".into()]
+    }
+
+    fn output(&self, index: usize, orbit: &Orbit, p: &[f64]) -> f64 {
+        match index {
+            0 => Self::v_net(orbit, p),
+            _ => f64::NAN,
+        }
+    }
+
+    fn auxiliary_names(&self) -> Vec<String> {
+        vec!["theta".into(), "x".into(), "y".into()]
+    }
+
+    fn auxiliary_rhs(&self, _t: f64, x: &[f64], z: &[f64], p: &[f64], out: &mut [f64]) {
+        let (u, w) = (x[0], x[1]);
+        let b = p[param::B];
+        let (st, ct) = z[0].sin_cos();
+        out[0] = w;
+        out[1] = u * ct - b * w * st;
+        out[2] = u * st + b * w * ct;
+    }
+}
