@@ -177,6 +177,22 @@ impl SpectralBasis {
         self.len == 0
     }
 
+    /// Writes `D x`, the derivative with respect to `tau` of the coefficients `x`, into `out`:
+    /// `cos_k <- k sin_k`, `sin_k <- -k cos_k`, `mean <- 0`.
+    pub fn differentiate(&self, x: &[f64], out: &mut [f64]) {
+        for sb in &self.states {
+            if sb.has_mean {
+                out[sb.offset] = 0.0;
+            }
+            for (m, &k) in sb.harmonics.iter().enumerate() {
+                let a = sb.offset + sb.cos_index(m);
+                let kf = k as f64;
+                out[a] = kf * x[a + 1];
+                out[a + 1] = -kf * x[a];
+            }
+        }
+    }
+
     /// The normalised times `tau_j = 2 pi j / N` of the samples.
     pub fn tau(&self, j: usize) -> f64 {
         2.0 * std::f64::consts::PI * j as f64 / self.samples as f64

@@ -13,12 +13,15 @@
 //! See docs/method.md in the repository for the mathematics in the notation of the code.
 #![warn(missing_docs)]
 
+pub mod autonomous;
 pub mod balance;
 pub mod basis;
 pub mod check;
 pub mod collocation;
+pub mod continuation;
 pub mod dynamics;
 pub mod error;
+pub mod extended;
 pub mod jacobian;
 pub mod linear;
 pub mod measure;
@@ -27,11 +30,17 @@ pub mod orbit;
 pub mod pattern;
 pub mod problem;
 pub mod selection;
+pub mod shooting;
 pub mod simulate;
 pub mod solve;
+pub mod stability;
+pub mod warmstart;
 
 pub use balance::Balance;
 pub use basis::{Coefficient, SpectralBasis, StateBasis};
+pub use continuation::{
+    continuation, Branch, BranchEnd, BranchPoint, ContinuationOptions, Event, EventKind,
+};
 pub use dynamics::{Dynamics, FrequencyKind, JacobianEntry, Parameter};
 pub use error::HbError;
 pub use linear::LinearSolverKind;
@@ -42,3 +51,4 @@ pub use problem::HbProblem;
 pub use selection::HarmonicSelection;
 pub use simulate::{simulate, SimulationOptions, Trajectory};
 pub use solve::{ForcedBalance, HbSolution};
+pub use stability::{hill_stability, Stability};

@@ -147,6 +147,15 @@ impl Newton {
         &self.options
     }
 
+    /// Factors the matrix with `values` (in the pattern's order) and solves `A z = rhs` in
+    /// place, with the solver and buffers of this Newton instance (e.g. for tangents).
+    pub fn solve_linear(&mut self, values: &[f64], rhs: &mut [f64]) -> Result<(), HbError> {
+        self.solver
+            .factor(values)
+            .and_then(|_| self.solver.solve_in_place(rhs))
+            .map_err(|_| HbError::SingularJacobian { iteration: 0 })
+    }
+
     /// Solves `R(x) = 0` from the guess in `x`, leaving the last iterate in `x`.
     ///
     /// A non-finite residual at the starting point is an error; elsewhere it makes the line

@@ -25,6 +25,7 @@ pub struct HbProblem<'a> {
     harmonics: usize,
     samples: Option<usize>,
     basis: SpectralBasis,
+    frequency_guess: Option<f64>,
     /// Options of Newton's method.
     pub newton: NewtonOptions,
 }
@@ -45,6 +46,7 @@ impl<'a> HbProblem<'a> {
             harmonics,
             samples: None,
             basis,
+            frequency_guess: None,
             newton: NewtonOptions::default(),
         })
     }
@@ -92,6 +94,27 @@ impl<'a> HbProblem<'a> {
         let i = self.state_index(state)?;
         self.selections[i] = selection;
         self.rebuild()
+    }
+
+    /// Sets the first guess of the base angular frequency of an autonomous system.
+    pub fn with_frequency_guess(mut self, omega: f64) -> Result<Self, HbError> {
+        if !(omega.is_finite() && omega > 0.0) {
+            return Err(HbError::InvalidInput(format!(
+                "the frequency guess must be positive and finite, got {omega}"
+            )));
+        }
+        self.frequency_guess = Some(omega);
+        Ok(self)
+    }
+
+    /// The first guess of the base angular frequency of an autonomous system, if set.
+    pub fn frequency_guess(&self) -> Option<f64> {
+        self.frequency_guess
+    }
+
+    /// Whether the base frequency is an unknown (a self-excited system).
+    pub fn is_autonomous(&self) -> bool {
+        matches!(self.system.frequency(), FrequencyKind::Autonomous)
     }
 
     /// Replaces Newton's options.

@@ -1,5 +1,6 @@
 //! Solving a forced harmonic-balance problem: Newton on `R(X) = 0` at fixed frequency.
 
+use crate::autonomous::AutonomousBalance;
 use crate::balance::Balance;
 use crate::basis::SpectralBasis;
 use crate::error::HbError;
@@ -114,6 +115,9 @@ impl HbProblem<'_> {
     /// # Ok::<(), hb_core::HbError>(())
     /// ```
     pub fn solve(&self, guess: Option<&[f64]>) -> Result<HbSolution, HbError> {
+        if self.is_autonomous() {
+            return self.solve_autonomous(guess);
+        }
         let mut sys = ForcedBalance::new(self)?;
         let mut x = match guess {
             Some(g) if g.len() != self.basis().len() => {
@@ -129,6 +133,50 @@ impl HbProblem<'_> {
         let mut newton = Newton::new(sys.pattern(), self.newton.clone())?;
         let report = newton.solve(&mut sys, &mut x)?;
         Ok(self.solution(x, sys.omega, report))
+    }
+
+    /// The autonomous solve: unknowns `(X, omega)` with the phase condition of
+    /// [`crate::autonomous`]. From `guess` and [`HbProblem::frequency_guess`] when both are
+    /// given; otherwise, or when Newton fails from them, from
+    /// [`crate::warmstart::guess_from_simulation`].
+    fn solve_autonomous(&self, guess: Option<&[f64]>) -> Result<HbSolution, HbError> {
+        let m = self.basis().len();
+        let attempt = |x0: &[f64], omega0: f64| -> Result<HbSolution, HbError> {
+            let bal = Balance::new(self.system(), self.basis().clone())?;
+            let mut sys = AutonomousBalance::new(bal, self.parameters().to_vec(), x0)?;
+            let mut y = x0.to_vec();
+            y.push(omega0);
+            let mut newton = Newton::new(sys.pattern(), self.newton.clone())?;
+            let report = newton.solve(&mut sys, &mut y)?;
+            let omega = y[m];
+            y.truncate(m);
+            Ok(self.solution(y, omega, report))
+        };
+        if let (Some(g), Some(w)) = (guess, self.frequency_guess()) {
+            if g.len() != m {
+                return Err(HbError::InvalidInput(format!(
+                    "the guess has {} coefficients, the basis {m}",
+                    g.len()
+                )));
+            }
+            if let Ok(sol) = attempt(g, w) {
+                if sol.converged() {
+                    return Ok(sol);
+                }
+            }
+        }
+        let x0 = vec![0.1; self.system().dim()];
+        let hint = self
+            .frequency_guess()
+            .map(|w| 2.0 * std::f64::consts::PI / w);
+        let (g, w) = crate::warmstart::guess_from_simulation(
+            self.system(),
+            self.parameters(),
+            &x0,
+            self.basis(),
+            hint,
+        )?;
+        attempt(&g, w)
     }
 
     /// Packs coefficients, frequency and a report into an [`HbSolution`], evaluating outputs.

@@ -1,6 +1,9 @@
 //! The forced, damped Duffing oscillator
-//! `x'' + 2 zeta x' + x + gamma x^3 = F cos(Omega t)`, as the first-order system
-//! `x' = v`, `v' = -2 zeta v - x - gamma x^3 + F cos(Omega t)`.
+//! `x'' + 2 zeta x' + alpha x + gamma x^3 = F cos(Omega t)`, as the first-order system
+//! `x' = v`, `v' = -2 zeta v - alpha x - gamma x^3 + F cos(Omega t)`.
+//!
+//! `alpha = 1` (the default) is the classical hardening oscillator; `alpha = -1, gamma = 1` is
+//! the two-well (Ueda-Holmes) oscillator, whose in-well orbits period-double as `F` grows.
 
 use hb_core::{Dynamics, FrequencyKind, JacobianEntry, Parameter};
 
@@ -14,6 +17,8 @@ pub mod param {
     pub const F: usize = 2;
     /// Forcing frequency `Omega`.
     pub const OMEGA: usize = 3;
+    /// Linear stiffness `alpha`.
+    pub const ALPHA: usize = 4;
 }
 
 /// The forced Duffing oscillator (states `x`, `v`).
@@ -39,6 +44,11 @@ impl Dynamics for Duffing {
             Parameter::new("gamma", 0.1, "cubic stiffness"),
             Parameter::new("F", 0.5, "forcing amplitude: force = F cos(Omega t)"),
             Parameter::new("Omega", 1.0, "forcing angular frequency"),
+            Parameter::new(
+                "alpha",
+                1.0,
+                "linear stiffness (-1 with gamma = 1: two-well)",
+            ),
         ]
     }
 
@@ -49,7 +59,7 @@ impl Dynamics for Duffing {
     fn rhs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
         let (q, v) = (x[0], x[1]);
         out[0] = v;
-        out[1] = -2.0 * p[param::ZETA] * v - q - p[param::GAMMA] * q * q * q
+        out[1] = -2.0 * p[param::ZETA] * v - p[param::ALPHA] * q - p[param::GAMMA] * q * q * q
             + p[param::F] * (p[param::OMEGA] * t).cos();
     }
 
@@ -63,7 +73,7 @@ impl Dynamics for Duffing {
 
     fn jacobian(&self, _t: f64, x: &[f64], p: &[f64], v: &mut [f64]) {
         v[0] = 1.0;
-        v[1] = -1.0 - 3.0 * p[param::GAMMA] * x[0] * x[0];
+        v[1] = -p[param::ALPHA] - 3.0 * p[param::GAMMA] * x[0] * x[0];
         v[2] = -2.0 * p[param::ZETA];
     }
 

@@ -7,6 +7,7 @@
 //! | --- | --- | --- |
 //! | `sleigh` | [`Sleigh`]: dissipative Chaplygin sleigh with a rotor | `u`, `w` |
 //! | `duffing` | [`Duffing`]: forced Duffing oscillator | `x`, `v` |
+//! | `van_der_pol` | [`VanDerPol`]: self-excited Van der Pol oscillator | `x`, `v` |
 //!
 //! ```
 //! use hb_core::HbProblem;
@@ -23,7 +24,9 @@
 pub mod duffing;
 pub mod registry;
 pub mod sleigh;
+pub mod van_der_pol;
 
 pub use duffing::Duffing;
 pub use registry::{builtin, BUILTINS};
 pub use sleigh::Sleigh;
+pub use van_der_pol::VanDerPol;

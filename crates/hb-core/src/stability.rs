@@ -1,0 +1,175 @@
+//! Stability of a periodic solution by Hill's method.
+//!
+//! A perturbation `y = e^{lambda t} q(t)` of the orbit, `q` periodic, solves
+//! `lambda q + q' = J(t) q`. Expanded on the full real Fourier basis (every state, every
+//! `k <= H`, whatever selection the orbit was computed with), `q' - J q` is exactly the HB
+//! Jacobian `dR/dX`, so the Floquet exponents are eigenvalues of the Hill matrix `-dR/dX`.
+//! Each exponent appears `2H + 1` times, shifted by `i k omega`; only the members whose
+//! eigenvectors are concentrated on the lowest harmonics are accurate in the truncation.
+//!
+//! # Sorting rule
+//! For each eigenvector, written as complex exponentials `sum_k c_k e^{i k tau}`, the signed
+//! centroid `sum_k k |c_k|^2 / sum_k |c_k|^2` is computed; eigenvalues are ranked by its
+//! modulus (most central first, after Lazarus and Thomas, C. R. Mecanique 338, 2010). Walking
+//! that ranking, an eigenvalue is taken unless its multiplier `mu = e^{lambda T}` equals one
+//! already taken (the same exponent shifted by `i omega`, which happens for real negative
+//! multipliers, whose two most central members are `rho +- i omega / 2`); if that leaves fewer
+//! than `n`, the best remaining ones fill up. For autonomous orbits the multiplier nearest 1 is
+//! the trivial one (the phase shift along the orbit) and is reported but not judged.
+
+use faer::linalg::solvers::Eigen;
+use faer::Mat;
+use num_complex::Complex64;
+
+use crate::balance::Balance;
+use crate::basis::{Coefficient, SpectralBasis};
+use crate::dynamics::{Dynamics, FrequencyKind};
+use crate::error::HbError;
+use crate::orbit::Orbit;
+use crate::selection::HarmonicSelection;
+
+/// The stability verdict of one periodic solution.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stability {
+    /// Whether every (non-trivial) multiplier lies inside the unit circle (`|mu| < 1 + 1e-6`).
+    pub stable: bool,
+    /// The `n` Floquet multipliers, sorted by descending modulus.
+    pub multipliers: Vec<Complex64>,
+    /// The corresponding Floquet exponents (`mu = e^{lambda T}`), imaginary parts in
+    /// `(-omega/2, omega/2]`.
+    pub exponents: Vec<Complex64>,
+    /// For autonomous orbits, the index in `multipliers` of the trivial multiplier 1.
+    pub trivial: Option<usize>,
+    /// How many (non-trivial) multipliers lie outside the unit circle.
+    pub unstable: usize,
+}
+
+/// Tolerance on `|mu| - 1` for calling a multiplier unstable.
+pub const UNIT_CIRCLE_TOLERANCE: f64 = 1e-6;
+
+/// Hill's method on `orbit` of `system` at parameters `p`.
+pub fn hill_stability(
+    system: &dyn Dynamics,
+    orbit: &Orbit,
+    p: &[f64],
+) -> Result<Stability, HbError> {
+    let n = system.dim();
+    let h = orbit.basis().harmonics();
+    let omega = orbit.omega();
+    let full_sel = vec![HarmonicSelection::All; n];
+    let samples = orbit
+        .basis()
+        .samples()
+        .max(crate::basis::default_samples(h, system.polynomial_degree()));
+    let full = SpectralBasis::new(h, &full_sel, system.polynomial_degree(), Some(samples))?;
+    let x = embed(orbit, &full);
+    let mut bal = Balance::new(system, full.clone())?;
+    let mut values = vec![0.0; bal.pattern().nnz()];
+    bal.jacobian(&x, omega, p, &mut values)?;
+    let m = full.len();
+    let dense = bal.pattern().to_dense(&values);
+    let hill = Mat::<f64>::from_fn(m, m, |i, j| -dense[i * m + j]);
+    let eig = Eigen::new_from_real(hill.as_ref())
+        .map_err(|e| HbError::InvalidInput(format!("Hill eigenproblem failed: {e:?}")))?;
+    let (vals, vecs) = (eig.S(), eig.U());
+    let period = orbit.period();
+    // Rank by the modulus of the signed spectral centroid of each eigenvector.
+    let mut ranked: Vec<(f64, Complex64)> = (0..m)
+        .map(|c| {
+            let mut num = 0.0;
+            let mut den = 0.0;
+            for sb in full.states() {
+                for a in 0..sb.len() {
+                    if let Coefficient::Mean = sb.describe(a) {
+                        den += vecs[(sb.offset + a, c)].norm_sqr();
+                    }
+                }
+                for (q, &k) in sb.harmonics.iter().enumerate() {
+                    let a = sb.offset + sb.cos_index(q);
+                    let (cc, ss) = (vecs[(a, c)], vecs[(a + 1, c)]);
+                    let i = Complex64::new(0.0, 1.0);
+                    let plus = (cc - i * ss).norm_sqr() / 4.0;
+                    let minus = (cc + i * ss).norm_sqr() / 4.0;
+                    num += k as f64 * (plus - minus);
+                    den += plus + minus;
+                }
+            }
+            let centroid = if den > 0.0 { num / den } else { f64::INFINITY };
+            let lam = vals[c];
+            (centroid.abs(), Complex64::new(lam.re, lam.im))
+        })
+        .collect();
+    ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mu_of = |l: Complex64| (l * period).exp();
+    let mut chosen: Vec<Complex64> = Vec::with_capacity(n);
+    let mut used = vec![false; ranked.len()];
+    for (r, &(_, lam)) in ranked.iter().enumerate() {
+        if chosen.len() == n {
+            break;
+        }
+        let mu = mu_of(lam);
+        let dup = chosen
+            .iter()
+            .any(|&c| (mu_of(c) - mu).norm() <= 1e-6 * (1.0 + mu.norm()));
+        if !dup {
+            chosen.push(lam);
+            used[r] = true;
+        }
+    }
+    for (r, &(_, lam)) in ranked.iter().enumerate() {
+        if chosen.len() == n {
+            break;
+        }
+        if !used[r] {
+            chosen.push(lam);
+        }
+    }
+    // Principal exponents: imaginary parts folded into (-omega/2, omega/2].
+    let exponents: Vec<Complex64> = chosen
+        .iter()
+        .map(|l| {
+            let k = ((l.im / omega) + 0.5).ceil() - 1.0;
+            Complex64::new(l.re, l.im - k * omega)
+        })
+        .collect();
+    let mut pairs: Vec<(Complex64, Complex64)> = exponents.iter().map(|&l| (mu_of(l), l)).collect();
+    pairs.sort_by(|a, b| b.0.norm().total_cmp(&a.0.norm()));
+    let multipliers: Vec<Complex64> = pairs.iter().map(|p| p.0).collect();
+    let exponents: Vec<Complex64> = pairs.iter().map(|p| p.1).collect();
+    let trivial = match system.frequency() {
+        FrequencyKind::Autonomous => multipliers
+            .iter()
+            .enumerate()
+            .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
+            .map(|(i, _)| i),
+        FrequencyKind::Parameter(_) => None,
+    };
+    let unstable = multipliers
+        .iter()
+        .enumerate()
+        .filter(|(i, mu)| Some(*i) != trivial && mu.norm() > 1.0 + UNIT_CIRCLE_TOLERANCE)
+        .count();
+    Ok(Stability {
+        stable: unstable == 0,
+        multipliers,
+        exponents,
+        trivial,
+        unstable,
+    })
+}
+
+/// The orbit's coefficients in `full` (a basis with the same `H` keeping at least the orbit's
+/// harmonics), zero where the orbit keeps nothing.
+pub fn embed(orbit: &Orbit, full: &SpectralBasis) -> Vec<f64> {
+    let mut x = vec![0.0; full.len()];
+    let src = orbit.basis();
+    for (i, (sb, fb)) in src.states().iter().zip(full.states()).enumerate() {
+        let _ = i;
+        for a in 0..sb.len() {
+            if let Some(b) = fb.index(sb.describe(a)) {
+                x[fb.offset + b] = orbit.coefficients()[sb.offset + a];
+            }
+        }
+    }
+    x
+}

@@ -1,0 +1,104 @@
+//! A first guess from the time domain: integrate until the motion is periodic, measure the
+//! period, and project the last period onto the basis.
+//!
+//! Used when an autonomous system comes without a frequency guess (or Newton fails from it),
+//! so that e.g. Van der Pol at `mu = 10` solves from its spec alone.
+
+use std::f64::consts::PI;
+
+use crate::basis::SpectralBasis;
+use crate::collocation::Collocation;
+use crate::dynamics::Dynamics;
+use crate::error::HbError;
+use crate::simulate::{simulate, SimulationOptions};
+
+/// Upward crossings of component 0 through `level` in `samples`, as interpolated times.
+fn crossings(times: &[f64], values: &[Vec<f64>], level: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    for k in 1..values.len() {
+        let (a, b) = (values[k - 1][0] - level, values[k][0] - level);
+        if a < 0.0 && b >= 0.0 {
+            let s = a / (a - b);
+            out.push(times[k - 1] + s * (times[k] - times[k - 1]));
+        }
+    }
+    out
+}
+
+/// Integrates `system` from `x0` until three successive periods of state 0 agree to `1e-4`
+/// relative (doubling the span up to a cap), then returns the coefficients of one period
+/// projected on `basis` and the angular frequency `2 pi / T`.
+///
+/// `period_hint` sets the initial span (60 periods); without it, 300 time units.
+pub fn guess_from_simulation(
+    system: &dyn Dynamics,
+    p: &[f64],
+    x0: &[f64],
+    basis: &SpectralBasis,
+    period_hint: Option<f64>,
+) -> Result<(Vec<f64>, f64), HbError> {
+    let n = system.dim();
+    let n_aux = system.auxiliary_names().len();
+    let opts = SimulationOptions {
+        rtol: 1e-9,
+        atol: 1e-9,
+        ..SimulationOptions::default()
+    };
+    let mut span = period_hint.map_or(300.0, |t| 60.0 * t);
+    let mut start = x0.to_vec();
+    for _attempt in 0..5 {
+        let dt = period_hint.map_or(0.02, |t| t / 200.0).min(span / 2000.0);
+        let traj = simulate(system, p, &start, &vec![0.0; n_aux], 0.0, span, dt, &opts)?;
+        let half = traj.values.len() / 2;
+        let tail = &traj.values[half..];
+        let mean = tail.iter().map(|v| v[0]).sum::<f64>() / tail.len() as f64;
+        let cross = crossings(&traj.times[half..], tail, mean);
+        if cross.len() >= 4 {
+            let k = cross.len();
+            let periods = [
+                cross[k - 1] - cross[k - 2],
+                cross[k - 2] - cross[k - 3],
+                cross[k - 3] - cross[k - 4],
+            ];
+            let t = periods[0];
+            let spread = periods.iter().map(|q| (q - t).abs()).fold(0.0, f64::max);
+            if t > 0.0 && spread <= 1e-4 * t {
+                // One more period from the final state, sampled on the basis' grid.
+                let last = traj
+                    .last()
+                    .ok_or_else(|| HbError::Integration("empty trajectory".into()))?;
+                let ns = basis.samples();
+                let one = simulate(
+                    system,
+                    p,
+                    &last[..n],
+                    &vec![0.0; n_aux],
+                    0.0,
+                    t,
+                    t / ns as f64,
+                    &opts,
+                )?;
+                if one.values.len() < ns {
+                    return Err(HbError::Integration(
+                        "too few samples over one period".into(),
+                    ));
+                }
+                let mut col = Collocation::new(ns);
+                let mut x = vec![0.0; basis.len()];
+                for (i, sb) in basis.states().iter().enumerate() {
+                    let samples: Vec<f64> = one.values[..ns].iter().map(|v| v[i]).collect();
+                    col.to_coeffs(sb, &samples, &mut x[sb.offset..sb.offset + sb.len()]);
+                }
+                return Ok((x, 2.0 * PI / t));
+            }
+        }
+        if let Some(last) = traj.last() {
+            start = last[..n].to_vec();
+        }
+        span *= 2.0;
+    }
+    Err(HbError::Integration(
+        "the time integration did not settle on a periodic motion: give [frequency] guess"
+            .to_string(),
+    ))
+}

@@ -1,0 +1,266 @@
+//! Continuation and stability against independent time-domain references: the Duffing
+//! frequency-response curve through its folds, Hill multipliers against monodromy matrices,
+//! and a period doubling of the two-well Duffing oscillator checked by simulation.
+
+use hb::shooting::{monodromy, shoot_forced, ShootingOptions};
+use hb::systems::{Duffing, VanDerPol};
+use hb::{
+    continuation, hill_stability, simulate, ContinuationOptions, Dynamics, EventKind, HbProblem,
+    SimulationOptions,
+};
+use num_complex::Complex64;
+
+const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
+
+fn duffing_p(omega: f64) -> Vec<f64> {
+    vec![0.05, 0.1, 0.5, omega, 1.0]
+}
+
+/// The fold frequency by shooting: unknowns (x0, v0, Omega) with phi_T(x0) = x0 and
+/// det(M - I) = 0, Newton with a finite-difference Jacobian, from a starting guess.
+fn shooting_fold(x0: [f64; 2], omega0: f64) -> f64 {
+    let opts = SimulationOptions::default();
+    let g = |z: &[f64; 3]| -> [f64; 3] {
+        let t = TWO_PI / z[2];
+        let m = monodromy(&Duffing, &duffing_p(z[2]), &z[..2], 0.0, t, &opts).unwrap();
+        let a = [
+            m.entry(0, 0) - 1.0,
+            m.entry(0, 1),
+            m.entry(1, 0),
+            m.entry(1, 1) - 1.0,
+        ];
+        [
+            m.end_state[0] - z[0],
+            m.end_state[1] - z[1],
+            a[0] * a[3] - a[1] * a[2],
+        ]
+    };
+    let mut z = [x0[0], x0[1], omega0];
+    for _ in 0..30 {
+        let r = g(&z);
+        if r.iter().map(|v| v.abs()).fold(0.0, f64::max) < 1e-12 {
+            break;
+        }
+        let mut jac = [[0.0; 3]; 3];
+        for j in 0..3 {
+            let h = 1e-7 * (1.0 + z[j].abs());
+            let (mut zp, mut zm) = (z, z);
+            zp[j] += h;
+            zm[j] -= h;
+            let (rp, rm) = (g(&zp), g(&zm));
+            for i in 0..3 {
+                jac[i][j] = (rp[i] - rm[i]) / (2.0 * h);
+            }
+        }
+        let mat = faer::Mat::from_fn(3, 3, |i, j| jac[i][j]);
+        let rhs = faer::Mat::from_fn(3, 1, |i, _| -r[i]);
+        let dz = faer::linalg::solvers::Solve::solve(&mat.partial_piv_lu(), &rhs);
+        for i in 0..3 {
+            z[i] += dz[(i, 0)];
+        }
+    }
+    z[2]
+}
+
+#[test]
+fn duffing_response_curve_passes_both_folds() {
+    let problem = HbProblem::new(&Duffing, 7)
+        .unwrap()
+        .with_parameter("Omega", 0.5)
+        .unwrap();
+    let branch = continuation(
+        &problem,
+        &ContinuationOptions::new("Omega", 0.5, 2.5),
+        None,
+        &mut |_| true,
+    )
+    .unwrap();
+    assert_eq!(branch.end, hb::BranchEnd::ReachedEnd);
+    let folds: Vec<_> = branch
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::Fold)
+        .collect();
+    assert_eq!(folds.len(), 2, "{:?}", branch.events);
+    // Between the folds, three solutions coexist, the middle one unstable.
+    let omega = 1.3;
+    let mut crossings = Vec::new();
+    for w in branch.points.windows(2) {
+        if (w[0].parameter - omega) * (w[1].parameter - omega) <= 0.0 {
+            let amp = |p: &hb::BranchPoint| {
+                (p.coefficients[1].powi(2) + p.coefficients[2].powi(2)).sqrt()
+            };
+            crossings.push((
+                amp(&w[0]),
+                w[0].stability.as_ref().unwrap().stable && w[1].stability.as_ref().unwrap().stable,
+            ));
+        }
+    }
+    assert_eq!(crossings.len(), 3, "{crossings:?}");
+    let mut by_amp = crossings.clone();
+    by_amp.sort_by(|a, b| a.0.total_cmp(&b.0));
+    assert!(by_amp[0].1 && !by_amp[1].1 && by_amp[2].1, "{by_amp:?}");
+    // Fold frequencies against shooting with det(M - I) = 0.
+    for fold in folds {
+        let b = hb::Orbit::new(
+            problem.basis().clone(),
+            fold.coefficients.clone(),
+            fold.omega,
+        );
+        let x0 = [b.eval(0, 0.0, 0), b.eval(1, 0.0, 0)];
+        let reference = shooting_fold(x0, fold.parameter);
+        assert!(
+            (fold.parameter - reference).abs() < 1e-6,
+            "HB fold {} vs shooting {reference}",
+            fold.parameter
+        );
+    }
+}
+
+/// Hill multipliers of an HB orbit against the monodromy matrix of a shooting run from it.
+fn compare_with_monodromy(system: &dyn Dynamics, problem: &HbProblem, tol: f64) {
+    let sol = problem.solve(None).unwrap();
+    assert!(sol.converged());
+    let st = hill_stability(system, &sol.orbit, &sol.parameters).unwrap();
+    let x0: Vec<f64> = (0..system.dim())
+        .map(|i| sol.orbit.eval(i, 0.0, 0))
+        .collect();
+    let m = monodromy(
+        system,
+        &sol.parameters,
+        &x0,
+        0.0,
+        sol.orbit.period(),
+        &SimulationOptions::default(),
+    )
+    .unwrap();
+    let mut a: Vec<Complex64> = st.multipliers.clone();
+    let mut b: Vec<Complex64> = m.multipliers.clone();
+    let key = |c: &Complex64| (c.norm(), c.im);
+    a.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
+    b.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
+    for (x, y) in a.iter().zip(&b) {
+        assert!(
+            (x - y).norm() < tol,
+            "{}: Hill {a:?} vs monodromy {b:?}",
+            system.name()
+        );
+    }
+}
+
+#[test]
+fn hill_multipliers_agree_with_monodromy() {
+    for omega in [0.8, 1.0, 1.3, 2.0] {
+        let p = HbProblem::new(&Duffing, 15)
+            .unwrap()
+            .with_parameter("Omega", omega)
+            .unwrap();
+        compare_with_monodromy(&Duffing, &p, 1e-6);
+    }
+    for mu in [0.5, 1.0, 2.0] {
+        let p = HbProblem::new(&VanDerPol, 61)
+            .unwrap()
+            .with_parameter("mu", mu)
+            .unwrap();
+        compare_with_monodromy(&VanDerPol, &p, 1e-6);
+    }
+}
+
+/// The two-well Duffing x'' + 0.3 x' - x + x^3 = F cos(1.2 t), an orbit in the right well.
+fn two_well(h: usize) -> HbProblem<'static> {
+    HbProblem::new(&Duffing, h)
+        .unwrap()
+        .with_parameter("alpha", -1.0)
+        .unwrap()
+        .with_parameter("gamma", 1.0)
+        .unwrap()
+        .with_parameter("zeta", 0.15)
+        .unwrap()
+        .with_parameter("Omega", 1.2)
+        .unwrap()
+}
+
+#[test]
+fn two_well_duffing_period_doubles_as_simulation_shows() {
+    let problem = two_well(15);
+    let mut guess = vec![0.0; problem.basis().len()];
+    guess[0] = 1.0; // in the right well
+    let opts = ContinuationOptions {
+        step: Some(0.005),
+        ..ContinuationOptions::new("F", 0.05, 0.45)
+    };
+    let branch = continuation(&problem, &opts, Some(&guess), &mut |_| true).unwrap();
+    let pd: Vec<_> = branch
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::PeriodDoubling)
+        .collect();
+    assert_eq!(pd.len(), 1, "{:?}", branch.events);
+    let f_pd = pd[0].parameter;
+    let mu = pd[0].multiplier.unwrap();
+    assert!((mu + 1.0).norm() < 1e-4, "critical multiplier {mu}");
+
+    // Shooting on either side: one multiplier crosses -1 at f_pd.
+    let period = TWO_PI / 1.2;
+    let crossing = |f: f64| {
+        let p = vec![0.15, 1.0, f, 1.2, -1.0];
+        let sol = two_well(15)
+            .with_parameter("F", f)
+            .unwrap()
+            .solve(Some(&pd[0].coefficients))
+            .unwrap();
+        let x0: Vec<f64> = (0..2).map(|i| sol.orbit.eval(i, 0.0, 0)).collect();
+        let r = shoot_forced(&Duffing, &p, &x0, period, &ShootingOptions::default()).unwrap();
+        (
+            r.monodromy
+                .multipliers
+                .iter()
+                .map(|m| m.re)
+                .fold(f64::INFINITY, f64::min),
+            r.x0,
+        )
+    };
+    let (below, _) = crossing(f_pd - 1e-4);
+    let (above, x_above) = crossing(f_pd + 1e-4);
+    assert!(
+        below > -1.0 && above < -1.0,
+        "min multiplier {below} below, {above} above"
+    );
+
+    // Simulation: past the period doubling, a perturbed period-1 orbit settles on a motion of
+    // twice the period.
+    let f = f_pd + 0.02;
+    let p = vec![0.15, 1.0, f, 1.2, -1.0];
+    let sol = two_well(15)
+        .with_parameter("F", f)
+        .unwrap()
+        .solve(Some(&pd[0].coefficients))
+        .unwrap();
+    let x0 = [sol.orbit.eval(0, 0.0, 0) + 1e-3, sol.orbit.eval(1, 0.0, 0)];
+    let _ = x_above;
+    let traj = simulate(
+        &Duffing,
+        &p,
+        &x0,
+        &[],
+        0.0,
+        400.0 * period,
+        period,
+        &SimulationOptions::default(),
+    )
+    .unwrap();
+    let n = traj.values.len();
+    let x = |k: usize| traj.values[n - 1 - k][0];
+    assert!(
+        (x(0) - x(1)).abs() > 1e-3,
+        "still period 1: {} {}",
+        x(0),
+        x(1)
+    );
+    assert!(
+        (x(0) - x(2)).abs() < 1e-8,
+        "not period 2: {} {}",
+        x(0),
+        x(2)
+    );
+}

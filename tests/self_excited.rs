@@ -1,0 +1,96 @@
+//! Van der Pol limit cycles by HB against the literature (mu = 1) and against shooting
+//! computed here (mu = 2, 5), and the H each needs for 1e-6 relative accuracy.
+
+use hb::shooting::{shoot_autonomous, ShootingOptions};
+use hb::systems::van_der_pol::{VanDerPol, AMPLITUDE_MU1, PERIOD_MU1};
+use hb::{hill_stability, HbProblem};
+
+fn hb_period_amplitude(mu: f64, h: usize) -> (f64, f64) {
+    let sol = HbProblem::new(&VanDerPol, h)
+        .unwrap()
+        .with_parameter("mu", mu)
+        .unwrap()
+        .solve(None)
+        .unwrap();
+    assert!(sol.converged(), "mu = {mu}, H = {h}: {:?}", sol.report);
+    (sol.orbit.period(), sol.orbit.extremes(0).1)
+}
+
+#[test]
+fn mu_1_matches_the_literature() {
+    // H = 25 (odd harmonics up to 25, 26 unknowns + omega).
+    let (t, a) = hb_period_amplitude(1.0, 25);
+    assert!((t / PERIOD_MU1 - 1.0).abs() < 1e-6, "T = {t}");
+    assert!((a / AMPLITUDE_MU1 - 1.0).abs() < 1e-6, "amplitude = {a}");
+}
+
+/// Shooting from a rough guess, stepping mu up from 1 with a secant predictor.
+fn shooting_reference(mu_end: f64) -> (f64, f64) {
+    let opts = ShootingOptions::default();
+    let mut x = vec![2.0086, 0.0];
+    let mut t = 6.6633;
+    let (mut prev_x, mut prev_t) = (x.clone(), t);
+    let mut mu = 1.0;
+    let mut first = true;
+    while mu < mu_end + 1e-9 {
+        let (gx, gt) = if first {
+            (x.clone(), t)
+        } else {
+            (
+                x.iter().zip(&prev_x).map(|(a, b)| 2.0 * a - b).collect(),
+                2.0 * t - prev_t,
+            )
+        };
+        let r = shoot_autonomous(&VanDerPol, &[mu], &gx, gt, 0, &opts).unwrap();
+        prev_x = std::mem::replace(&mut x, r.x0);
+        prev_t = std::mem::replace(&mut t, r.period);
+        first = false;
+        mu += 0.25;
+    }
+    // Phase state 0: x' = v = 0 at t = 0, so x0 is the extremum of x, the amplitude.
+    (t, x[0].abs())
+}
+
+#[test]
+fn mu_2_and_5_match_shooting() {
+    for (mu, h) in [(2.0, 41), (5.0, 121)] {
+        let (ts, as_) = shooting_reference(mu);
+        let (t, a) = hb_period_amplitude(mu, h);
+        assert!(
+            (t / ts - 1.0).abs() < 1e-6,
+            "mu = {mu}: HB T = {t}, shooting {ts}"
+        );
+        assert!(
+            (a / as_ - 1.0).abs() < 1e-6,
+            "mu = {mu}: HB amplitude {a}, shooting {as_}"
+        );
+    }
+}
+
+#[test]
+fn the_trivial_multiplier_is_recognised() {
+    let sol = HbProblem::new(&VanDerPol, 25).unwrap().solve(None).unwrap();
+    let st = hill_stability(&VanDerPol, &sol.orbit, &sol.parameters).unwrap();
+    let i = st.trivial.unwrap();
+    assert!((st.multipliers[i] - 1.0).norm() < 1e-8, "{st:?}");
+    assert!(st.stable);
+    assert_eq!(st.unstable, 0);
+}
+
+#[test]
+fn mu_10_solves_from_the_spec_alone() {
+    // No guess at all: the solve starts from a short time integration.
+    let sol = HbProblem::new(&VanDerPol, 151)
+        .unwrap()
+        .with_parameter("mu", 10.0)
+        .unwrap()
+        .solve(None)
+        .unwrap();
+    assert!(sol.converged(), "{:?}", sol.report);
+    // Literature (e.g. Strogatz 7.5; relaxation asymptotics): T(10) = 19.08.
+    assert!(
+        (sol.orbit.period() - 19.08).abs() < 0.01,
+        "T = {}",
+        sol.orbit.period()
+    );
+}
