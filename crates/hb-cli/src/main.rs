@@ -1,1 +1,26 @@
-fn main(){}
+//! `hb`: harmonic balance from TOML system specs. See docs/CLI.md (the contract) and
+//! `hb --help`.
+
+mod cli;
+mod commands;
+mod error;
+mod load;
+mod output;
+mod source;
+mod spec;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+fn main() -> ExitCode {
+    // clap prints help/version (exit 0) and usage errors (exit 2) itself.
+    let cli = cli::Cli::parse();
+    match commands::run(&cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

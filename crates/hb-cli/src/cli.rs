@@ -1,0 +1,176 @@
+//! The command line (clap derive): subcommands and flags of docs/CLI.md.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+/// `hb`: periodic steady states of nonlinear ODEs by harmonic balance.
+#[derive(Debug, Parser)]
+#[command(
+    name = "hb",
+    version,
+    about = "Periodic steady states of nonlinear ODEs by harmonic balance",
+    long_about = "Periodic steady states of nonlinear ODEs by harmonic balance.\n\n\
+        A TOML spec names a system (a builtin, see `hb systems`, or states with equations), its \
+        parameters, the harmonics kept and what to compute.",
+    after_help = "Examples:\n  hb systems\n  hb solve examples/sleigh.toml --harmonics 2\n  \
+        hb solve examples/duffing.toml --set F=1.2 --json\n\n\
+        Exit codes: 0 success, 1 numerical failure (what was computed is still printed), \
+        2 bad input."
+)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+    /// Flags every command takes.
+    #[command(flatten)]
+    pub global: GlobalArgs,
+}
+
+/// Flags every command takes (where they apply).
+#[derive(Debug, Args)]
+pub struct GlobalArgs {
+    /// Override a parameter (repeatable), e.g. `--set A=2.5`.
+    #[arg(long = "set", value_name = "NAME=VALUE", global = true, value_parser = parse_assignment)]
+    pub set: Vec<Assignment>,
+    /// Override `[harmonics] max`: the highest harmonic index kept.
+    #[arg(long, value_name = "H", global = true)]
+    pub harmonics: Option<usize>,
+    /// Print the result as one JSON object on stdout instead of a table.
+    #[arg(long, global = true)]
+    pub json: bool,
+    /// Also write the result to FILE (`.json`, or `.csv`: see the command's help).
+    #[arg(long, value_name = "FILE", global = true)]
+    pub out: Option<PathBuf>,
+    /// Plot the result to FILE (`.svg` or `.png`).
+    #[arg(long, value_name = "FILE", global = true)]
+    pub plot: Option<PathBuf>,
+}
+
+/// `NAME=VALUE` from `--set`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Assignment {
+    /// The parameter name.
+    pub name: String,
+    /// The value.
+    pub value: f64,
+}
+
+/// Parses `NAME=VALUE` with a finite number as the value.
+pub fn parse_assignment(s: &str) -> Result<Assignment, String> {
+    let (name, value) = s
+        .split_once('=')
+        .ok_or_else(|| format!("expected NAME=VALUE, got `{s}`"))?;
+    let name = name.trim();
+    if name.is_empty() {
+        return Err(format!(
+            "expected NAME=VALUE, got `{s}` (the name is empty)"
+        ));
+    }
+    let value: f64 = value
+        .trim()
+        .parse()
+        .map_err(|_| format!("expected NAME=VALUE with a number as VALUE, got `{s}`"))?;
+    if !value.is_finite() {
+        return Err(format!("the value of `{name}` must be finite, got `{s}`"));
+    }
+    Ok(Assignment {
+        name: name.to_string(),
+        value,
+    })
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// One periodic solution of the spec's system.
+    #[command(after_help = "Examples:\n  hb solve examples/sleigh.toml\n  \
+        hb solve examples/sleigh.toml --harmonics 2 --json\n  \
+        hb solve examples/duffing.toml --set F=1.0 --out duffing.csv\n\n\
+        --out FILE.json writes the JSON object of --json. --out FILE.csv writes a tidy table \
+        with the header `name,k,kind,value`: per state one row `kind = mean` (k = 0), rows \
+        `cos`, `sin` and `amplitude` for every kept harmonic k, and rows `min` and `max` \
+        (k empty); per output one row `kind = output` (k empty) named after the output.\n\n\
+        Exit codes: 0 converged, 1 Newton did not converge (the last iterate is still printed \
+        and written, with \"converged\": false), 2 bad input.")]
+    Solve(SpecArgs),
+    /// A branch in the `[continuation]` parameter, with detected bifurcations.
+    #[command(after_help = "Example:\n  hb continue examples/duffing.toml --json")]
+    Continue(SpecArgs),
+    /// Time integration from `[simulate]`, with the measures of the last period.
+    #[command(after_help = "Example:\n  hb simulate examples/sleigh.toml --periods 400")]
+    Simulate(SimulateArgs),
+    /// Harmonic balance against simulation: the paper's error e (eq. 14) and output errors.
+    #[command(after_help = "Example:\n  hb validate examples/sleigh.toml --harmonics 2")]
+    Validate(SpecArgs),
+    /// The inverse problem of `[target]`: free one parameter, demand an output value.
+    #[command(
+        after_help = "Example:\n  hb target examples/sleigh.toml --harmonics 2 --free A --output v_net --value 0.2"
+    )]
+    Target(TargetArgs),
+    /// The builtin systems: states, parameters with defaults, outputs, frequency.
+    #[command(after_help = "Examples:\n  hb systems\n  hb systems --json")]
+    Systems,
+}
+
+/// A spec file argument.
+#[derive(Debug, Args)]
+pub struct SpecArgs {
+    /// The TOML spec file.
+    #[arg(value_name = "SPEC")]
+    pub spec: PathBuf,
+}
+
+/// `hb simulate` arguments.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// The TOML spec file.
+    #[arg(value_name = "SPEC")]
+    pub spec: PathBuf,
+    /// Override `[simulate] periods`: the number of forcing periods integrated.
+    #[arg(long, value_name = "N")]
+    pub periods: Option<usize>,
+}
+
+/// `hb target` arguments.
+#[derive(Debug, Args)]
+pub struct TargetArgs {
+    /// The TOML spec file.
+    #[arg(value_name = "SPEC")]
+    pub spec: PathBuf,
+    /// Override `[target] free`: the parameter set free.
+    #[arg(long, value_name = "P")]
+    pub free: Option<String>,
+    /// Override `[target] output`: the output to match.
+    #[arg(long, value_name = "NAME")]
+    pub output: Option<String>,
+    /// Override `[target] value`: the demanded output value.
+    #[arg(long, value_name = "V", allow_negative_numbers = true)]
+    pub value: Option<f64>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_command_line_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn assignments_parse() {
+        assert_eq!(
+            parse_assignment("A=2.5"),
+            Ok(Assignment {
+                name: "A".into(),
+                value: 2.5
+            })
+        );
+        assert!(parse_assignment("A").is_err());
+        assert!(parse_assignment("=1").is_err());
+        assert!(parse_assignment("A=x").is_err());
+        assert!(parse_assignment("A=inf").is_err());
+    }
+}

@@ -1,0 +1,65 @@
+//! `hb solve SPEC`: one periodic solution, as a table or JSON, optionally written to a file.
+
+use std::path::Path;
+
+use hb_core::FrequencyKind;
+
+use crate::cli::GlobalArgs;
+use crate::commands::{overrides, warn};
+use crate::error::CliError;
+use crate::load::{load, Purpose};
+use crate::output::report::SolveReport;
+use crate::output::{csv, json, print_stdout, table, write_file, OutFormat, PlotFormat};
+
+/// Runs `hb solve`. Not converging prints and writes what was computed, then returns
+/// [`CliError::NotConverged`] (exit 1).
+pub fn run(spec: &Path, g: &GlobalArgs) -> Result<(), CliError> {
+    let out = match &g.out {
+        Some(p) => Some((p, OutFormat::of(p)?)),
+        None => None,
+    };
+    if let Some(p) = &g.plot {
+        PlotFormat::of(p)?;
+        return Err(CliError::Unsupported(format!(
+            "--plot {}: plots come with issue #3",
+            p.display()
+        )));
+    }
+    let loaded = load(spec, &overrides(g), Purpose::Solve)?;
+    warn(&loaded.warnings);
+    if loaded.system.frequency() == FrequencyKind::Autonomous {
+        return Err(CliError::Unsupported(format!(
+            "{}: system `{}` is autonomous; solving for an unknown frequency needs a phase \
+             condition, which hb-core does not offer yet",
+            loaded.source.name,
+            loaded.system.name()
+        )));
+    }
+    let problem = loaded.problem()?;
+    let solution = problem
+        .solve(loaded.guess.as_deref())
+        .map_err(|e| CliError::from_core(&loaded.source.name, e))?;
+    let report = SolveReport::new(loaded.system.name(), &solution);
+
+    let text = if g.json {
+        json::solve(&report)?
+    } else {
+        table::solve(&report)
+    };
+    print_stdout(&text)?;
+    if let Some((path, format)) = out {
+        let contents = match format {
+            OutFormat::Json => json::solve(&report)?,
+            OutFormat::Csv => csv::solve(&report),
+        };
+        write_file(path, &contents)?;
+    }
+    if !report.converged {
+        return Err(CliError::NotConverged {
+            iterations: report.iterations,
+            residual_norm: report.residual_norm,
+            reason: report.stop_reason,
+        });
+    }
+    Ok(())
+}

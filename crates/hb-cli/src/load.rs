@@ -1,0 +1,1198 @@
+//! Loading a spec: read the file, parse it ([`crate::spec`]), check its meaning against the
+//! system, apply the command-line overrides, and turn it into an [`HbProblem`] with a guess.
+//!
+//! Every error names the file, line and column of the offending key or value (from toml's
+//! spans) and what was expected. Errors about a flag (`--set`, `--harmonics`, ...) point at
+//! the spec's `[system]` declaration, the context the flag is checked against.
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+use std::path::Path;
+
+use hb_core::basis::{Coefficient, MAX_HARMONICS};
+use hb_core::{
+    Dynamics, FrequencyKind, HarmonicSelection, HbProblem, NewtonOptions, SpectralBasis,
+};
+use toml::Spanned;
+
+use crate::cli::Assignment;
+use crate::error::CliError;
+use crate::source::SourceFile;
+use crate::spec::{
+    ContinuationSpec, FrequencySpec, HarmonicsSpec, Key, SelectionSpec, SimulateSpec, SolveSpec,
+    Spec, StateGuess, SystemSpec, TargetSpec,
+};
+
+/// What the command line adds to or overrides in a spec.
+#[derive(Clone, Debug, Default)]
+pub struct Overrides {
+    /// `--set NAME=VALUE`, in order (a later one wins).
+    pub set: Vec<Assignment>,
+    /// `--harmonics H`.
+    pub harmonics: Option<usize>,
+    /// `--periods N` (simulate).
+    pub periods: Option<usize>,
+    /// `--free P` (target).
+    pub free: Option<String>,
+    /// `--output NAME` (target).
+    pub output: Option<String>,
+    /// `--value V` (target).
+    pub value: Option<f64>,
+}
+
+/// Which command the spec is loaded for: decides which sections must be present.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Purpose {
+    /// `hb solve`.
+    Solve,
+    /// `hb continue`: needs `[continuation]`.
+    Continue,
+    /// `hb simulate`.
+    Simulate,
+    /// `hb validate`.
+    Validate,
+    /// `hb target`: needs `free`, `output` and `value` from `[target]` or flags.
+    Target,
+}
+
+/// `[continuation]`, checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Continuation {
+    /// The parameter continued in.
+    pub parameter: String,
+    /// Start value.
+    pub from: f64,
+    /// End value.
+    pub to: f64,
+    /// Initial step, if given.
+    pub step: Option<f64>,
+    /// Smallest step, if given.
+    pub min_step: Option<f64>,
+    /// Largest step, if given.
+    pub max_step: Option<f64>,
+    /// Point cap, if given.
+    pub max_points: Option<usize>,
+}
+
+/// `[target]` merged with `--free/--output/--value`, checked (complete for `hb target`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Target {
+    /// The parameter set free.
+    pub free: Option<String>,
+    /// The output to match.
+    pub output: Option<String>,
+    /// The demanded output value.
+    pub value: Option<f64>,
+    /// First guess of the free parameter.
+    pub guess: Option<f64>,
+}
+
+/// `[simulate]` merged with `--periods`, checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Simulate {
+    /// Forcing periods integrated, if given.
+    pub periods: Option<usize>,
+    /// Initial values by state index (others start at 0).
+    pub initial: Vec<(usize, f64)>,
+}
+
+/// A checked spec with the system it names; [`Loaded::problem`] builds the HB problem.
+pub struct Loaded {
+    /// The spec file.
+    pub source: SourceFile,
+    /// The system.
+    pub system: Box<dyn Dynamics>,
+    /// Final parameter values (defaults, then `[parameters]`, then `--set`), system order.
+    pub parameters: Vec<(String, f64)>,
+    /// The harmonic count `H`.
+    pub harmonics: usize,
+    /// The sample count, if set.
+    pub samples: Option<usize>,
+    /// Selections set by `[harmonics] select`, by state index.
+    pub selections: Vec<(usize, HarmonicSelection)>,
+    /// Newton's options.
+    pub newton: NewtonOptions,
+    /// The starting coefficients from `[solve] guess` (`None`: zero).
+    pub guess: Option<Vec<f64>>,
+    /// An autonomous system's frequency guess.
+    #[allow(dead_code)] // read once autonomous solves exist
+    pub frequency_guess: Option<f64>,
+    /// `[continuation]`, if present.
+    #[allow(dead_code)] // read by `hb continue` (issue #4)
+    pub continuation: Option<Continuation>,
+    /// `[target]` with its flags, if any.
+    #[allow(dead_code)] // read by `hb target` (issue #6)
+    pub target: Option<Target>,
+    /// `[simulate]` with its flags, if any.
+    #[allow(dead_code)] // read by `hb simulate` / `hb validate` (issue #5)
+    pub simulate: Option<Simulate>,
+    /// Things ignored or worth knowing, for stderr.
+    pub warnings: Vec<String>,
+}
+
+impl Loaded {
+    /// The HB problem of this spec.
+    pub fn problem(&self) -> Result<HbProblem<'_>, CliError> {
+        build_problem(self.system.as_ref(), self, &self.source.name)
+    }
+}
+
+fn build_problem<'a>(
+    system: &'a dyn Dynamics,
+    spec: &Loaded,
+    file: &str,
+) -> Result<HbProblem<'a>, CliError> {
+    build_problem_from(
+        system,
+        &spec.parameters,
+        spec.harmonics,
+        spec.samples,
+        &spec.selections,
+        &spec.newton,
+        file,
+    )
+}
+
+fn build_problem_from<'a>(
+    system: &'a dyn Dynamics,
+    parameters: &[(String, f64)],
+    harmonics: usize,
+    samples: Option<usize>,
+    selections: &[(usize, HarmonicSelection)],
+    newton: &NewtonOptions,
+    file: &str,
+) -> Result<HbProblem<'a>, CliError> {
+    let core = |e| CliError::from_core(file, e);
+    let mut p = HbProblem::new(system, harmonics).map_err(core)?;
+    for (name, value) in parameters {
+        p = p.with_parameter(name, *value).map_err(core)?;
+    }
+    if let Some(n) = samples {
+        p = p.with_samples(n).map_err(core)?;
+    }
+    let states = system.state_names();
+    for (i, sel) in selections {
+        let name = states.get(*i).map_or("", String::as_str);
+        p = p.with_selection(name, sel.clone()).map_err(core)?;
+    }
+    Ok(p.with_newton(newton.clone()))
+}
+
+/// Reads and checks the spec at `path` for `purpose` with the command line's `overrides`.
+pub fn load(path: &Path, overrides: &Overrides, purpose: Purpose) -> Result<Loaded, CliError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| CliError::Read {
+        path: name.clone(),
+        source,
+    })?;
+    load_str(SourceFile::new(name, text), overrides, purpose)
+}
+
+/// Like [`load`], from text already in memory.
+pub fn load_str(
+    source: SourceFile,
+    overrides: &Overrides,
+    purpose: Purpose,
+) -> Result<Loaded, CliError> {
+    let spec: Spec = match toml::from_str(&source.text) {
+        Ok(spec) => spec,
+        Err(e) => {
+            let span = e.span().unwrap_or(0..0);
+            return Err(CliError::at(&source, &span, e.message().trim_end()));
+        }
+    };
+    let mut loaded = Checker {
+        source: &source,
+        overrides,
+        warnings: Vec::new(),
+    }
+    .check(&spec, purpose)?;
+    loaded.source = source;
+    Ok(loaded)
+}
+
+/// Where a parameter's value came from, for messages.
+#[derive(Clone, Debug)]
+enum Origin {
+    Default,
+    File(Range<usize>),
+    Flag,
+}
+
+struct Checker<'s> {
+    source: &'s SourceFile,
+    overrides: &'s Overrides,
+    warnings: Vec<String>,
+}
+
+/// `a, b, c` for messages.
+fn list(names: &[String]) -> String {
+    if names.is_empty() {
+        "none".to_string()
+    } else {
+        names.join(", ")
+    }
+}
+
+impl Checker<'_> {
+    fn at(&self, span: &Range<usize>, msg: impl Into<String>) -> CliError {
+        CliError::at(self.source, span, msg)
+    }
+
+    fn check(mut self, spec: &Spec, purpose: Purpose) -> Result<Loaded, CliError> {
+        let system_span = spec.system.span();
+        let system = self.system(spec)?;
+        let sys = system.as_ref();
+        let state_names = sys.state_names();
+        let parameters = self.parameters(spec, sys, &system_span)?;
+        let frequency_guess = self.frequency(spec, sys, &system_span, &parameters)?;
+        let (harmonics, samples, selections) =
+            self.harmonics(spec.harmonics.as_ref(), &state_names, &system_span)?;
+        let (newton, guesses) =
+            self.solve(spec.solve.as_ref().map(Spanned::get_ref), &state_names)?;
+
+        let values: Vec<(String, f64)> =
+            parameters.iter().map(|(n, v, _)| (n.clone(), *v)).collect();
+        let names: Vec<String> = values.iter().map(|(n, _)| n.clone()).collect();
+
+        let continuation = match &spec.continuation {
+            Some(c) => Some(self.continuation(c.get_ref(), sys, &names)?),
+            None => None,
+        };
+        if purpose == Purpose::Continue && continuation.is_none() {
+            return Err(self.at(
+                &(0..0),
+                "the spec has no [continuation] section, which `hb continue` needs \
+                 (parameter, from, to)",
+            ));
+        }
+        let target = self.target(
+            spec.target.as_ref(),
+            sys,
+            &names,
+            &system_span,
+            purpose == Purpose::Target,
+        )?;
+        let simulate = self.simulate(
+            spec.simulate.as_ref().map(Spanned::get_ref),
+            &state_names,
+            &system_span,
+        )?;
+
+        // Build the problem once to learn the basis (and catch anything hb-core rejects).
+        let problem = build_problem_from(
+            sys,
+            &values,
+            harmonics,
+            samples,
+            &selections,
+            &newton,
+            &self.source.name,
+        )?;
+        if problem.basis().is_empty() {
+            let span = spec
+                .harmonics
+                .as_ref()
+                .map_or(system_span.clone(), Spanned::span);
+            return Err(self.at(&span, "the harmonic selections keep no coefficient at all"));
+        }
+        let guess = self.guess_vector(problem.basis(), &guesses, &state_names);
+        drop(problem);
+
+        Ok(Loaded {
+            source: SourceFile::new("", ""),
+            system,
+            parameters: values,
+            harmonics,
+            samples,
+            selections,
+            newton,
+            guess,
+            frequency_guess,
+            continuation,
+            target,
+            simulate,
+            warnings: self.warnings,
+        })
+    }
+
+    // ----- [system] -----
+
+    fn system(&self, spec: &Spec) -> Result<Box<dyn Dynamics>, CliError> {
+        let s: &SystemSpec = spec.system.get_ref();
+        let span = spec.system.span();
+        match (&s.builtin, &s.states, &s.equations) {
+            (Some(b), None, None) => hb_systems::builtin(b.get_ref()).ok_or_else(|| {
+                self.at(
+                    &b.span(),
+                    format!(
+                        "unknown builtin system `{}`, expected one of: {} (see `hb systems`)",
+                        b.get_ref(),
+                        hb_systems::BUILTINS.join(", ")
+                    ),
+                )
+            }),
+            (Some(b), _, _) => Err(self.at(
+                &b.span(),
+                "[system] takes either `builtin` or `states` with `equations`, not both",
+            )),
+            (None, Some(states), Some(equations)) => self.user_system(spec, states, equations),
+            (None, Some(states), None) => Err(self.at(
+                &states.span(),
+                "a user-defined system needs `equations` next to `states`, e.g. \
+                 equations = { x = \"v\", v = \"-x\" }",
+            )),
+            (None, None, Some(equations)) => Err(self.at(
+                &equations.span(),
+                "a user-defined system needs `states` next to `equations`, e.g. states = [\"x\", \"v\"]",
+            )),
+            (None, None, None) => Err(self.at(
+                &span,
+                "[system] needs `builtin = \"name\"` (see `hb systems`) or `states` with `equations`",
+            )),
+        }
+    }
+
+    /// Checks a user-defined system's pieces and builds it (see the hook below).
+    fn user_system(
+        &self,
+        spec: &Spec,
+        states: &Spanned<Vec<Spanned<String>>>,
+        equations: &Spanned<BTreeMap<Key, Spanned<String>>>,
+    ) -> Result<Box<dyn Dynamics>, CliError> {
+        // States: non-empty, unique.
+        if states.get_ref().is_empty() {
+            return Err(self.at(&states.span(), "`states` must name at least one state"));
+        }
+        let mut names: Vec<String> = Vec::new();
+        for s in states.get_ref() {
+            if s.get_ref().trim().is_empty() {
+                return Err(self.at(&s.span(), "a state name cannot be empty"));
+            }
+            if names.contains(s.get_ref()) {
+                return Err(self.at(
+                    &s.span(),
+                    format!("state `{}` is listed twice", s.get_ref()),
+                ));
+            }
+            names.push(s.get_ref().clone());
+        }
+        // Equations: exactly one per state.
+        for key in equations.get_ref().keys() {
+            if !names.contains(key.get_ref()) {
+                return Err(self.at(
+                    &key.span(),
+                    format!(
+                        "`{}` is not a state; `equations` has one entry per state of `states` ({})",
+                        key.get_ref(),
+                        list(&names)
+                    ),
+                ));
+            }
+        }
+        let mut exprs: Vec<(String, String)> = Vec::new();
+        for n in &names {
+            match equations.get_ref().get(n.as_str()) {
+                Some(e) => exprs.push((n.clone(), e.get_ref().clone())),
+                None => {
+                    return Err(self.at(
+                        &equations.span(),
+                        format!("no equation for state `{n}` (expected `{n} = \"...\"`)"),
+                    ))
+                }
+            }
+        }
+        // Parameters: [parameters] in document order, with --set applied.
+        let mut params: Vec<(String, f64)> = Vec::new();
+        if let Some(table) = &spec.parameters {
+            let mut entries: Vec<(&Key, &Spanned<f64>)> = table.get_ref().iter().collect();
+            entries.sort_by_key(|(k, _)| k.span().start);
+            for (k, v) in entries {
+                params.push((k.get_ref().clone(), *v.get_ref()));
+            }
+        }
+        let param_names: Vec<String> = params.iter().map(|(n, _)| n.clone()).collect();
+        for a in &self.overrides.set {
+            match params.iter_mut().find(|(n, _)| *n == a.name) {
+                Some(p) => p.1 = a.value,
+                None => {
+                    return Err(self.at(
+                        &spec.system.span(),
+                        format!(
+                            "--set {}={}: the user-defined system has no parameter `{}` \
+                             (declared in [parameters]: {})",
+                            a.name,
+                            a.value,
+                            a.name,
+                            list(&param_names)
+                        ),
+                    ))
+                }
+            }
+        }
+        // Frequency: a parameter of [parameters], or autonomous.
+        let Some(freq) = &spec.frequency else {
+            return Err(self.at(
+                &spec.system.span(),
+                "a user-defined system needs a [frequency] section: `parameter = \"Omega\"` \
+                 (forced at that parameter) or `autonomous = true` (self-excited)",
+            ));
+        };
+        let f: &FrequencySpec = freq.get_ref();
+        let autonomous = f.autonomous.as_ref().is_some_and(|a| *a.get_ref());
+        let kind = match (&f.parameter, autonomous) {
+            (Some(p), false) => {
+                let i = param_names
+                    .iter()
+                    .position(|n| n == p.get_ref())
+                    .ok_or_else(|| {
+                        self.at(
+                            &p.span(),
+                            format!(
+                                "the frequency parameter `{}` is not defined in [parameters] ({})",
+                                p.get_ref(),
+                                list(&param_names)
+                            ),
+                        )
+                    })?;
+                FrequencyKind::Parameter(i)
+            }
+            (Some(p), true) => return Err(self.at(
+                &p.span(),
+                "[frequency] takes either `parameter` (forced) or `autonomous = true`, not both",
+            )),
+            (None, true) => FrequencyKind::Autonomous,
+            (None, false) => {
+                return Err(self.at(
+                    &freq.span(),
+                    "[frequency] needs `parameter = \"NAME\"` (forced) or `autonomous = true`",
+                ))
+            }
+        };
+        let name = Path::new(&self.source.name)
+            .file_stem()
+            .map_or_else(|| "user".to_string(), |s| s.to_string_lossy().into_owned());
+        build_user_system(self, &states.span(), name, names, exprs, params, kind)
+    }
+
+    // ----- [parameters] and --set -----
+
+    fn parameters(
+        &self,
+        spec: &Spec,
+        sys: &dyn Dynamics,
+        system_span: &Range<usize>,
+    ) -> Result<Vec<(String, f64, Origin)>, CliError> {
+        let mut params: Vec<(String, f64, Origin)> = sys
+            .parameters()
+            .into_iter()
+            .map(|p| (p.name, p.default, Origin::Default))
+            .collect();
+        let names: Vec<String> = params.iter().map(|p| p.0.clone()).collect();
+        if let Some(table) = &spec.parameters {
+            for (k, v) in table.get_ref() {
+                let Some(p) = params.iter_mut().find(|p| p.0 == *k.get_ref()) else {
+                    return Err(self.at(
+                        &k.span(),
+                        format!(
+                            "system `{}` has no parameter `{}` (it has: {})",
+                            sys.name(),
+                            k.get_ref(),
+                            list(&names)
+                        ),
+                    ));
+                };
+                if !v.get_ref().is_finite() {
+                    return Err(self.at(
+                        &v.span(),
+                        format!("parameter `{}` must be finite", k.get_ref()),
+                    ));
+                }
+                p.1 = *v.get_ref();
+                p.2 = Origin::File(v.span());
+            }
+        }
+        for a in &self.overrides.set {
+            let Some(p) = params.iter_mut().find(|p| p.0 == a.name) else {
+                return Err(self.at(
+                    system_span,
+                    format!(
+                        "--set {}={}: system `{}` has no parameter `{}` (it has: {})",
+                        a.name,
+                        a.value,
+                        sys.name(),
+                        a.name,
+                        list(&names)
+                    ),
+                ));
+            };
+            p.1 = a.value;
+            p.2 = Origin::Flag;
+        }
+        Ok(params)
+    }
+
+    // ----- [frequency] -----
+
+    /// Checks `[frequency]` against the system; returns an autonomous frequency guess.
+    fn frequency(
+        &self,
+        spec: &Spec,
+        sys: &dyn Dynamics,
+        system_span: &Range<usize>,
+        params: &[(String, f64, Origin)],
+    ) -> Result<Option<f64>, CliError> {
+        let f = spec.frequency.as_ref().map(Spanned::get_ref);
+        match sys.frequency() {
+            FrequencyKind::Parameter(i) => {
+                let Some((pname, value, origin)) = params.get(i) else {
+                    return Err(self.at(
+                        system_span,
+                        format!(
+                            "system `{}` names a frequency parameter it does not have",
+                            sys.name()
+                        ),
+                    ));
+                };
+                if let Some(f) = f {
+                    if let Some(p) = &f.parameter {
+                        if p.get_ref() != pname {
+                            return Err(self.at(
+                                &p.span(),
+                                format!(
+                                    "system `{}` is forced at the frequency parameter `{pname}`; \
+                                     expected parameter = \"{pname}\" or no `parameter`",
+                                    sys.name()
+                                ),
+                            ));
+                        }
+                    }
+                    if let Some(a) = &f.autonomous {
+                        if *a.get_ref() {
+                            return Err(self.at(
+                                &a.span(),
+                                format!(
+                                    "system `{}` is forced (at `{pname}`), not autonomous",
+                                    sys.name()
+                                ),
+                            ));
+                        }
+                    }
+                    if let Some(g) = &f.guess {
+                        return Err(self.at(
+                            &g.span(),
+                            format!(
+                                "a frequency `guess` is for autonomous systems; `{}` is forced at \
+                                 `{pname}` (set its value in [parameters])",
+                                sys.name()
+                            ),
+                        ));
+                    }
+                }
+                if !(*value > 0.0 && value.is_finite()) {
+                    let msg = format!("the base frequency `{pname}` must be positive, got {value}");
+                    return Err(match origin {
+                        Origin::File(span) => self.at(span, msg),
+                        Origin::Flag => {
+                            self.at(system_span, format!("--set {pname}={value}: {msg}"))
+                        }
+                        Origin::Default => self.at(system_span, msg),
+                    });
+                }
+                Ok(None)
+            }
+            FrequencyKind::Autonomous => {
+                let Some(f) = f else { return Ok(None) };
+                if let Some(p) = &f.parameter {
+                    return Err(self.at(
+                        &p.span(),
+                        format!(
+                            "system `{}` is autonomous: its frequency is an unknown, not a parameter",
+                            sys.name()
+                        ),
+                    ));
+                }
+                if let Some(a) = &f.autonomous {
+                    if !*a.get_ref() {
+                        return Err(
+                            self.at(&a.span(), format!("system `{}` is autonomous", sys.name()))
+                        );
+                    }
+                }
+                match &f.guess {
+                    Some(g) if !(*g.get_ref() > 0.0 && g.get_ref().is_finite()) => Err(self.at(
+                        &g.span(),
+                        format!("the frequency guess must be positive, got {}", g.get_ref()),
+                    )),
+                    Some(g) => Ok(Some(*g.get_ref())),
+                    None => Ok(None),
+                }
+            }
+        }
+    }
+
+    // ----- [harmonics] -----
+
+    #[allow(clippy::type_complexity)]
+    fn harmonics(
+        &self,
+        h: Option<&Spanned<HarmonicsSpec>>,
+        states: &[String],
+        system_span: &Range<usize>,
+    ) -> Result<(usize, Option<usize>, Vec<(usize, HarmonicSelection)>), CliError> {
+        let range = format!("between 1 and {MAX_HARMONICS}");
+        let spec = h.map(Spanned::get_ref);
+        let harmonics = match (self.overrides.harmonics, spec.and_then(|s| s.max.as_ref())) {
+            (Some(n), _) => {
+                if n == 0 || n > MAX_HARMONICS {
+                    return Err(self.at(
+                        system_span,
+                        format!("--harmonics {n}: the harmonic count H must be {range}"),
+                    ));
+                }
+                n
+            }
+            (None, Some(max)) => {
+                let n = *max.get_ref();
+                if n == 0 || n > MAX_HARMONICS {
+                    return Err(self.at(
+                        &max.span(),
+                        format!("the harmonic count H (`max`) must be {range}, got {n}"),
+                    ));
+                }
+                n
+            }
+            (None, None) => {
+                let span = h.map_or(system_span.clone(), Spanned::span);
+                return Err(self.at(
+                    &span,
+                    "the harmonic count is not given: set `max = H` in [harmonics] or pass --harmonics H",
+                ));
+            }
+        };
+        let samples = match spec.and_then(|s| s.samples.as_ref()) {
+            Some(n) if *n.get_ref() < 2 * harmonics + 1 => {
+                let from_flag = if self.overrides.harmonics.is_some() {
+                    " (H from --harmonics)"
+                } else {
+                    ""
+                };
+                return Err(self.at(
+                    &n.span(),
+                    format!(
+                        "{} samples cannot resolve H = {harmonics}{from_flag}: at least 2H + 1 = {} \
+                         are needed",
+                        n.get_ref(),
+                        2 * harmonics + 1
+                    ),
+                ));
+            }
+            Some(n) => Some(*n.get_ref()),
+            None => None,
+        };
+        let mut selections = Vec::new();
+        if let Some(select) = spec.and_then(|s| s.select.as_ref()) {
+            for (k, v) in select {
+                let i = self.state_index(k, states)?;
+                let sel = match v.get_ref() {
+                    SelectionSpec::Named(name) => {
+                        HarmonicSelection::from_name(name).ok_or_else(|| {
+                            self.at(
+                                &v.span(),
+                                format!(
+                                    "unknown selection \"{name}\", expected \"all\", \"even\", \"odd\" \
+                                     or a list of harmonic indices like [0, 2, 4]"
+                                ),
+                            )
+                        })?
+                    }
+                    SelectionSpec::List(ks) => {
+                        if ks.is_empty() {
+                            return Err(self.at(
+                                &v.span(),
+                                "an empty list keeps no harmonic; list at least one k (0 is the mean)",
+                            ));
+                        }
+                        if let Some(bad) = ks.iter().find(|&&q| q > MAX_HARMONICS) {
+                            return Err(self.at(
+                                &v.span(),
+                                format!("harmonic index {bad} is above the limit {MAX_HARMONICS}"),
+                            ));
+                        }
+                        HarmonicSelection::List(ks.clone())
+                    }
+                };
+                selections.push((i, sel));
+            }
+        }
+        Ok((harmonics, samples, selections))
+    }
+
+    fn state_index(&self, key: &Key, states: &[String]) -> Result<usize, CliError> {
+        states
+            .iter()
+            .position(|s| s == key.get_ref())
+            .ok_or_else(|| {
+                self.at(
+                    &key.span(),
+                    format!(
+                        "unknown state `{}`, expected one of: {}",
+                        key.get_ref(),
+                        list(states)
+                    ),
+                )
+            })
+    }
+
+    // ----- [solve] -----
+
+    fn solve(
+        &self,
+        s: Option<&SolveSpec>,
+        states: &[String],
+    ) -> Result<(NewtonOptions, Vec<(usize, StateGuess)>), CliError> {
+        let mut newton = NewtonOptions::default();
+        let mut guesses = Vec::new();
+        let Some(s) = s else {
+            return Ok((newton, guesses));
+        };
+        if let Some(t) = &s.tolerance {
+            let v = *t.get_ref();
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(self.at(&t.span(), format!("`tolerance` must be positive, got {v}")));
+            }
+            newton.tolerance = v;
+        }
+        if let Some(m) = &s.max_iterations {
+            if *m.get_ref() == 0 {
+                return Err(self.at(&m.span(), "`max_iterations` must be at least 1"));
+            }
+            newton.max_iterations = *m.get_ref();
+        }
+        if let Some(g) = &s.guess {
+            for (k, v) in g {
+                let i = self.state_index(k, states)?;
+                let sg = v.get_ref();
+                let all = sg
+                    .mean
+                    .iter()
+                    .chain(sg.cos.iter().flatten())
+                    .chain(sg.sin.iter().flatten());
+                if all.clone().any(|x| !x.is_finite()) {
+                    return Err(self.at(&v.span(), "guess values must be finite"));
+                }
+                guesses.push((i, sg.clone()));
+            }
+        }
+        Ok((newton, guesses))
+    }
+
+    /// The coefficient vector of the `[solve] guess` (`None` when there is none); values for
+    /// coefficients the basis does not keep are dropped with a warning.
+    fn guess_vector(
+        &mut self,
+        basis: &SpectralBasis,
+        guesses: &[(usize, StateGuess)],
+        states: &[String],
+    ) -> Option<Vec<f64>> {
+        if guesses.is_empty() {
+            return None;
+        }
+        let mut x = vec![0.0; basis.len()];
+        for (i, g) in guesses {
+            let Some(sb) = basis.states().get(*i) else {
+                continue;
+            };
+            let mut ignored: Vec<String> = Vec::new();
+            if let Some(m) = g.mean {
+                match sb.index(Coefficient::Mean) {
+                    Some(a) => x[sb.offset + a] = m,
+                    None if m != 0.0 => ignored.push("mean".into()),
+                    None => {}
+                }
+            }
+            for (list, make, label) in [
+                (&g.cos, Coefficient::Cos as fn(usize) -> Coefficient, "cos"),
+                (&g.sin, Coefficient::Sin as fn(usize) -> Coefficient, "sin"),
+            ] {
+                for (j, v) in list.iter().flatten().enumerate() {
+                    let k = j + 1;
+                    match sb.index(make(k)) {
+                        Some(a) => x[sb.offset + a] = *v,
+                        None if *v != 0.0 => ignored.push(format!("{label}[k={k}]")),
+                        None => {}
+                    }
+                }
+            }
+            if !ignored.is_empty() {
+                self.warnings.push(format!(
+                    "{}: the guess of state `{}` sets coefficients its basis does not keep \
+                     (H = {}); ignored: {}",
+                    self.source.name,
+                    states.get(*i).map_or("?", String::as_str),
+                    basis.harmonics(),
+                    ignored.join(", ")
+                ));
+            }
+        }
+        Some(x)
+    }
+
+    // ----- [continuation] -----
+
+    fn param_name(
+        &self,
+        p: &Spanned<String>,
+        names: &[String],
+        sys: &dyn Dynamics,
+    ) -> Result<String, CliError> {
+        if names.contains(p.get_ref()) {
+            Ok(p.get_ref().clone())
+        } else {
+            Err(self.at(
+                &p.span(),
+                format!(
+                    "system `{}` has no parameter `{}` (it has: {})",
+                    sys.name(),
+                    p.get_ref(),
+                    list(names)
+                ),
+            ))
+        }
+    }
+
+    fn positive(&self, v: &Option<Spanned<f64>>, what: &str) -> Result<Option<f64>, CliError> {
+        match v {
+            Some(s) if !(*s.get_ref() > 0.0 && s.get_ref().is_finite()) => Err(self.at(
+                &s.span(),
+                format!("`{what}` must be positive and finite, got {}", s.get_ref()),
+            )),
+            Some(s) => Ok(Some(*s.get_ref())),
+            None => Ok(None),
+        }
+    }
+
+    fn continuation(
+        &self,
+        c: &ContinuationSpec,
+        sys: &dyn Dynamics,
+        names: &[String],
+    ) -> Result<Continuation, CliError> {
+        let parameter = self.param_name(&c.parameter, names, sys)?;
+        for (v, what) in [(&c.from, "from"), (&c.to, "to")] {
+            if !v.get_ref().is_finite() {
+                return Err(self.at(&v.span(), format!("`{what}` must be finite")));
+            }
+        }
+        let (from, to) = (*c.from.get_ref(), *c.to.get_ref());
+        if from == to {
+            return Err(self.at(&c.to.span(), "`to` must differ from `from`"));
+        }
+        let is_frequency = matches!(sys.frequency(), FrequencyKind::Parameter(i)
+            if names.get(i) == Some(&parameter));
+        if is_frequency {
+            for (v, what) in [(&c.from, "from"), (&c.to, "to")] {
+                if *v.get_ref() <= 0.0 {
+                    return Err(self.at(
+                        &v.span(),
+                        format!("`{what}` must be positive: `{parameter}` is the base frequency"),
+                    ));
+                }
+            }
+        }
+        let step = self.positive(&c.step, "step")?;
+        let min_step = self.positive(&c.min_step, "min_step")?;
+        let max_step = self.positive(&c.max_step, "max_step")?;
+        if let (Some(lo), Some(hi), Some(s)) = (min_step, max_step, &c.max_step) {
+            if lo > hi {
+                return Err(self.at(
+                    &s.span(),
+                    format!("`max_step` ({hi}) is below `min_step` ({lo})"),
+                ));
+            }
+        }
+        if let (Some(st), Some(s)) = (step, &c.step) {
+            if min_step.is_some_and(|lo| st < lo) || max_step.is_some_and(|hi| st > hi) {
+                return Err(self.at(
+                    &s.span(),
+                    "`step` must lie between `min_step` and `max_step`",
+                ));
+            }
+        }
+        if let Some(m) = &c.max_points {
+            if *m.get_ref() == 0 {
+                return Err(self.at(&m.span(), "`max_points` must be at least 1"));
+            }
+        }
+        Ok(Continuation {
+            parameter,
+            from,
+            to,
+            step,
+            min_step,
+            max_step,
+            max_points: c.max_points.as_ref().map(|m| *m.get_ref()),
+        })
+    }
+
+    // ----- [target] and --free/--output/--value -----
+
+    fn target(
+        &self,
+        t: Option<&Spanned<TargetSpec>>,
+        sys: &dyn Dynamics,
+        names: &[String],
+        system_span: &Range<usize>,
+        required: bool,
+    ) -> Result<Option<Target>, CliError> {
+        let o = self.overrides;
+        let spec = t.map(Spanned::get_ref);
+        let outputs = sys.output_names();
+        // free
+        let free = match (&o.free, spec.and_then(|s| s.free.as_ref())) {
+            (Some(f), _) => {
+                if !names.contains(f) {
+                    return Err(self.at(
+                        system_span,
+                        format!(
+                            "--free {f}: system `{}` has no parameter `{f}` (it has: {})",
+                            sys.name(),
+                            list(names)
+                        ),
+                    ));
+                }
+                Some(f.clone())
+            }
+            (None, Some(f)) => Some(self.param_name(f, names, sys)?),
+            (None, None) => None,
+        };
+        // output
+        let output = match (&o.output, spec.and_then(|s| s.output.as_ref())) {
+            (Some(n), _) => {
+                if !outputs.contains(n) {
+                    return Err(self.at(
+                        system_span,
+                        format!(
+                            "--output {n}: system `{}` has no output `{n}` (it has: {})",
+                            sys.name(),
+                            list(&outputs)
+                        ),
+                    ));
+                }
+                Some(n.clone())
+            }
+            (None, Some(n)) => {
+                if !outputs.contains(n.get_ref()) {
+                    return Err(self.at(
+                        &n.span(),
+                        format!(
+                            "system `{}` has no output `{}` (it has: {})",
+                            sys.name(),
+                            n.get_ref(),
+                            list(&outputs)
+                        ),
+                    ));
+                }
+                Some(n.get_ref().clone())
+            }
+            (None, None) => None,
+        };
+        // value
+        let value = match (o.value, spec.and_then(|s| s.value.as_ref())) {
+            (Some(v), _) if !v.is_finite() => {
+                return Err(self.at(
+                    system_span,
+                    format!("--value {v}: the value must be finite"),
+                ))
+            }
+            (Some(v), _) => Some(v),
+            (None, Some(v)) if !v.get_ref().is_finite() => {
+                return Err(self.at(&v.span(), "`value` must be finite"))
+            }
+            (None, Some(v)) => Some(*v.get_ref()),
+            (None, None) => None,
+        };
+        let guess = match spec.and_then(|s| s.guess.as_ref()) {
+            Some(g) if !g.get_ref().is_finite() => {
+                return Err(self.at(&g.span(), "`guess` must be finite"))
+            }
+            Some(g) => Some(*g.get_ref()),
+            None => None,
+        };
+        if required {
+            let mut missing = Vec::new();
+            if free.is_none() {
+                missing.push("`free` (or --free P)");
+            }
+            if output.is_none() {
+                missing.push("`output` (or --output NAME)");
+            }
+            if value.is_none() {
+                missing.push("`value` (or --value V)");
+            }
+            if !missing.is_empty() {
+                let span = t.map_or(0..0, Spanned::span);
+                return Err(self.at(
+                    &span,
+                    format!("`hb target` needs in [target]: {}", missing.join(", ")),
+                ));
+            }
+        }
+        if t.is_none() && free.is_none() && output.is_none() && value.is_none() {
+            return Ok(None);
+        }
+        Ok(Some(Target {
+            free,
+            output,
+            value,
+            guess,
+        }))
+    }
+
+    // ----- [simulate] and --periods -----
+
+    fn simulate(
+        &self,
+        s: Option<&SimulateSpec>,
+        states: &[String],
+        system_span: &Range<usize>,
+    ) -> Result<Option<Simulate>, CliError> {
+        let periods = match (self.overrides.periods, s.and_then(|s| s.periods.as_ref())) {
+            (Some(0), _) => {
+                return Err(self.at(system_span, "--periods 0: at least one period is needed"))
+            }
+            (Some(n), _) => Some(n),
+            (None, Some(p)) if *p.get_ref() == 0 => {
+                return Err(self.at(&p.span(), "`periods` must be at least 1"))
+            }
+            (None, Some(p)) => Some(*p.get_ref()),
+            (None, None) => None,
+        };
+        let mut initial = Vec::new();
+        if let Some(init) = s.and_then(|s| s.initial.as_ref()) {
+            for (k, v) in init {
+                let i = self.state_index(k, states)?;
+                if !v.get_ref().is_finite() {
+                    return Err(self.at(&v.span(), "initial values must be finite"));
+                }
+                initial.push((i, *v.get_ref()));
+            }
+        }
+        if s.is_none() && periods.is_none() {
+            return Ok(None);
+        }
+        Ok(Some(Simulate { periods, initial }))
+    }
+}
+
+/// HOOK(user-defined systems): builds the [`Dynamics`] of a `[system] states = [...]`,
+/// `equations = {...}` spec from checked pieces: the system name (the spec's file stem), the
+/// state names in order, one `(state, expression)` per state in that order, the parameters of
+/// `[parameters]` in document order with `--set` applied, and the frequency kind
+/// (`Parameter(i)` indexes `parameters`).
+///
+/// Until the user-system module (crates/hb-cli/src/user_system/, exported by the `hb_cli`
+/// library target) is wired in, this is a bad-input error. To wire it, replace the body with
+/// ```text
+/// let sys = hb_cli::user_system::UserSystem::new(name, states, exprs, parameters, kind)
+///     .map_err(|e| checker.at(states_span, e.to_string()))?;
+/// Ok(Box::new(sys))
+/// ```
+/// (and drop the "not yet available" test in this module).
+fn build_user_system(
+    checker: &Checker<'_>,
+    states_span: &Range<usize>,
+    name: String,
+    states: Vec<String>,
+    exprs: Vec<(String, String)>,
+    parameters: Vec<(String, f64)>,
+    kind: FrequencyKind,
+) -> Result<Box<dyn Dynamics>, CliError> {
+    let _ = (name, states, exprs, parameters, kind);
+    Err(checker.at(
+        states_span,
+        "user-defined systems: not yet available (the expression parser is on its way); \
+         use `builtin = \"...\"` for now (see `hb systems`)",
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn load_text(text: &str, o: &Overrides) -> Result<Loaded, CliError> {
+        load_str(SourceFile::new("t.toml", text), o, Purpose::Solve)
+    }
+
+    fn message(r: Result<Loaded, CliError>) -> String {
+        match r {
+            Ok(_) => panic!("expected an error"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn a_builtin_spec_loads() {
+        let l = load_text(
+            "[system]\nbuiltin = \"sleigh\"\n[parameters]\nA = 2\n[harmonics]\nmax = 2\n\
+             select = { u = [0, 2] }\n[solve]\nguess = { w = { cos = [-0.7, 0.5], sin = [0.2] } }\n",
+            &Overrides::default(),
+        )
+        .unwrap();
+        assert_eq!(l.harmonics, 2);
+        assert_eq!(l.selections, vec![(0, HarmonicSelection::List(vec![0, 2]))]);
+        // u: mean, cos2, sin2; w: cos1, sin1 (the cos2 entry is not kept -> a warning)
+        assert_eq!(l.guess, Some(vec![0.0, 0.0, 0.0, -0.7, 0.2]));
+        assert_eq!(l.warnings.len(), 1);
+        assert!(l.problem().is_ok());
+    }
+
+    #[test]
+    fn semantic_errors_point_at_the_key() {
+        let o = Overrides::default();
+        let m = message(load_text(
+            "[system]\nbuiltin = \"sleigh\"\n[parameters]\nQ = 1\n",
+            &o,
+        ));
+        assert!(m.starts_with("t.toml:4:1:"), "{m}");
+        let m = message(load_text(
+            "[system]\nbuiltin = \"sleigh\"\n[harmonics]\nmax = 2\nselect = { z = \"odd\" }\n",
+            &o,
+        ));
+        assert!(m.starts_with("t.toml:5:12:"), "{m}");
+        let m = message(load_text(
+            "[system]\nbuiltin = \"sleigh\"\n[harmonics]\nmax = 4\nsamples = 8\n",
+            &o,
+        ));
+        assert!(
+            m.starts_with("t.toml:5:11:") && m.contains("2H + 1 = 9"),
+            "{m}"
+        );
+        let m = message(load_text(
+            "[system]\nbuiltin = \"sleigh\"\n[harmonics]\nmax = 0\n",
+            &o,
+        ));
+        assert!(m.starts_with("t.toml:4:7:"), "{m}");
+    }
+
+    #[test]
+    fn user_systems_are_checked_then_reported_unavailable() {
+        let o = Overrides::default();
+        let base = "[system]\nstates = [\"x\", \"v\"]\nequations = { x = \"v\", v = \"-x\" }\n";
+        let m = message(load_text(base, &o));
+        assert!(m.contains("[frequency]"), "{m}");
+        let m = message(load_text(
+            &format!("{base}[parameters]\nw = 1\n[frequency]\nparameter = \"Omega\"\n"),
+            &o,
+        ));
+        assert!(
+            m.starts_with("t.toml:7:13:") && m.contains("not defined"),
+            "{m}"
+        );
+        let m = message(load_text(
+            &format!("{base}[parameters]\nOmega = 1\n[frequency]\nparameter = \"Omega\"\n"),
+            &o,
+        ));
+        assert!(m.contains("user-defined systems: not yet available"), "{m}");
+    }
+}

@@ -1,0 +1,100 @@
+//! JSON renderings with the stable keys of docs/CLI.md. Maps keep the system's order (states,
+//! parameters, outputs as the system lists them); non-finite numbers become `null`.
+
+use serde::ser::{SerializeMap, Serializer};
+use serde::Serialize;
+
+use crate::output::report::{HarmonicReport, SolveReport, StateReport};
+
+/// Name-value pairs serialized as a JSON object in their order.
+pub struct Ordered<'a, T>(pub &'a [(String, T)]);
+
+impl<T: Serialize> Serialize for Ordered<'_, T> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(self.0.len()))?;
+        for (k, v) in self.0 {
+            map.serialize_entry(k, v)?;
+        }
+        map.end()
+    }
+}
+
+#[derive(Serialize)]
+struct HarmonicJson {
+    k: usize,
+    cos: f64,
+    sin: f64,
+    amplitude: f64,
+}
+
+#[derive(Serialize)]
+struct StateJson {
+    mean: f64,
+    min: f64,
+    max: f64,
+    harmonics: Vec<HarmonicJson>,
+}
+
+#[derive(Serialize)]
+struct SolveJson<'a> {
+    system: &'a str,
+    converged: bool,
+    iterations: usize,
+    residual_norm: f64,
+    harmonics: usize,
+    samples: usize,
+    frequency: f64,
+    period: f64,
+    parameters: Ordered<'a, f64>,
+    states: Ordered<'a, StateJson>,
+    outputs: Ordered<'a, f64>,
+}
+
+fn harmonic(h: &HarmonicReport) -> HarmonicJson {
+    HarmonicJson {
+        k: h.k,
+        cos: h.cos,
+        sin: h.sin,
+        amplitude: h.amplitude,
+    }
+}
+
+fn state(s: &StateReport) -> (String, StateJson) {
+    (
+        s.name.clone(),
+        StateJson {
+            mean: s.mean,
+            min: s.min,
+            max: s.max,
+            harmonics: s.harmonics.iter().map(harmonic).collect(),
+        },
+    )
+}
+
+/// The `hb solve` JSON object (pretty-printed, with a trailing newline).
+pub fn solve(report: &SolveReport) -> Result<String, serde_json::Error> {
+    let states: Vec<(String, StateJson)> = report.states.iter().map(state).collect();
+    let json = SolveJson {
+        system: &report.system,
+        converged: report.converged,
+        iterations: report.iterations,
+        residual_norm: report.residual_norm,
+        harmonics: report.harmonics,
+        samples: report.samples,
+        frequency: report.frequency,
+        period: report.period,
+        parameters: Ordered(&report.parameters),
+        states: Ordered(&states),
+        outputs: Ordered(&report.outputs),
+    };
+    let mut s = serde_json::to_string_pretty(&json)?;
+    s.push('\n');
+    Ok(s)
+}
+
+/// Any serializable value as pretty JSON with a trailing newline.
+pub fn pretty<T: Serialize>(value: &T) -> Result<String, serde_json::Error> {
+    let mut s = serde_json::to_string_pretty(value)?;
+    s.push('\n');
+    Ok(s)
+}

@@ -1,0 +1,91 @@
+//! Presenting results: a neutral [`report::SolveReport`] built once from a solution, and its
+//! renderings as a readable table, as JSON (the keys of docs/CLI.md) and as tidy CSV.
+
+pub mod csv;
+pub mod json;
+pub mod report;
+pub mod table;
+
+use std::path::Path;
+
+use crate::error::CliError;
+
+/// The formats `--out FILE` can write, by extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutFormat {
+    /// `.json`: the object `--json` prints.
+    Json,
+    /// `.csv`: a tidy table.
+    Csv,
+}
+
+impl OutFormat {
+    /// The format of `path` by its extension, or a usage error.
+    pub fn of(path: &Path) -> Result<Self, CliError> {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
+            Some("json") => Ok(OutFormat::Json),
+            Some("csv") => Ok(OutFormat::Csv),
+            _ => Err(CliError::Usage(format!(
+                "--out {}: expected a file ending in .json or .csv",
+                path.display()
+            ))),
+        }
+    }
+}
+
+/// Writes `contents` to `path`.
+pub fn write_file(path: &Path, contents: &str) -> Result<(), CliError> {
+    std::fs::write(path, contents).map_err(|source| CliError::Write {
+        path: path.display().to_string(),
+        source,
+    })
+}
+
+/// Writes `text` to stdout; a closed pipe (`hb ... | head`) is not an error.
+pub fn print_stdout(text: &str) -> Result<(), CliError> {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+    {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::Write {
+            path: "<stdout>".into(),
+            source: e,
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// The image formats `--plot FILE` names, by extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlotFormat {
+    /// `.svg`.
+    Svg,
+    /// `.png`.
+    Png,
+}
+
+impl PlotFormat {
+    /// The format of `path` by its extension, or a usage error.
+    pub fn of(path: &Path) -> Result<Self, CliError> {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
+            Some("svg") => Ok(PlotFormat::Svg),
+            Some("png") => Ok(PlotFormat::Png),
+            _ => Err(CliError::Usage(format!(
+                "--plot {}: expected a file ending in .svg or .png",
+                path.display()
+            ))),
+        }
+    }
+}

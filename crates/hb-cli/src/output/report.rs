@@ -1,0 +1,113 @@
+//! [`SolveReport`]: what `hb solve` shows, computed once from an [`HbSolution`] and rendered
+//! by the table, JSON and CSV writers.
+
+use hb_core::HbSolution;
+
+/// One kept harmonic `k >= 1` of a state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HarmonicReport {
+    /// The harmonic index.
+    pub k: usize,
+    /// `cos_k`.
+    pub cos: f64,
+    /// `sin_k`.
+    pub sin: f64,
+    /// `sqrt(cos_k^2 + sin_k^2)`.
+    pub amplitude: f64,
+}
+
+/// One state over one period.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateReport {
+    /// The state name.
+    pub name: String,
+    /// The mean (0 when not kept).
+    pub mean: f64,
+    /// Whether the basis keeps the mean.
+    pub mean_kept: bool,
+    /// The minimum over one period (refined between samples).
+    pub min: f64,
+    /// The maximum over one period (refined between samples).
+    pub max: f64,
+    /// Every kept harmonic `k >= 1`, ascending.
+    pub harmonics: Vec<HarmonicReport>,
+}
+
+/// The result of `hb solve`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolveReport {
+    /// The system name.
+    pub system: String,
+    /// Whether Newton converged.
+    pub converged: bool,
+    /// Newton iterations.
+    pub iterations: usize,
+    /// The final residual 2-norm.
+    pub residual_norm: f64,
+    /// Why Newton stopped.
+    pub stop_reason: &'static str,
+    /// `H`.
+    pub harmonics: usize,
+    /// Time samples per period.
+    pub samples: usize,
+    /// The base angular frequency.
+    pub frequency: f64,
+    /// The period `2 pi / omega`.
+    pub period: f64,
+    /// Parameter values, system order.
+    pub parameters: Vec<(String, f64)>,
+    /// Per state, system order.
+    pub states: Vec<StateReport>,
+    /// Output functionals, system order.
+    pub outputs: Vec<(String, f64)>,
+}
+
+impl SolveReport {
+    /// The report of `solution` of system `system`.
+    pub fn new(system: &str, solution: &HbSolution) -> Self {
+        let orbit = &solution.orbit;
+        let states = solution
+            .state_names
+            .iter()
+            .enumerate()
+            .map(|(i, name)| {
+                let (min, max) = orbit.extremes(i);
+                StateReport {
+                    name: name.clone(),
+                    mean: orbit.mean(i),
+                    mean_kept: orbit.basis().state(i).has_mean,
+                    min,
+                    max,
+                    harmonics: orbit
+                        .harmonics(i)
+                        .map(|(k, cos, sin)| HarmonicReport {
+                            k,
+                            cos,
+                            sin,
+                            amplitude: cos.hypot(sin),
+                        })
+                        .collect(),
+                }
+            })
+            .collect();
+        Self {
+            system: system.to_string(),
+            converged: solution.converged(),
+            iterations: solution.report.iterations,
+            residual_norm: solution.report.residual_norm,
+            stop_reason: solution.report.reason.describe(),
+            harmonics: orbit.basis().harmonics(),
+            samples: orbit.basis().samples(),
+            frequency: orbit.omega(),
+            period: orbit.period(),
+            parameters: solution
+                .parameter_names
+                .iter()
+                .cloned()
+                .zip(solution.parameters.iter().copied())
+                .collect(),
+            states,
+            outputs: solution.outputs.clone(),
+        }
+    }
+}

@@ -1,0 +1,101 @@
+//! The readable table of `hb solve`: a convergence line, the discretisation, the parameters,
+//! per state the mean, min, max and every kept harmonic (cos, sin, amplitude), the outputs.
+
+use std::fmt::Write;
+
+use crate::output::report::SolveReport;
+
+/// A number in a fixed-width-friendly form: 6 decimals in `[1e-4, 1e6)`, otherwise scientific.
+pub fn num(v: f64) -> String {
+    if v == 0.0 {
+        "0".to_string()
+    } else if !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
+        format!("{v:.6}")
+    } else {
+        format!("{v:.4e}")
+    }
+}
+
+/// The table of a solve report.
+pub fn solve(r: &SolveReport) -> String {
+    let mut out = String::new();
+    // `write!` into a String cannot fail.
+    let status = if r.converged {
+        "converged"
+    } else {
+        "NOT converged"
+    };
+    let _ = writeln!(
+        out,
+        "{}: {status} after {} Newton iterations ({}; residual norm {:.2e})",
+        r.system, r.iterations, r.stop_reason, r.residual_norm
+    );
+    let _ = writeln!(
+        out,
+        "H = {}, {} samples per period, omega = {}, period = {}",
+        r.harmonics,
+        r.samples,
+        r.frequency,
+        num(r.period)
+    );
+    let params: Vec<String> = r
+        .parameters
+        .iter()
+        .map(|(n, v)| format!("{n} = {v}"))
+        .collect();
+    let _ = writeln!(out, "parameters: {}", params.join(", "));
+    let width = r.states.iter().map(|s| s.name.len()).max().unwrap_or(1);
+    for s in &r.states {
+        let mean = if s.mean_kept {
+            num(s.mean)
+        } else {
+            "0 (not kept)".to_string()
+        };
+        let _ = writeln!(
+            out,
+            "\nstate {:<width$}  mean {mean}  min {}  max {}",
+            s.name,
+            num(s.min),
+            num(s.max)
+        );
+        if s.harmonics.is_empty() {
+            let _ = writeln!(out, "  (no harmonic k >= 1 kept)");
+            continue;
+        }
+        let _ = writeln!(
+            out,
+            "  {:>5}  {:>14}  {:>14}  {:>14}",
+            "k", "cos", "sin", "amplitude"
+        );
+        for h in &s.harmonics {
+            let _ = writeln!(
+                out,
+                "  {:>5}  {:>14}  {:>14}  {:>14}",
+                h.k,
+                num(h.cos),
+                num(h.sin),
+                num(h.amplitude)
+            );
+        }
+    }
+    if !r.outputs.is_empty() {
+        let _ = writeln!(out, "\noutputs");
+        for (n, v) in &r.outputs {
+            let _ = writeln!(out, "  {n} = {}", num(*v));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::num;
+
+    #[test]
+    fn numbers_are_readable() {
+        assert_eq!(num(0.0), "0");
+        assert_eq!(num(0.63412), "0.634120");
+        assert_eq!(num(-1.5e-9), "-1.5000e-9");
+        assert_eq!(num(f64::NAN), "NaN");
+    }
+}
