@@ -4,6 +4,8 @@
 //! in its pattern's order, and the pattern. Each iteration factors the Jacobian (dense or
 //! sparse LU, see [`crate::linear`]), takes the Newton step and backtracks by halving until the
 //! residual norm decreases sufficiently (Armijo: `|R(x + l dx)| <= (1 - 1e-4 l) |R(x)|`).
+//! At the smallest damping factor any decrease is accepted; no decrease at all stops the
+//! iteration with [`StopReason::LineSearchFailed`].
 
 use crate::error::HbError;
 use crate::linear::{LinearSolver, LinearSolverKind};

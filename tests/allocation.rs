@@ -1,0 +1,73 @@
+//! The hot path allocates nothing after set-up: residual, Jacobian assembly and the numeric
+//! refactorisation (dense and sparse), counted by a global allocator.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use hb::linear::LinearSolver;
+use hb::systems::{Duffing, Sleigh};
+use hb::{Balance, Dynamics, HbProblem, LinearSolverKind};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn count<F: FnMut()>(mut f: F) -> usize {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    f();
+    ALLOCATIONS.load(Ordering::SeqCst) - before
+}
+
+fn check(system: &dyn Dynamics, h: usize, kind: LinearSolverKind) {
+    let problem = HbProblem::new(system, h).unwrap();
+    let omega = problem.forcing_frequency().unwrap();
+    let p = problem.parameters().to_vec();
+    let mut bal = Balance::new(system, problem.basis().clone()).unwrap();
+    let m = bal.len();
+    let x: Vec<f64> = (0..m).map(|i| 0.1 * ((i % 7) as f64 - 3.0)).collect();
+    let mut r = vec![0.0; m];
+    let mut values = vec![0.0; bal.pattern().nnz()];
+    let mut solver = LinearSolver::new(bal.pattern(), kind).unwrap();
+    let mut rhs = vec![1.0; m];
+    // Warm up once: first calls may size internal buffers.
+    bal.residual(&x, omega, &p, &mut r).unwrap();
+    bal.jacobian(&x, omega, &p, &mut values).unwrap();
+    solver.factor(&values).unwrap();
+    solver.solve_in_place(&mut rhs).unwrap();
+    let n_res = count(|| bal.residual(&x, omega, &p, &mut r).unwrap());
+    let n_jac = count(|| bal.jacobian(&x, omega, &p, &mut values).unwrap());
+    let n_lu = count(|| solver.factor(&values).unwrap());
+    rhs.iter_mut().for_each(|v| *v = 1.0);
+    let n_solve = count(|| solver.solve_in_place(&mut rhs).unwrap());
+    assert_eq!(
+        (n_res, n_jac, n_lu, n_solve),
+        (0, 0, 0, 0),
+        "{} H = {h} {kind:?}: allocations in residual, jacobian, factor, solve",
+        system.name()
+    );
+}
+
+#[test]
+fn hot_path_does_not_allocate() {
+    for kind in [LinearSolverKind::Dense, LinearSolverKind::Sparse] {
+        check(&Sleigh, 8, kind);
+        check(&Duffing, 16, kind);
+    }
+}
