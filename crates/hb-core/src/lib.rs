@@ -5,7 +5,7 @@
 //! The residual of the Galerkin projection `R(X) = omega D X - P f(E X, t)` is evaluated by
 //! FFT collocation ([`Balance`]), its exact Jacobian is assembled block by block into a sparse
 //! pattern ([`jacobian`]), and damped [`Newton`] solves `R(X) = 0` with dense or sparse LU.
-//! [`simulate`] integrates any system in time for validation.
+//! [`simulate()`] integrates any system in time for validation.
 //!
 //! Layers follow dependencies: [`newton`] and [`linear`] know nothing of harmonics; [`basis`]
 //! and [`collocation`] know nothing of Newton; [`solve`] joins them.
