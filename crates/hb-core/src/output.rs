@@ -1,0 +1,226 @@
+//! Output functionals: named scalars computed from a periodic solution, with their gradients
+//! with respect to the coefficients.
+//!
+//! Generic functionals exist for every state: `mean(x)`, `amplitude(x)` (of the first kept
+//! harmonic `k >= 1`), `harmonic(x, k)` (amplitude of harmonic `k`), `rms(x)`, `max(x)`,
+//! `min(x)`. A system adds its own through [`Dynamics::output_names`] (e.g. the sleigh's
+//! `v_net`). Gradients are exact for the generic ones (for `max`/`min` by the envelope
+//! theorem: the derivative of an extremum is the basis evaluated at the extremal time) and by
+//! central differences for system outputs.
+
+use crate::basis::Coefficient;
+use crate::dynamics::Dynamics;
+use crate::error::HbError;
+use crate::orbit::Orbit;
+
+/// A scalar functional of a periodic solution.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Output {
+    /// The mean of a state.
+    Mean(usize),
+    /// The amplitude of the first kept harmonic `k >= 1` of a state.
+    Amplitude(usize),
+    /// The amplitude `sqrt(cos_k^2 + sin_k^2)` of harmonic `k` of a state.
+    Harmonic(usize, usize),
+    /// The root mean square of a state over one period.
+    Rms(usize),
+    /// The maximum of a state over one period.
+    Max(usize),
+    /// The minimum of a state over one period.
+    Min(usize),
+    /// The system's own output with this index in [`Dynamics::output_names`].
+    System(usize),
+}
+
+impl Output {
+    /// Parses `mean(x)`, `amplitude(x)`, `harmonic(x, k)`, `rms(x)`, `max(x)`, `min(x)` or one
+    /// of the system's output names.
+    pub fn parse(name: &str, system: &dyn Dynamics) -> Result<Self, HbError> {
+        let name = name.trim();
+        if let Some(i) = system.output_names().iter().position(|n| n == name) {
+            return Ok(Output::System(i));
+        }
+        let states = system.state_names();
+        let allowed = || {
+            let mut all: Vec<String> = system.output_names();
+            all.push("mean(STATE), amplitude(STATE), harmonic(STATE, k), rms(STATE), max(STATE), min(STATE)".into());
+            all.join(", ")
+        };
+        let bad = || {
+            HbError::InvalidInput(format!(
+                "unknown output `{name}`: expected one of {} with STATE in {}",
+                allowed(),
+                states.join(", ")
+            ))
+        };
+        let open = name.find('(').ok_or_else(bad)?;
+        if !name.ends_with(')') {
+            return Err(bad());
+        }
+        let func = name[..open].trim();
+        let args: Vec<&str> = name[open + 1..name.len() - 1]
+            .split(',')
+            .map(str::trim)
+            .collect();
+        let state = |s: &str| states.iter().position(|n| n == s).ok_or_else(bad);
+        match (func, args.as_slice()) {
+            ("mean", [s]) => Ok(Output::Mean(state(s)?)),
+            ("amplitude", [s]) => Ok(Output::Amplitude(state(s)?)),
+            ("rms", [s]) => Ok(Output::Rms(state(s)?)),
+            ("max", [s]) => Ok(Output::Max(state(s)?)),
+            ("min", [s]) => Ok(Output::Min(state(s)?)),
+            ("harmonic", [s, k]) => {
+                let k: usize = k.parse().map_err(|_| bad())?;
+                Ok(Output::Harmonic(state(s)?, k))
+            }
+            _ => Err(bad()),
+        }
+    }
+
+    /// The value on `orbit` at parameters `p`.
+    pub fn eval(&self, system: &dyn Dynamics, orbit: &Orbit, p: &[f64]) -> f64 {
+        match *self {
+            Output::Mean(i) => orbit.mean(i),
+            Output::Amplitude(i) => orbit
+                .harmonics(i)
+                .next()
+                .map_or(0.0, |(_, c, s)| c.hypot(s)),
+            Output::Harmonic(i, k) => {
+                if k == 0 {
+                    orbit.mean(i).abs()
+                } else {
+                    orbit.harmonic(i, k).map_or(0.0, |(c, s)| c.hypot(s))
+                }
+            }
+            Output::Rms(i) => {
+                let m = orbit.mean(i);
+                let h: f64 = orbit
+                    .harmonics(i)
+                    .map(|(_, c, s)| 0.5 * (c * c + s * s))
+                    .sum();
+                (m * m + h).sqrt()
+            }
+            Output::Max(i) => orbit.extremes(i).1,
+            Output::Min(i) => orbit.extremes(i).0,
+            Output::System(k) => system.output(k, orbit, p),
+        }
+    }
+
+    /// Writes `d output / d X` into `grad` (length of the coefficient vector).
+    pub fn gradient(&self, system: &dyn Dynamics, orbit: &Orbit, p: &[f64], grad: &mut [f64]) {
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        let basis = orbit.basis();
+        let x = orbit.coefficients();
+        let unit = |i: usize, c: Coefficient| {
+            let sb = basis.state(i);
+            sb.index(c).map(|a| sb.offset + a)
+        };
+        match *self {
+            Output::Mean(i) => {
+                if let Some(a) = unit(i, Coefficient::Mean) {
+                    grad[a] = 1.0;
+                }
+            }
+            Output::Amplitude(i) | Output::Harmonic(i, _) => {
+                let k = match *self {
+                    Output::Harmonic(_, k) => Some(k),
+                    _ => basis.state(i).harmonics.first().copied(),
+                };
+                match k {
+                    Some(0) => {
+                        if let Some(a) = unit(i, Coefficient::Mean) {
+                            grad[a] = x[a].signum();
+                        }
+                    }
+                    Some(k) => {
+                        if let (Some(a), Some(b)) =
+                            (unit(i, Coefficient::Cos(k)), unit(i, Coefficient::Sin(k)))
+                        {
+                            let amp = x[a].hypot(x[b]);
+                            if amp > 0.0 {
+                                grad[a] = x[a] / amp;
+                                grad[b] = x[b] / amp;
+                            }
+                        }
+                    }
+                    None => {}
+                }
+            }
+            Output::Rms(i) => {
+                let rms = self.eval(system, orbit, p);
+                if rms > 0.0 {
+                    let sb = basis.state(i);
+                    for a in 0..sb.len() {
+                        let w = if sb.describe(a) == Coefficient::Mean {
+                            1.0
+                        } else {
+                            0.5
+                        };
+                        grad[sb.offset + a] = w * x[sb.offset + a] / rms;
+                    }
+                }
+            }
+            Output::Max(i) | Output::Min(i) => {
+                let target = self.eval(system, orbit, p);
+                // The extremal time: where the orbit attains the value (refined in `extremes`).
+                let tau = extremal_tau(orbit, i, target);
+                let sb = basis.state(i);
+                for a in 0..sb.len() {
+                    grad[sb.offset + a] = match sb.describe(a) {
+                        Coefficient::Mean => 1.0,
+                        Coefficient::Cos(k) => (k as f64 * tau).cos(),
+                        Coefficient::Sin(k) => (k as f64 * tau).sin(),
+                    };
+                }
+            }
+            Output::System(_) => {
+                let mut xx = x.to_vec();
+                for j in 0..xx.len() {
+                    let h = 1e-7 * (1.0 + x[j].abs());
+                    xx[j] = x[j] + h;
+                    let fp = self.eval(
+                        system,
+                        &Orbit::new(basis.clone(), xx.clone(), orbit.omega()),
+                        p,
+                    );
+                    xx[j] = x[j] - h;
+                    let fm = self.eval(
+                        system,
+                        &Orbit::new(basis.clone(), xx.clone(), orbit.omega()),
+                        p,
+                    );
+                    xx[j] = x[j];
+                    grad[j] = (fp - fm) / (2.0 * h);
+                }
+            }
+        }
+    }
+}
+
+/// The `tau` at which state `i` of `orbit` is nearest `value`, found on a fine grid then
+/// refined by Newton on `x(tau) - value` through `x'` = 0 neighbourhoods (secant on `x'`).
+fn extremal_tau(orbit: &Orbit, i: usize, value: f64) -> f64 {
+    let m = (16 * (2 * orbit.basis().harmonics() + 1)).max(64);
+    let dtau = 2.0 * std::f64::consts::PI / m as f64;
+    let mut best = (f64::INFINITY, 0.0);
+    for j in 0..m {
+        let tau = j as f64 * dtau;
+        let d = (orbit.eval_tau(i, tau, 0) - value).abs();
+        if d < best.0 {
+            best = (d, tau);
+        }
+    }
+    let mut tau = best.1;
+    for _ in 0..30 {
+        let (d1, d2) = (orbit.eval_tau(i, tau, 1), orbit.eval_tau(i, tau, 2));
+        if d2 == 0.0 || !d2.is_finite() {
+            break;
+        }
+        let next = (tau - d1 / d2).clamp(best.1 - dtau, best.1 + dtau);
+        if (next - tau).abs() < 1e-15 {
+            break;
+        }
+        tau = next;
+    }
+    tau
+}

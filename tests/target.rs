@@ -1,0 +1,117 @@
+//! The paper's feedforward control (section 5.2): the torque amplitude A that gives a wanted
+//! net speed, checked against the paper and against simulation run here.
+
+use hb::measure::last_period;
+use hb::systems::sleigh::paper;
+use hb::systems::Sleigh;
+use hb::{simulate, Dynamics, HbProblem, Output, SimulationOptions};
+
+const SAMPLES: usize = 128;
+
+/// v_net and the first harmonic of w of the settled simulation at parameters `p`.
+fn simulated(p: &[f64], omega: f64) -> (f64, f64) {
+    let period = 2.0 * std::f64::consts::PI / omega;
+    let traj = simulate(
+        &Sleigh,
+        p,
+        &[0.0, 0.0],
+        &[0.0; 3],
+        0.0,
+        200.0 * period,
+        period / SAMPLES as f64,
+        &SimulationOptions::default(),
+    )
+    .unwrap();
+    let n = traj.values.len();
+    let (a, b) = (&traj.values[n - 1], &traj.values[n - 1 - SAMPLES]);
+    let v = ((a[3] - b[3]).powi(2) + (a[4] - b[4]).powi(2)).sqrt() / period;
+    let w = last_period(&traj, 1, SAMPLES, 3).unwrap();
+    let (_, c, s) = w.harmonics[0];
+    (v, c.hypot(s))
+}
+
+#[test]
+fn the_paper_feedforward_is_reproduced() {
+    // Start from A = -1 (the paper's sign; +1 gives the mirrored orbit with A = +1.1403).
+    let problem = HbProblem::new(&Sleigh, 2)
+        .unwrap()
+        .with_parameter("A", -1.0)
+        .unwrap();
+    let t = problem
+        .solve_target(&["A"], &[("v_net", 0.2)], None)
+        .unwrap();
+    assert!(t.converged());
+    assert!(
+        t.solution.report.iterations <= 6,
+        "{} iterations",
+        t.solution.report.iterations
+    );
+    let a = t.free[0].1;
+    let want = paper::TARGET_V02;
+    assert!((a - want[5]).abs() < 5e-5, "A = {a}");
+    let o = &t.solution.orbit;
+    let (b_u, a_u) = o.harmonic(0, 2).unwrap();
+    let (b_w, a_w) = o.harmonic(1, 1).unwrap();
+    // The paper prints its coefficients cut (not rounded) to four decimals: agree within 1e-4.
+    for (x, w) in [o.mean(0), a_u, b_u, a_w, b_w].iter().zip(want) {
+        assert!((x - w).abs() < 1e-4, "{x} vs the paper's {w}");
+    }
+    // The mirror: A = +1.1403 from a positive start, same u, w negated.
+    let mirror = HbProblem::new(&Sleigh, 2)
+        .unwrap()
+        .with_parameter("A", 1.0)
+        .unwrap();
+    let m = mirror
+        .solve_target(&["A"], &[("v_net", 0.2)], None)
+        .unwrap();
+    assert!((m.free[0].1 + a).abs() < 1e-10);
+    assert!((m.solution.orbit.harmonic(1, 1).unwrap().0 + b_w).abs() < 1e-10);
+}
+
+#[test]
+fn at_a_converged_h_the_chosen_torque_gives_the_wanted_speed_in_simulation() {
+    let problem = HbProblem::new(&Sleigh, 12)
+        .unwrap()
+        .with_parameter("A", -1.0)
+        .unwrap();
+    let t = problem
+        .solve_target(&["A"], &[("v_net", 0.2)], None)
+        .unwrap();
+    assert!(t.converged());
+    let (v, _) = simulated(&t.solution.parameters, 1.0);
+    assert!(
+        (v - 0.2).abs() < 1e-7,
+        "simulated v_net = {v} at A = {}",
+        t.free[0].1
+    );
+    // The paper's own simulation (0.20049) was less accurate than its HB prediction.
+    assert!((v - paper::SIMULATED_V_NET).abs() > 4e-4);
+}
+
+#[test]
+fn two_goals_at_once() {
+    // Wanted: v_net = 0.33 and a first-harmonic amplitude of w of 0.6; free A and Omega.
+    let problem = HbProblem::new(&Sleigh, 12)
+        .unwrap()
+        .with_parameter("A", 1.5)
+        .unwrap()
+        .with_parameter("Omega", 1.0)
+        .unwrap();
+    let t = problem
+        .solve_target(
+            &["A", "Omega"],
+            &[("v_net", 0.33), ("amplitude(w)", 0.6)],
+            None,
+        )
+        .unwrap();
+    assert!(t.converged(), "{:?}", t.solution.report);
+    for (_, want, got) in &t.goals {
+        assert!((want - got).abs() < 1e-9);
+    }
+    let omega = t.free[1].1;
+    let (v, aw) = simulated(&t.solution.parameters, omega);
+    assert!((v - 0.33).abs() < 1e-7, "simulated v_net {v}");
+    assert!((aw - 0.6).abs() < 1e-7, "simulated amplitude of w {aw}");
+    let _ = Output::parse("amplitude(w)", &Sleigh).unwrap();
+    assert_eq!(Sleigh.output_names(), vec!["v_net".to_string()]);
+}
