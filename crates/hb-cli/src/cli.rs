@@ -14,7 +14,8 @@ use clap::{Args, Parser, Subcommand};
         A TOML spec names a system (a builtin, see `hb systems`, or states with equations), its \
         parameters, the harmonics kept and what to compute.",
     after_help = "Examples:\n  hb systems\n  hb solve examples/sleigh.toml --harmonics 2\n  \
-        hb solve examples/duffing.toml --set F=1.2 --json\n\n\
+        hb solve examples/duffing.toml --set F=1.2 --json\n  \
+        hb continue examples/duffing-frc.toml\n\n\
         Exit codes: 0 success, 1 numerical failure (what was computed is still printed), \
         2 bad input."
 )]
@@ -86,7 +87,15 @@ pub enum Command {
     /// One periodic solution of the spec's system.
     #[command(after_help = "Examples:\n  hb solve examples/sleigh.toml\n  \
         hb solve examples/sleigh.toml --harmonics 2 --json\n  \
-        hb solve examples/duffing.toml --set F=1.0 --out duffing.csv\n\n\
+        hb solve examples/duffing.toml --set F=1.0 --out duffing.csv\n  \
+        hb solve examples/van-der-pol.toml --set mu=10 --harmonics 151\n\n\
+        The result includes the stability of the solution by Hill's method: stable or not, \
+        and the Floquet multipliers with their moduli (JSON `stability`: `stable`, \
+        `floquet_multipliers` as [re, im] pairs, `unstable_count` and, for an autonomous \
+        system, `trivial_index`, the multiplier 1 of the phase shift; `null` when it cannot \
+        be computed). An autonomous system (e.g. van_der_pol) solves for its frequency too, \
+        from `[frequency] guess` with `[solve] guess` when both are given, otherwise from a \
+        short time integration.\n\n\
         --out FILE.json writes the JSON object of --json. --out FILE.csv writes a tidy table \
         with the header `name,k,kind,value`: per state one row `kind = mean` (k = 0), rows \
         `cos`, `sin` and `amplitude` for every kept harmonic k, and rows `min` and `max` \
@@ -95,7 +104,22 @@ pub enum Command {
         and written, with \"converged\": false), 2 bad input.")]
     Solve(SpecArgs),
     /// A branch in the `[continuation]` parameter, with detected bifurcations.
-    #[command(after_help = "Example:\n  hb continue examples/duffing.toml --json")]
+    #[command(after_help = "Examples:\n  hb continue examples/duffing-frc.toml\n  \
+        hb continue examples/duffing-frc.toml --json --out frc.csv\n  \
+        hb continue examples/van-der-pol.toml --set mu=0.5 --harmonics 31\n\n\
+        Pseudo-arclength continuation from `[continuation] from` to `to` (options `step`, \
+        `min_step`, `max_step`, `max_points`), with the stability of every point and the \
+        events located between points: fold, period_doubling, neimark_sacker, branch_point. \
+        The table has one line per point (parameter, frequency, stable, the amplitude \
+        |x|_k of each state's first kept harmonic k), then the events and why the branch \
+        ended. A progress line is drawn on stderr when it is a terminal.\n\n\
+        --out FILE.csv writes one row per point as it is computed (header `point,parameter,\
+        frequency,stable`, then per state NAME_mean, NAME_min, NAME_max, NAME_amplitude, then \
+        the outputs), so an interrupted run keeps its points. --out FILE.json writes the JSON \
+        object of --json (`parameter`, `points`, `events`, `end`).\n\n\
+        Exit codes: 0 the branch reached `to` (or `max_points`), 1 it stopped early (the \
+        points computed are still printed and written) or the first point did not converge, \
+        2 bad input.")]
     Continue(SpecArgs),
     /// Time integration from `[simulate]`, with the measures of the last period.
     #[command(after_help = "Example:\n  hb simulate examples/sleigh.toml --periods 400")]

@@ -66,6 +66,17 @@ pub enum CliError {
         /// Why it stopped.
         reason: &'static str,
     },
+    /// A continuation branch stopped before the end of its interval (what was computed has
+    /// been printed and written).
+    #[error("the branch stopped early at {parameter} = {value}: {reason}")]
+    BranchStopped {
+        /// The continuation parameter.
+        parameter: String,
+        /// Its value at the last point.
+        value: f64,
+        /// Why.
+        reason: String,
+    },
     /// A numerical failure reported by hb-core (non-finite values, singular Jacobian, ...).
     #[error("numerical failure: {0}")]
     Numerical(HbError),
@@ -96,9 +107,10 @@ impl CliError {
     /// The process exit code for this error.
     pub fn exit_code(&self) -> u8 {
         match self {
-            CliError::NotConverged { .. } | CliError::Numerical(_) | CliError::Encode(_) => {
-                EXIT_NUMERICAL
-            }
+            CliError::NotConverged { .. }
+            | CliError::BranchStopped { .. }
+            | CliError::Numerical(_)
+            | CliError::Encode(_) => EXIT_NUMERICAL,
             CliError::Spec { .. }
             | CliError::Usage(_)
             | CliError::Read { .. }

@@ -115,10 +115,8 @@ pub struct Loaded {
     /// The starting coefficients from `[solve] guess` (`None`: zero).
     pub guess: Option<Vec<f64>>,
     /// An autonomous system's frequency guess.
-    #[allow(dead_code)] // read once autonomous solves exist
     pub frequency_guess: Option<f64>,
     /// `[continuation]`, if present.
-    #[allow(dead_code)] // read by `hb continue` (issue #4)
     pub continuation: Option<Continuation>,
     /// `[target]` with its flags, if any.
     #[allow(dead_code)] // read by `hb target` (issue #6)
@@ -131,9 +129,15 @@ pub struct Loaded {
 }
 
 impl Loaded {
-    /// The HB problem of this spec.
+    /// The HB problem of this spec (with the `[frequency] guess` of an autonomous system).
     pub fn problem(&self) -> Result<HbProblem<'_>, CliError> {
-        build_problem(self.system.as_ref(), self, &self.source.name)
+        let p = build_problem(self.system.as_ref(), self, &self.source.name)?;
+        match self.frequency_guess {
+            Some(w) if p.is_autonomous() => p
+                .with_frequency_guess(w)
+                .map_err(|e| CliError::from_core(&self.source.name, e)),
+            _ => Ok(p),
+        }
     }
 }
 

@@ -133,6 +133,23 @@ fn duffing_example_solves() {
     let j: Value = serde_json::from_slice(&o.stdout).expect("stdout is JSON");
     assert_eq!(j["system"], "duffing");
     assert_eq!(j["harmonics"], 7);
+    // At Omega = 1 the single response is stable: two multipliers, both inside the circle.
+    let st = &j["stability"];
+    assert_eq!(st["stable"], Value::Bool(true), "{st}");
+    let mus = st["floquet_multipliers"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default();
+    assert_eq!(mus.len(), 2, "{st}");
+    for mu in &mus {
+        let re = mu[0].as_f64().unwrap_or(f64::NAN);
+        let im = mu[1].as_f64().unwrap_or(f64::NAN);
+        assert!(re.hypot(im) < 1.0, "{mu}");
+    }
+    assert!(
+        st.get("trivial_index").is_none(),
+        "a forced orbit has no trivial multiplier"
+    );
     // The state v is the derivative of x: v's k = 1 coefficients are omega (sin_x, -cos_x).
     let h1 = |s: &str, kind: &str| {
         j["states"][s]["harmonics"][0][kind]
@@ -204,9 +221,9 @@ fn non_convergence_prints_the_iterate_and_exits_1() {
 
 #[test]
 fn pending_commands_check_the_spec_then_exit_2() {
-    let o = hb(&["continue", &example("duffing.toml")]);
+    let o = hb(&["simulate", &example("sleigh.toml")]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("`hb continue` is not available yet (tracked in issue #4)"));
+    assert!(stderr(&o).contains("`hb simulate` is not available yet (tracked in issue #5)"));
     let p = spec_file(
         "bad_continuation.toml",
         "[system]\nbuiltin = \"duffing\"\n[harmonics]\nmax = 3\n[continuation]\nparameter = \"W\"\nfrom = 0.5\nto = 1.0\n",

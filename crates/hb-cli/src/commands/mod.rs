@@ -1,6 +1,7 @@
-//! The subcommands: [`solve`] and [`systems`] work; the others check their spec completely and
-//! then report that they are not available yet ([`pending`]).
+//! The subcommands: [`solve`], [`branch`] (`hb continue`) and [`systems`] work; the others
+//! check their spec completely and then report that they are not available yet ([`pending`]).
 
+pub mod branch;
 pub mod pending;
 pub mod solve;
 pub mod systems;
@@ -14,7 +15,7 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
     let g = &cli.global;
     match &cli.command {
         Command::Solve(a) => solve::run(&a.spec, g),
-        Command::Continue(a) => pending::run(&a.spec, g, overrides(g), Purpose::Continue),
+        Command::Continue(a) => branch::run(&a.spec, g),
         Command::Validate(a) => pending::run(&a.spec, g, overrides(g), Purpose::Validate),
         Command::Simulate(a) => {
             let o = Overrides {

@@ -1,4 +1,4 @@
-//! `hb continue`, `simulate`, `validate` and `target` until their issues land: the spec
+//! `hb simulate`, `validate` and `target` until their issues land: the spec
 //! (including the command's own section and flags) is checked completely, then the command
 //! reports that it is not available yet and exits 2.
 
@@ -21,7 +21,8 @@ pub fn run(spec: &Path, g: &GlobalArgs, o: Overrides, purpose: Purpose) -> Resul
     let loaded = load(spec, &o, purpose)?;
     warn(&loaded.warnings);
     let (command, issue) = match purpose {
-        Purpose::Continue => ("continue", 4),
+        // Not routed here: `hb solve` and `hb continue` have their own commands.
+        Purpose::Continue => ("continue", 0),
         Purpose::Simulate => ("simulate", 5),
         Purpose::Validate => ("validate", 5),
         Purpose::Target => ("target", 6),

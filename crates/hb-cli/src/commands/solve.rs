@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use hb_core::FrequencyKind;
+use hb_core::{hill_stability, HbProblem, HbSolution, Stability};
 
 use crate::cli::GlobalArgs;
 use crate::commands::{overrides, warn};
@@ -27,19 +27,31 @@ pub fn run(spec: &Path, g: &GlobalArgs) -> Result<(), CliError> {
     }
     let loaded = load(spec, &overrides(g), Purpose::Solve)?;
     warn(&loaded.warnings);
-    if loaded.system.frequency() == FrequencyKind::Autonomous {
-        return Err(CliError::Unsupported(format!(
-            "{}: system `{}` is autonomous; solving for an unknown frequency needs a phase \
-             condition, which hb-core does not offer yet",
+    let problem = loaded.problem()?;
+    let autonomous = problem.is_autonomous();
+    if autonomous && loaded.guess.is_some() && loaded.frequency_guess.is_none() {
+        warn(&[format!(
+            "{}: system `{}` is autonomous: a `[solve] guess` is used only together with a \
+             `[frequency] guess`; starting from a time integration instead",
             loaded.source.name,
             loaded.system.name()
-        )));
+        )]);
     }
-    let problem = loaded.problem()?;
     let solution = problem
         .solve(loaded.guess.as_deref())
         .map_err(|e| CliError::from_core(&loaded.source.name, e))?;
-    let report = SolveReport::new(loaded.system.name(), &solution);
+    // The stability of an iterate that is not a solution means nothing.
+    let stability = if solution.converged() {
+        stability_of(&problem, &solution)
+    } else {
+        None
+    };
+    let report = SolveReport::new(
+        loaded.system.name(),
+        &solution,
+        autonomous,
+        stability.as_ref(),
+    );
 
     let text = if g.json {
         json::solve(&report)?
@@ -62,4 +74,15 @@ pub fn run(spec: &Path, g: &GlobalArgs) -> Result<(), CliError> {
         });
     }
     Ok(())
+}
+
+/// Hill stability of `solution`; a failure is a warning on stderr and `None`, not an error.
+pub fn stability_of(problem: &HbProblem<'_>, solution: &HbSolution) -> Option<Stability> {
+    match hill_stability(problem.system(), &solution.orbit, &solution.parameters) {
+        Ok(s) => Some(s),
+        Err(e) => {
+            warn(&[format!("the stability could not be computed: {e}")]);
+            None
+        }
+    }
 }

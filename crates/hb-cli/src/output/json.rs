@@ -4,7 +4,7 @@
 use serde::ser::{SerializeMap, Serializer};
 use serde::Serialize;
 
-use crate::output::report::{HarmonicReport, SolveReport, StateReport};
+use crate::output::report::{HarmonicReport, SolveReport, StabilityReport, StateReport};
 
 /// Name-value pairs serialized as a JSON object in their order.
 pub struct Ordered<'a, T>(pub &'a [(String, T)]);
@@ -48,6 +48,30 @@ struct SolveJson<'a> {
     parameters: Ordered<'a, f64>,
     states: Ordered<'a, StateJson>,
     outputs: Ordered<'a, f64>,
+    stability: Option<StabilityJson>,
+}
+
+/// The `stability` object: the verdict, the multipliers as `[re, im]` pairs, the index of the
+/// trivial multiplier (autonomous orbits only) and the count outside the unit circle.
+#[derive(Serialize)]
+pub struct StabilityJson {
+    stable: bool,
+    floquet_multipliers: Vec<[f64; 2]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    trivial_index: Option<usize>,
+    unstable_count: usize,
+}
+
+impl StabilityJson {
+    /// The JSON form of a stability report.
+    pub fn new(s: &StabilityReport) -> Self {
+        Self {
+            stable: s.stable,
+            floquet_multipliers: s.multipliers.iter().map(|&(re, im)| [re, im]).collect(),
+            trivial_index: s.trivial,
+            unstable_count: s.unstable,
+        }
+    }
 }
 
 fn harmonic(h: &HarmonicReport) -> HarmonicJson {
@@ -86,6 +110,7 @@ pub fn solve(report: &SolveReport) -> Result<String, serde_json::Error> {
         parameters: Ordered(&report.parameters),
         states: Ordered(&states),
         outputs: Ordered(&report.outputs),
+        stability: report.stability.as_ref().map(StabilityJson::new),
     };
     let mut s = serde_json::to_string_pretty(&json)?;
     s.push('\n');

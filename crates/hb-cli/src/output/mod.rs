@@ -1,6 +1,8 @@
 //! Presenting results: a neutral [`report::SolveReport`] built once from a solution, and its
-//! renderings as a readable table, as JSON (the keys of docs/CLI.md) and as tidy CSV.
+//! renderings as a readable table, as JSON (the keys of docs/CLI.md) and as tidy CSV; the
+//! same for a continuation branch in [`branch`].
 
+pub mod branch;
 pub mod csv;
 pub mod json;
 pub mod report;

@@ -1,7 +1,7 @@
 //! [`SolveReport`]: what `hb solve` shows, computed once from an [`HbSolution`] and rendered
 //! by the table, JSON and CSV writers.
 
-use hb_core::HbSolution;
+use hb_core::{HbSolution, Stability};
 
 /// One kept harmonic `k >= 1` of a state.
 #[derive(Clone, Debug, PartialEq)]
@@ -33,6 +33,31 @@ pub struct StateReport {
     pub harmonics: Vec<HarmonicReport>,
 }
 
+/// The Floquet stability of a periodic solution (Hill's method).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StabilityReport {
+    /// Whether every non-trivial multiplier lies inside the unit circle.
+    pub stable: bool,
+    /// The Floquet multipliers `(re, im)`, by descending modulus.
+    pub multipliers: Vec<(f64, f64)>,
+    /// For autonomous orbits, the index in `multipliers` of the trivial multiplier 1.
+    pub trivial: Option<usize>,
+    /// How many non-trivial multipliers lie outside the unit circle.
+    pub unstable: usize,
+}
+
+impl StabilityReport {
+    /// The report of hb-core's verdict.
+    pub fn new(s: &Stability) -> Self {
+        Self {
+            stable: s.stable,
+            multipliers: s.multipliers.iter().map(|m| (m.re, m.im)).collect(),
+            trivial: s.trivial,
+            unstable: s.unstable,
+        }
+    }
+}
+
 /// The result of `hb solve`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolveReport {
@@ -60,11 +85,21 @@ pub struct SolveReport {
     pub states: Vec<StateReport>,
     /// Output functionals, system order.
     pub outputs: Vec<(String, f64)>,
+    /// Whether the base frequency was an unknown (an autonomous system).
+    pub autonomous: bool,
+    /// The Floquet stability (`None` when it could not be computed).
+    pub stability: Option<StabilityReport>,
 }
 
 impl SolveReport {
-    /// The report of `solution` of system `system`.
-    pub fn new(system: &str, solution: &HbSolution) -> Self {
+    /// The report of `solution` of system `system` (`autonomous`: its frequency was solved
+    /// for) with its stability, if computed.
+    pub fn new(
+        system: &str,
+        solution: &HbSolution,
+        autonomous: bool,
+        stability: Option<&Stability>,
+    ) -> Self {
         let orbit = &solution.orbit;
         let states = solution
             .state_names
@@ -108,6 +143,8 @@ impl SolveReport {
                 .collect(),
             states,
             outputs: solution.outputs.clone(),
+            autonomous,
+            stability: stability.map(StabilityReport::new),
         }
     }
 }

@@ -3,7 +3,7 @@
 
 use std::fmt::Write;
 
-use crate::output::report::SolveReport;
+use crate::output::report::{SolveReport, StabilityReport};
 
 /// A number in a fixed-width-friendly form: 6 decimals in `[1e-4, 1e6)`, otherwise scientific.
 pub fn num(v: f64) -> String {
@@ -32,10 +32,11 @@ pub fn solve(r: &SolveReport) -> String {
     );
     let _ = writeln!(
         out,
-        "H = {}, {} samples per period, omega = {}, period = {}",
+        "H = {}, {} samples per period, omega = {}{}, period = {}",
         r.harmonics,
         r.samples,
         r.frequency,
+        if r.autonomous { " (solved for)" } else { "" },
         num(r.period)
     );
     let params: Vec<String> = r
@@ -83,6 +84,54 @@ pub fn solve(r: &SolveReport) -> String {
         for (n, v) in &r.outputs {
             let _ = writeln!(out, "  {n} = {}", num(*v));
         }
+    }
+    let _ = writeln!(out);
+    out.push_str(&stability(r.stability.as_ref()));
+    out
+}
+
+/// A complex number as `a + bi`.
+pub fn complex(re: f64, im: f64) -> String {
+    let sign = if im < 0.0 { '-' } else { '+' };
+    format!("{} {sign} {}i", num(re), num(im.abs()))
+}
+
+/// The stability lines: the verdict, then every Floquet multiplier with its modulus (the
+/// trivial one of an autonomous orbit marked).
+pub fn stability(s: Option<&StabilityReport>) -> String {
+    let mut out = String::new();
+    let Some(s) = s else {
+        let _ = writeln!(out, "stability: not available");
+        return out;
+    };
+    let verdict = if s.stable {
+        "stable".to_string()
+    } else {
+        format!(
+            "unstable ({} multiplier{} outside the unit circle)",
+            s.unstable,
+            if s.unstable == 1 { "" } else { "s" }
+        )
+    };
+    let _ = writeln!(out, "stability: {verdict}");
+    let _ = writeln!(
+        out,
+        "  {:>3}  {:>30}  {:>14}",
+        "", "Floquet multiplier", "modulus"
+    );
+    for (i, &(re, im)) in s.multipliers.iter().enumerate() {
+        let note = if s.trivial == Some(i) {
+            "  (trivial: the phase shift along the orbit)"
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            out,
+            "  {:>3}  {:>30}  {:>14}{note}",
+            i + 1,
+            complex(re, im),
+            num(re.hypot(im))
+        );
     }
     out
 }

@@ -1,0 +1,272 @@
+//! `hb continue SPEC`: a branch of periodic solutions in the `[continuation]` parameter by
+//! pseudo-arclength continuation, with Hill stability at every point and located events.
+//!
+//! The solution at `from` is solved first (from `[solve] guess`, or as `hb solve` would), so a
+//! start that does not converge is reported like a failed solve (exit 1). Points are reported
+//! as they arrive: a progress line on stderr when stderr is a terminal, and a CSV row written
+//! and flushed per point with `--out FILE.csv`, so an interrupted run keeps its points.
+
+use std::fs::File;
+use std::io::{BufWriter, IsTerminal, Write};
+use std::path::Path;
+
+use hb_core::{continuation, BranchPoint, ContinuationOptions, HbError};
+
+use crate::cli::GlobalArgs;
+use crate::commands::{overrides, warn};
+use crate::error::CliError;
+use crate::load::{load, Purpose};
+use crate::output::branch::{self, BranchReport, EndReport, EventReport, PointReport};
+use crate::output::{print_stdout, write_file, OutFormat, PlotFormat};
+
+/// A one-line progress indicator on stderr, drawn only when stderr is a terminal.
+struct Progress {
+    enabled: bool,
+    parameter: String,
+    drawn: bool,
+}
+
+impl Progress {
+    fn new(parameter: &str) -> Self {
+        Self {
+            enabled: std::io::stderr().is_terminal(),
+            parameter: parameter.to_string(),
+            drawn: false,
+        }
+    }
+
+    fn update(&mut self, index: usize, p: &PointReport) {
+        if !self.enabled {
+            return;
+        }
+        let stable = match p.stable() {
+            Some(true) => "stable",
+            Some(false) => "unstable",
+            None => "",
+        };
+        let mut err = std::io::stderr().lock();
+        // Progress is best effort: a failing stderr is not worth stopping the branch for.
+        let _ = write!(
+            err,
+            "\r\x1b[2K  point {index}, {} = {:.6}, frequency = {:.6} {stable}",
+            self.parameter, p.parameter, p.frequency
+        );
+        let _ = err.flush();
+        self.drawn = true;
+    }
+
+    fn finish(&mut self) {
+        if self.drawn {
+            let mut err = std::io::stderr().lock();
+            let _ = write!(err, "\r\x1b[2K");
+            let _ = err.flush();
+            self.drawn = false;
+        }
+    }
+}
+
+/// The CSV file of `--out FILE.csv`, written row by row.
+struct CsvStream {
+    path: String,
+    file: BufWriter<File>,
+}
+
+impl CsvStream {
+    fn create(path: &Path, header: &str) -> Result<Self, CliError> {
+        let name = path.display().to_string();
+        let file = File::create(path).map_err(|source| CliError::Write {
+            path: name.clone(),
+            source,
+        })?;
+        let mut s = Self {
+            path: name,
+            file: BufWriter::new(file),
+        };
+        s.write(header)?;
+        Ok(s)
+    }
+
+    fn write(&mut self, text: &str) -> Result<(), CliError> {
+        self.file
+            .write_all(text.as_bytes())
+            .and_then(|()| self.file.flush())
+            .map_err(|source| CliError::Write {
+                path: self.path.clone(),
+                source,
+            })
+    }
+}
+
+/// Runs `hb continue`. A branch that stops early prints and writes what was computed, then
+/// returns [`CliError::BranchStopped`] or [`CliError::Numerical`] (exit 1).
+pub fn run(spec: &Path, g: &GlobalArgs) -> Result<(), CliError> {
+    let out = match &g.out {
+        Some(p) => Some((p, OutFormat::of(p)?)),
+        None => None,
+    };
+    if let Some(p) = &g.plot {
+        PlotFormat::of(p)?;
+        return Err(CliError::Unsupported(format!(
+            "--plot {}: plots come with issue #3",
+            p.display()
+        )));
+    }
+    let loaded = load(spec, &overrides(g), Purpose::Continue)?;
+    warn(&loaded.warnings);
+    let file = loaded.source.name.as_str();
+    let Some(c) = loaded.continuation.clone() else {
+        return Err(CliError::Usage(format!(
+            "{file}: the spec has no [continuation] section, which `hb continue` needs"
+        )));
+    };
+    let core = |e| CliError::from_core(file, e);
+    let problem = loaded.problem()?;
+    let index = problem.parameter_index(&c.parameter).map_err(core)?;
+    let autonomous = problem.is_autonomous();
+    if autonomous && loaded.guess.is_some() && loaded.frequency_guess.is_none() {
+        warn(&[format!(
+            "{file}: system `{}` is autonomous: a `[solve] guess` is used only together with a \
+             `[frequency] guess`; starting from a time integration instead",
+            loaded.system.name()
+        )]);
+    }
+
+    // The first point, solved here so that a failed start reads like a failed solve.
+    let start_problem = problem
+        .clone()
+        .with_parameter(&c.parameter, c.from)
+        .map_err(core)?;
+    let first = start_problem.solve(loaded.guess.as_deref()).map_err(core)?;
+    if !first.converged() {
+        warn(&[format!(
+            "{file}: no periodic solution found at the start of the branch, {} = {}",
+            c.parameter, c.from
+        )]);
+        return Err(CliError::NotConverged {
+            iterations: first.report.iterations,
+            residual_norm: first.report.residual_norm,
+            reason: first.report.reason.describe(),
+        });
+    }
+    let problem = if autonomous {
+        problem
+            .with_frequency_guess(first.orbit.omega())
+            .map_err(core)?
+    } else {
+        problem
+    };
+
+    let mut options = ContinuationOptions::new(&c.parameter, c.from, c.to);
+    options.step = c.step;
+    options.min_step = c.min_step;
+    options.max_step = c.max_step;
+    if let Some(m) = c.max_points {
+        options.max_points = m;
+    }
+
+    let system = problem.system();
+    let state_names = system.state_names();
+    let output_names = system.output_names();
+    let mut csv = match out {
+        Some((path, OutFormat::Csv)) => Some(CsvStream::create(
+            path,
+            &branch::csv_header(&state_names, &output_names),
+        )?),
+        _ => None,
+    };
+    let mut points: Vec<PointReport> = Vec::new();
+    let mut write_error: Option<CliError> = None;
+    let mut progress = Progress::new(&c.parameter);
+    let mut on_point = |bp: &BranchPoint| -> bool {
+        let p = PointReport::new(&problem, index, bp);
+        let i = points.len();
+        progress.update(i, &p);
+        if let Some(s) = csv.as_mut() {
+            if let Err(e) = s.write(&branch::csv_row(i, &p)) {
+                write_error = Some(e);
+                points.push(p);
+                return false;
+            }
+        }
+        points.push(p);
+        true
+    };
+    let result = continuation(
+        &problem,
+        &options,
+        Some(first.orbit.coefficients()),
+        &mut on_point,
+    );
+    progress.finish();
+
+    let (events, end, failure) = match result {
+        Ok(b) => (
+            b.events.iter().map(EventReport::new).collect(),
+            EndReport::new(&b.end),
+            None,
+        ),
+        Err(e) => (Vec::new(), EndReport::Failed(e.to_string()), Some(e)),
+    };
+    let report = BranchReport {
+        system: system.name().to_string(),
+        parameter: c.parameter.clone(),
+        from: c.from,
+        to: c.to,
+        harmonics: problem.basis().harmonics(),
+        autonomous,
+        first_harmonics: (0..state_names.len())
+            .map(|i| problem.basis().state(i).harmonics.first().copied())
+            .collect(),
+        state_names,
+        output_names,
+        points,
+        events,
+        end,
+    };
+
+    let text = if g.json {
+        branch::json(&report)?
+    } else {
+        branch::table(&report)
+    };
+    print_stdout(&text)?;
+    if let Some((path, OutFormat::Json)) = out {
+        write_file(path, &branch::json(&report)?)?;
+    }
+    if let Some(e) = write_error {
+        return Err(e);
+    }
+    if let Some(e) = failure {
+        return Err(if report.points.is_empty() {
+            core(e)
+        } else {
+            numerical(e)
+        });
+    }
+    match report.end {
+        EndReport::StepTooSmall(value) => Err(CliError::BranchStopped {
+            parameter: c.parameter,
+            value,
+            reason: format!(
+                "the corrector failed down to the smallest step (before reaching {} = {})",
+                report.parameter, c.to
+            ),
+        }),
+        EndReport::PointBudget => {
+            warn(&[format!(
+                "the point budget ran out at {} = {} before reaching {}; raise \
+                 [continuation] max_points",
+                report.parameter,
+                report.points.last().map_or(c.from, |p| p.parameter),
+                c.to
+            )]);
+            Ok(())
+        }
+        _ => Ok(()),
+    }
+}
+
+/// An hb-core error after some points were computed: a numerical failure whatever its kind.
+fn numerical(e: HbError) -> CliError {
+    CliError::Numerical(e)
+}

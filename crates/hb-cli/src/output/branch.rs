@@ -1,0 +1,515 @@
+//! [`BranchReport`]: what `hb continue` shows, built point by point as the branch is traced,
+//! and its renderings: a readable table, the JSON object of docs/CLI.md and a CSV with one row
+//! per point (written row by row while the branch is traced).
+
+use std::fmt::Write;
+
+use hb_core::{BranchEnd, BranchPoint, Event, HbProblem, Orbit};
+use serde::Serialize;
+
+use crate::output::json::{Ordered, StabilityJson};
+use crate::output::report::StabilityReport;
+use crate::output::table::{complex, num};
+
+/// One state at one branch point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointState {
+    /// The mean.
+    pub mean: f64,
+    /// The minimum over one period.
+    pub min: f64,
+    /// The maximum over one period.
+    pub max: f64,
+    /// The amplitude of the first kept harmonic `k >= 1` (NaN when none is kept).
+    pub amplitude: f64,
+}
+
+/// One point of the branch.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointReport {
+    /// The continuation parameter's value.
+    pub parameter: f64,
+    /// The base angular frequency.
+    pub frequency: f64,
+    /// Hill stability, when computed.
+    pub stability: Option<StabilityReport>,
+    /// Per state, system order.
+    pub states: Vec<PointState>,
+    /// Output values, system order.
+    pub outputs: Vec<f64>,
+    /// Corrector iterations.
+    pub iterations: usize,
+}
+
+impl PointReport {
+    /// The report of `point` of a branch of `problem` in the parameter with index `parameter`.
+    pub fn new(problem: &HbProblem<'_>, parameter: usize, point: &BranchPoint) -> Self {
+        let orbit = Orbit::new(
+            problem.basis().clone(),
+            point.coefficients.clone(),
+            point.omega,
+        );
+        let mut p = problem.parameters().to_vec();
+        if let Some(v) = p.get_mut(parameter) {
+            *v = point.parameter;
+        }
+        let system = problem.system();
+        let states = (0..orbit.dim())
+            .map(|i| {
+                let (min, max) = orbit.extremes(i);
+                PointState {
+                    mean: orbit.mean(i),
+                    min,
+                    max,
+                    amplitude: orbit
+                        .harmonics(i)
+                        .next()
+                        .map_or(f64::NAN, |(_, c, s)| c.hypot(s)),
+                }
+            })
+            .collect();
+        let outputs = (0..system.output_names().len())
+            .map(|k| system.output(k, &orbit, &p))
+            .collect();
+        Self {
+            parameter: point.parameter,
+            frequency: point.omega,
+            stability: point.stability.as_ref().map(StabilityReport::new),
+            states,
+            outputs,
+            iterations: point.iterations,
+        }
+    }
+
+    /// Whether the point is stable (`None` when stability was not computed).
+    pub fn stable(&self) -> Option<bool> {
+        self.stability.as_ref().map(|s| s.stable)
+    }
+}
+
+/// A located event.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EventReport {
+    /// `fold`, `period_doubling`, `neimark_sacker` or `branch_point`.
+    pub kind: &'static str,
+    /// The parameter value.
+    pub parameter: f64,
+    /// The index of the branch point just before it.
+    pub point: usize,
+    /// The base frequency there.
+    pub frequency: f64,
+    /// The critical multiplier `(re, im)`, if known.
+    pub multiplier: Option<(f64, f64)>,
+}
+
+impl EventReport {
+    /// The report of hb-core's event.
+    pub fn new(e: &Event) -> Self {
+        Self {
+            kind: e.kind.name(),
+            parameter: e.parameter,
+            point: e.point,
+            frequency: e.omega,
+            multiplier: e.multiplier.map(|m| (m.re, m.im)),
+        }
+    }
+}
+
+/// Why the branch ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum EndReport {
+    /// It reached the end of the interval.
+    ReachedEnd,
+    /// `max_points` points were computed.
+    PointBudget,
+    /// The step fell below `min_step` at this parameter value.
+    StepTooSmall(f64),
+    /// The run was stopped (an output file could not be written).
+    Stopped,
+    /// hb-core reported an error after these points.
+    Failed(String),
+}
+
+impl EndReport {
+    /// hb-core's reason.
+    pub fn new(end: &BranchEnd) -> Self {
+        match end {
+            BranchEnd::ReachedEnd => EndReport::ReachedEnd,
+            BranchEnd::PointBudget => EndReport::PointBudget,
+            BranchEnd::StepTooSmall(v) => EndReport::StepTooSmall(*v),
+            BranchEnd::Stopped => EndReport::Stopped,
+        }
+    }
+
+    /// A short machine-readable name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            EndReport::ReachedEnd => "reached_end",
+            EndReport::PointBudget => "point_budget",
+            EndReport::StepTooSmall(_) => "step_too_small",
+            EndReport::Stopped => "stopped",
+            EndReport::Failed(_) => "failed",
+        }
+    }
+
+    /// A sentence for people.
+    pub fn describe(&self, parameter: &str) -> String {
+        match self {
+            EndReport::ReachedEnd => "reached the end of the interval".to_string(),
+            EndReport::PointBudget => "the point budget (`max_points`) ran out".to_string(),
+            EndReport::StepTooSmall(v) => format!(
+                "the step fell below `min_step` at {parameter} = {v} (the corrector failed)"
+            ),
+            EndReport::Stopped => "stopped".to_string(),
+            EndReport::Failed(msg) => format!("numerical failure: {msg}"),
+        }
+    }
+}
+
+/// The result of `hb continue`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BranchReport {
+    /// The system name.
+    pub system: String,
+    /// The continuation parameter.
+    pub parameter: String,
+    /// Where the branch starts.
+    pub from: f64,
+    /// Where it should end.
+    pub to: f64,
+    /// `H`.
+    pub harmonics: usize,
+    /// Whether the base frequency is an unknown.
+    pub autonomous: bool,
+    /// State names, system order.
+    pub state_names: Vec<String>,
+    /// Per state, the first kept harmonic `k >= 1` (the one `amplitude` measures).
+    pub first_harmonics: Vec<Option<usize>>,
+    /// Output names, system order.
+    pub output_names: Vec<String>,
+    /// The points, in order along the branch.
+    pub points: Vec<PointReport>,
+    /// The located events, in order.
+    pub events: Vec<EventReport>,
+    /// Why it ended.
+    pub end: EndReport,
+}
+
+/// Quotes a CSV field if it needs it (RFC 4180).
+fn field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// A CSV number (shortest round-trip form, exponent for very small or large values): empty
+/// when not finite.
+fn csv_num(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:?}")
+    } else {
+        String::new()
+    }
+}
+
+/// The CSV header: `point,parameter,frequency,stable`, per state `NAME_mean`, `NAME_min`,
+/// `NAME_max`, `NAME_amplitude`, then one column per output.
+pub fn csv_header(states: &[String], outputs: &[String]) -> String {
+    let mut cols: Vec<String> = ["point", "parameter", "frequency", "stable"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    for s in states {
+        for q in ["mean", "min", "max", "amplitude"] {
+            cols.push(field(&format!("{s}_{q}")));
+        }
+    }
+    cols.extend(outputs.iter().map(|o| field(o)));
+    let mut line = cols.join(",");
+    line.push('\n');
+    line
+}
+
+/// The CSV row of point `index` (`stable` is `true`, `false` or empty when not computed).
+pub fn csv_row(index: usize, p: &PointReport) -> String {
+    let mut cols = vec![
+        index.to_string(),
+        csv_num(p.parameter),
+        csv_num(p.frequency),
+        p.stable().map_or(String::new(), |s| s.to_string()),
+    ];
+    for s in &p.states {
+        cols.extend([s.mean, s.min, s.max, s.amplitude].map(csv_num));
+    }
+    cols.extend(p.outputs.iter().map(|&v| csv_num(v)));
+    let mut line = cols.join(",");
+    line.push('\n');
+    line
+}
+
+#[derive(Serialize)]
+struct StateJson {
+    mean: f64,
+    min: f64,
+    max: f64,
+    amplitude: f64,
+}
+
+#[derive(Serialize)]
+struct PointJson<'a> {
+    parameter: f64,
+    frequency: f64,
+    stable: Option<bool>,
+    states: Ordered<'a, StateJson>,
+    outputs: Ordered<'a, f64>,
+    stability: Option<StabilityJson>,
+    iterations: usize,
+}
+
+#[derive(Serialize)]
+struct EventJson {
+    kind: &'static str,
+    parameter: f64,
+    point: usize,
+    frequency: f64,
+    multiplier: Option<[f64; 2]>,
+}
+
+#[derive(Serialize)]
+struct EndJson {
+    reason: &'static str,
+    message: String,
+    parameter: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct BranchJson<'a> {
+    system: &'a str,
+    parameter: &'a str,
+    from: f64,
+    to: f64,
+    harmonics: usize,
+    autonomous: bool,
+    points: Vec<PointJson<'a>>,
+    events: Vec<EventJson>,
+    end: EndJson,
+}
+
+/// The `hb continue` JSON object (pretty-printed, with a trailing newline).
+pub fn json(r: &BranchReport) -> Result<String, serde_json::Error> {
+    let states: Vec<Vec<(String, StateJson)>> = r
+        .points
+        .iter()
+        .map(|p| {
+            r.state_names
+                .iter()
+                .zip(&p.states)
+                .map(|(n, s)| {
+                    (
+                        n.clone(),
+                        StateJson {
+                            mean: s.mean,
+                            min: s.min,
+                            max: s.max,
+                            amplitude: s.amplitude,
+                        },
+                    )
+                })
+                .collect()
+        })
+        .collect();
+    let outputs: Vec<Vec<(String, f64)>> = r
+        .points
+        .iter()
+        .map(|p| {
+            r.output_names
+                .iter()
+                .cloned()
+                .zip(p.outputs.clone())
+                .collect()
+        })
+        .collect();
+    let points = r
+        .points
+        .iter()
+        .zip(&states)
+        .zip(&outputs)
+        .map(|((p, s), o)| PointJson {
+            parameter: p.parameter,
+            frequency: p.frequency,
+            stable: p.stable(),
+            states: Ordered(s),
+            outputs: Ordered(o),
+            stability: p.stability.as_ref().map(StabilityJson::new),
+            iterations: p.iterations,
+        })
+        .collect();
+    let events = r
+        .events
+        .iter()
+        .map(|e| EventJson {
+            kind: e.kind,
+            parameter: e.parameter,
+            point: e.point,
+            frequency: e.frequency,
+            multiplier: e.multiplier.map(|(re, im)| [re, im]),
+        })
+        .collect();
+    let json = BranchJson {
+        system: &r.system,
+        parameter: &r.parameter,
+        from: r.from,
+        to: r.to,
+        harmonics: r.harmonics,
+        autonomous: r.autonomous,
+        points,
+        events,
+        end: EndJson {
+            reason: r.end.name(),
+            message: r.end.describe(&r.parameter),
+            parameter: r.points.last().map(|p| p.parameter),
+        },
+    };
+    crate::output::json::pretty(&json)
+}
+
+/// The readable table: a summary line, one line per point (parameter, frequency, stability,
+/// the first kept harmonic's amplitude per state), the events and why the branch ended.
+pub fn table(r: &BranchReport) -> String {
+    let mut out = String::new();
+    // `write!` into a String cannot fail.
+    let _ = writeln!(
+        out,
+        "{}: branch in {} from {} to {}, H = {}{}: {} points, {} event{}",
+        r.system,
+        r.parameter,
+        r.from,
+        r.to,
+        r.harmonics,
+        if r.autonomous {
+            ", frequency solved for"
+        } else {
+            ""
+        },
+        r.points.len(),
+        r.events.len(),
+        if r.events.len() == 1 { "" } else { "s" }
+    );
+    let pw = r.parameter.len().max(12);
+    let labels: Vec<String> = r
+        .state_names
+        .iter()
+        .zip(&r.first_harmonics)
+        .map(|(n, k)| match k {
+            Some(k) => format!("|{n}|_{k}"),
+            None => format!("|{n}|_-"),
+        })
+        .collect();
+    let mut header = format!(
+        "\n{:>6}  {:>pw$}  {:>12}  {:>8}",
+        "point", r.parameter, "frequency", "stable"
+    );
+    for l in &labels {
+        let _ = write!(header, "  {:>12}", l);
+    }
+    let _ = writeln!(out, "{header}");
+    for (i, p) in r.points.iter().enumerate() {
+        let stable = match p.stable() {
+            Some(true) => "yes",
+            Some(false) => "no",
+            None => "-",
+        };
+        let _ = write!(
+            out,
+            "{:>6}  {:>pw$}  {:>12}  {:>8}",
+            i,
+            num(p.parameter),
+            num(p.frequency),
+            stable
+        );
+        for s in &p.states {
+            let a = if s.amplitude.is_finite() {
+                num(s.amplitude)
+            } else {
+                "-".to_string()
+            };
+            let _ = write!(out, "  {:>12}", a);
+        }
+        out.push('\n');
+    }
+    if r.events.is_empty() {
+        let _ = writeln!(out, "\nevents: none");
+    } else {
+        let _ = writeln!(out, "\nevents");
+        for e in &r.events {
+            let mu = e.multiplier.map_or(String::new(), |(re, im)| {
+                format!(", multiplier {}", complex(re, im))
+            });
+            let _ = writeln!(
+                out,
+                "  {:<16} {} = {:.10}  (after point {}, frequency {}{mu})",
+                e.kind,
+                r.parameter,
+                e.parameter,
+                e.point,
+                num(e.frequency)
+            );
+        }
+    }
+    let _ = writeln!(out, "\nend: {}", r.end.describe(&r.parameter));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(stable: Option<bool>) -> PointReport {
+        PointReport {
+            parameter: 1.5,
+            frequency: 1.5,
+            stability: stable.map(|s| StabilityReport {
+                stable: s,
+                multipliers: vec![(0.5, 0.1), (0.5, -0.1)],
+                trivial: None,
+                unstable: 0,
+            }),
+            states: vec![PointState {
+                mean: 0.0,
+                min: -1.0,
+                max: 1.0,
+                amplitude: f64::NAN,
+            }],
+            outputs: vec![2.0],
+            iterations: 2,
+        }
+    }
+
+    #[test]
+    fn csv_rows_match_the_header() {
+        let header = csv_header(&["x".into()], &["a,b".into()]);
+        assert_eq!(
+            header,
+            "point,parameter,frequency,stable,x_mean,x_min,x_max,x_amplitude,\"a,b\"\n"
+        );
+        assert_eq!(
+            csv_row(3, &point(Some(true))),
+            "3,1.5,1.5,true,0.0,-1.0,1.0,,2.0\n"
+        );
+        assert_eq!(csv_row(0, &point(None)), "0,1.5,1.5,,0.0,-1.0,1.0,,2.0\n");
+    }
+
+    #[test]
+    fn ends_are_described() {
+        assert_eq!(EndReport::StepTooSmall(1.2).name(), "step_too_small");
+        assert!(EndReport::StepTooSmall(1.2)
+            .describe("Omega")
+            .contains("Omega = 1.2"));
+        assert_eq!(
+            EndReport::new(&BranchEnd::ReachedEnd),
+            EndReport::ReachedEnd
+        );
+    }
+}
