@@ -16,9 +16,14 @@ static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 /// Font family used for every text element; registered in [`ensure_font`].
 const FAMILY: &str = "sans-serif";
 
-/// Values beyond this magnitude are clamped when computing axis ranges, so
-/// spans and paddings stay finite.
+/// Values beyond this magnitude are treated like non-finite ones (skipped),
+/// so axis spans stay finite and pixel mapping cannot overflow in plotters.
 const HUGE: f64 = 1e300;
+
+/// Whether `v` can be drawn.
+fn drawable(v: f64) -> bool {
+    v.is_finite() && v.abs() <= HUGE
+}
 
 /// The "tab10" palette.
 const PALETTE: [RGBColor; 10] = [
@@ -88,29 +93,33 @@ struct Metrics {
 
 impl Metrics {
     fn for_cell(w: u32, h: u32) -> Self {
-        let side = f64::from(w.min(h));
-        let title = (side / 22.0).clamp(9.0, 26.0);
+        // Geometric mean, so wide-but-short cells (stacked time histories)
+        // do not get tiny text; bounded by the short side for tall or wide
+        // extremes.
+        let short = f64::from(w.min(h));
+        let side = (f64::from(w) * f64::from(h)).sqrt().min(1.6 * short);
+        let title = (side / 26.0).clamp(9.0, 24.0);
         let tick = (title * 0.68).max(8.0);
         let desc = (title * 0.8).max(8.0);
         Self {
             title,
             desc,
             tick,
-            margin: (side / 40.0).clamp(3.0, 18.0) as u32,
+            margin: (short / 40.0).clamp(3.0, 18.0) as u32,
             x_area: (tick * 2.2 + desc * 1.2) as u32,
-            y_area: (tick * 4.5 + desc * 1.4) as u32,
-            stroke: if side >= 300.0 { 2 } else { 1 },
-            dot: if side >= 300.0 { 3 } else { 2 },
+            y_area: (tick * 3.8 + desc * 1.3) as u32,
+            stroke: if short >= 300.0 { 2 } else { 1 },
+            dot: if short >= 300.0 { 3 } else { 2 },
         }
     }
 }
 
-/// The maximal runs of consecutive points with both coordinates finite.
+/// The maximal runs of consecutive points with both coordinates drawable.
 pub(super) fn finite_runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
     let mut runs = Vec::new();
     let mut current = Vec::new();
     for (&px, &py) in x.iter().zip(y) {
-        if px.is_finite() && py.is_finite() {
+        if drawable(px) && drawable(py) {
             current.push((px, py));
         } else if !current.is_empty() {
             runs.push(std::mem::take(&mut current));
@@ -122,14 +131,13 @@ pub(super) fn finite_runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
     runs
 }
 
-/// A drawable range covering all finite `values`, widened by `margin` (a
-/// fraction of the span) on each side. No finite values gives `0..1`; all
-/// values (nearly) equal gives a range padded around that value.
+/// A range covering all drawable `values`, widened by `margin` (a fraction
+/// of the span) on each side. No drawable values gives `0..1`; all values
+/// (nearly) equal gives a range padded around that value.
 pub(super) fn axis_range(values: impl Iterator<Item = f64>, margin: f64) -> (f64, f64) {
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
-    for v in values.filter(|v| v.is_finite()) {
-        let v = v.clamp(-HUGE, HUGE);
+    for v in values.filter(|&v| drawable(v)) {
         lo = lo.min(v);
         hi = hi.max(v);
     }
@@ -165,13 +173,35 @@ fn draw_figure<DB: DrawingBackend>(
     let xs = figure
         .series
         .iter()
-        .flat_map(|s| s.x.iter().zip(&s.y).filter(|p| p.1.is_finite()).map(|p| *p.0))
-        .chain(figure.markers.iter().filter(|mk| mk.y.is_finite()).map(|mk| mk.x));
+        .flat_map(|s| {
+            s.x.iter()
+                .zip(&s.y)
+                .filter(|p| drawable(*p.1))
+                .map(|p| *p.0)
+        })
+        .chain(
+            figure
+                .markers
+                .iter()
+                .filter(|mk| drawable(mk.y))
+                .map(|mk| mk.x),
+        );
     let ys = figure
         .series
         .iter()
-        .flat_map(|s| s.x.iter().zip(&s.y).filter(|p| p.0.is_finite()).map(|p| *p.1))
-        .chain(figure.markers.iter().filter(|mk| mk.x.is_finite()).map(|mk| mk.y));
+        .flat_map(|s| {
+            s.x.iter()
+                .zip(&s.y)
+                .filter(|p| drawable(*p.0))
+                .map(|p| *p.1)
+        })
+        .chain(
+            figure
+                .markers
+                .iter()
+                .filter(|mk| drawable(mk.x))
+                .map(|mk| mk.y),
+        );
     let (x0, x1) = axis_range(xs, 0.02);
     let (y0, y1) = axis_range(ys, 0.06);
 
@@ -217,7 +247,7 @@ fn draw_figure<DB: DrawingBackend>(
     let text_style = TextStyle::from((FAMILY, m.tick).into_font()).color(&BLACK);
     let x_mid = 0.5 * (x0 + x1);
     for mk in &figure.markers {
-        if !(mk.x.is_finite() && mk.y.is_finite()) {
+        if !(drawable(mk.x) && drawable(mk.y)) {
             continue;
         }
         let r = m.dot as i32 + 2;
@@ -227,7 +257,11 @@ fn draw_figure<DB: DrawingBackend>(
             .0 as i32;
         // Put the label on the side of the point facing the plot centre so
         // it stays inside the axes.
-        let dx = if mk.x > x_mid { -(text_w + r + 2) } else { r + 2 };
+        let dx = if mk.x > x_mid {
+            -(text_w + r + 2)
+        } else {
+            r + 2
+        };
         let dy = -(r + m.tick as i32);
         let element = EmptyElement::at((mk.x, mk.y))
             + TriangleMarker::new((0, 0), r, BLACK.filled())

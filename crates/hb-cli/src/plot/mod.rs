@@ -7,7 +7,8 @@
 //! chosen by the file extension.
 //!
 //! Robustness rules, applied on every path:
-//! - non-finite points (NaN, ±inf) are never drawn; a line is broken at them;
+//! - non-finite points (NaN, ±inf, and magnitudes above 1e300) are never
+//!   drawn; a line is broken at them;
 //! - empty series and empty figures render as empty axes;
 //! - an axis whose values are all equal is padded so it has a visible range;
 //! - the output is written to a temporary file in the target directory and
@@ -46,8 +47,8 @@ pub enum LineStyle {
 /// One curve of a [`Figure`]: `y[i]` against `x[i]`.
 ///
 /// If `x` and `y` differ in length the extra values of the longer one are
-/// ignored. Points where either coordinate is not finite are skipped and the
-/// line is broken there.
+/// ignored. Points where either coordinate is not finite (or exceeds 1e300 in
+/// magnitude) are skipped and the line is broken there.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Series {
     /// Legend text; an empty label adds no legend entry.
@@ -92,7 +93,7 @@ pub struct Figure {
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
     /// The output path's extension is not one that can be rendered.
-    #[error("cannot plot to `{path}`: unknown image format `{extension}` (accepted: .svg, .png)")]
+    #[error("cannot plot to `{path}`: {} (accepted: .svg, .png)", describe_extension(.extension))]
     UnknownFormat {
         /// The offending path.
         path: PathBuf,
@@ -109,10 +110,10 @@ pub enum PlotError {
         /// Requested height in pixels.
         height: u32,
     },
-    /// Reading or writing a file failed.
+    /// Writing the plot file (or renaming it into place) failed.
     #[error("cannot write plot `{path}`: {source}")]
     Io {
-        /// The file that could not be written or renamed.
+        /// The destination path that could not be written.
         path: PathBuf,
         /// The underlying error.
         #[source]
@@ -123,10 +124,20 @@ pub enum PlotError {
     Backend(String),
 }
 
+fn describe_extension(ext: &str) -> String {
+    if ext.is_empty() {
+        "the file name has no extension".to_owned()
+    } else {
+        format!("unknown image format `.{ext}`")
+    }
+}
+
 /// Smallest accepted image side, in pixels.
 pub const MIN_SIDE: u32 = 64;
 /// Largest accepted image side, in pixels.
-pub const MAX_SIDE: u32 = 16384;
+pub const MAX_SIDE: u32 = 8192;
+/// Largest grid side used by [`render`]: at most this many rows and columns.
+pub const MAX_GRID: usize = 256;
 
 /// Output formats chosen by extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -156,8 +167,9 @@ fn format_of(path: &Path) -> Result<Format, PlotError> {
 /// The format follows the extension of `path` (case-insensitive): `.svg` or
 /// `.png`; anything else is [`PlotError::UnknownFormat`]. Figures fill the
 /// grid row by row. A zero in `layout` counts as 1, and when the grid has
-/// fewer cells than there are figures, rows are added until all fit. No
-/// figures gives a blank white image.
+/// fewer cells than there are figures, rows are added until all fit (up to
+/// [`MAX_GRID`] rows and columns; figures beyond that are not drawn). A cell
+/// too small for axes stays blank, and no figures gives a blank white image.
 ///
 /// The image is written to a temporary file beside `path` and renamed into
 /// place, so an existing file at `path` is replaced only by a complete plot.
@@ -176,8 +188,8 @@ pub fn render(
     let layout = fit_layout(layout, figures.len());
     let tmp = temp_path(path, format);
     let result = match format {
-        Format::Svg => render_svg(figures, layout, &tmp, size),
-        Format::Png => render_png(figures, layout, &tmp, size),
+        Format::Svg => render_svg(figures, layout, &tmp, path, size),
+        Format::Png => render_png(figures, layout, &tmp, path, size),
     }
     .and_then(|()| {
         fs::rename(&tmp, path).map_err(|source| PlotError::Io {
@@ -192,11 +204,12 @@ pub fn render(
     result
 }
 
-/// Grid with at least one row and column and at least `n` cells.
+/// Grid with at least one row and column and at least `n` cells, capped at
+/// [`MAX_GRID`] on each side.
 fn fit_layout((rows, cols): (usize, usize), n: usize) -> (usize, usize) {
-    let cols = cols.max(1);
+    let cols = cols.clamp(1, MAX_GRID);
     let needed = n.div_ceil(cols);
-    (rows.max(needed).max(1), cols)
+    (rows.max(needed).clamp(1, MAX_GRID), cols)
 }
 
 /// A unique sibling of `path`, hidden, keeping the real extension last
@@ -219,6 +232,7 @@ fn temp_path(path: &Path, format: Format) -> PathBuf {
     }
 }
 
+/// Errors name the destination the user asked for, not the temporary file.
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> PlotError + '_ {
     move |source| PlotError::Io {
         path: path.to_path_buf(),
@@ -230,6 +244,7 @@ fn render_svg(
     figures: &[Figure],
     layout: (usize, usize),
     tmp: &Path,
+    dest: &Path,
     size: (u32, u32),
 ) -> Result<(), PlotError> {
     let mut svg = String::new();
@@ -238,20 +253,21 @@ fn render_svg(
         draw::draw_grid(&root, figures, layout)?;
         root.present().map_err(draw::backend_err)?;
     }
-    let mut file = File::create(tmp).map_err(io_err(tmp))?;
-    file.write_all(svg.as_bytes()).map_err(io_err(tmp))?;
-    file.sync_all().map_err(io_err(tmp))
+    let mut file = File::create(tmp).map_err(io_err(dest))?;
+    file.write_all(svg.as_bytes()).map_err(io_err(dest))?;
+    file.sync_all().map_err(io_err(dest))
 }
 
 fn render_png(
     figures: &[Figure],
     layout: (usize, usize),
     tmp: &Path,
+    dest: &Path,
     size: (u32, u32),
 ) -> Result<(), PlotError> {
     // Create the file first so that an unwritable directory is reported as
     // an I/O error on the right path rather than as an encoder error.
-    File::create(tmp).map_err(io_err(tmp))?;
+    File::create(tmp).map_err(io_err(dest))?;
     {
         let root = BitMapBackend::new(tmp, size).into_drawing_area();
         draw::draw_grid(&root, figures, layout)?;
@@ -259,5 +275,5 @@ fn render_png(
     }
     File::open(tmp)
         .and_then(|f| f.sync_all())
-        .map_err(io_err(tmp))
+        .map_err(io_err(dest))
 }
