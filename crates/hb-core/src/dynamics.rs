@@ -168,6 +168,27 @@ pub trait Dynamics: Send + Sync {
         f64::NAN
     }
 
+    /// Names of scalar outputs measured on one period of a time simulation (e.g. the sleigh's
+    /// `v_net` from the distance travelled and its settled `heading`). An output that shares a
+    /// name with one of [`Dynamics::output_names`] is compared with it by `hb validate`.
+    fn simulation_output_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+
+    /// Evaluates simulation output `index` on one period: `values[s]` holds the states then
+    /// the auxiliary quantities at `times[s]`, uniformly spaced, the period's end included
+    /// (`times.last() - times[0]` is the period).
+    fn simulation_output(
+        &self,
+        index: usize,
+        times: &[f64],
+        values: &[Vec<f64>],
+        p: &[f64],
+    ) -> f64 {
+        let _ = (index, times, values, p);
+        f64::NAN
+    }
+
     /// Names of auxiliary quantities integrated alongside the state in time simulations but
     /// not part of the periodic state (e.g. the sleigh's heading and position).
     fn auxiliary_names(&self) -> Vec<String> {

@@ -36,6 +36,7 @@ pub mod simulate;
 pub mod solve;
 pub mod stability;
 pub mod target;
+pub mod validation;
 pub mod warmstart;
 
 pub use balance::Balance;

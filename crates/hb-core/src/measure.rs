@@ -4,6 +4,7 @@
 use crate::basis::SpectralBasis;
 use crate::collocation::Collocation;
 use crate::error::HbError;
+use crate::orbit::Orbit;
 use crate::selection::HarmonicSelection;
 use crate::simulate::Trajectory;
 
@@ -45,20 +46,23 @@ pub fn last_period(
 }
 
 /// The measures of one period given by `samples` (uniform, the period's end excluded).
+///
+/// The extremes are those of the trigonometric interpolant of the samples (every harmonic
+/// below `N/2`), refined between samples as [`Orbit::extremes`] does: for a smooth periodic
+/// signal this is spectrally accurate, where the extreme sample would be off by `O(1/N^2)`.
 pub fn period_measures(samples: &[f64], harmonics: usize) -> Result<PeriodMeasures, HbError> {
     let s = samples.len();
-    let basis = SpectralBasis::new(
-        harmonics.max(1),
-        &[HarmonicSelection::All],
-        Some(1),
-        Some(s),
-    )?;
-    let sb = basis.state(0);
+    let full_h = (s.saturating_sub(1) / 2).max(1);
+    let h = harmonics.clamp(1, full_h);
+    let full = SpectralBasis::new(full_h, &[HarmonicSelection::All], Some(1), Some(s))?;
     let mut col = Collocation::new(s);
-    let mut coeffs = vec![0.0; sb.len()];
-    col.to_coeffs(sb, samples, &mut coeffs);
-    let min = samples.iter().copied().fold(f64::INFINITY, f64::min);
-    let max = samples.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mut all = vec![0.0; full.state(0).len()];
+    col.to_coeffs(full.state(0), samples, &mut all);
+    let interpolant = Orbit::new(full, all, 1.0);
+    let (min, max) = interpolant.extremes(0);
+    let basis = SpectralBasis::new(h, &[HarmonicSelection::All], Some(1), Some(s))?;
+    let sb = basis.state(0);
+    let coeffs = &interpolant.coefficients()[..sb.len()];
     Ok(PeriodMeasures {
         mean: coeffs[0],
         min,

@@ -10,7 +10,7 @@ use crate::basis::SpectralBasis;
 use crate::collocation::Collocation;
 use crate::dynamics::Dynamics;
 use crate::error::HbError;
-use crate::simulate::{simulate, SimulationOptions};
+use crate::simulate::{simulate, SimulationOptions, Trajectory};
 
 /// Upward crossings of component 0 through `level` in `samples`, as interpolated times.
 fn crossings(times: &[f64], values: &[Vec<f64>], level: f64) -> Vec<f64> {
@@ -23,6 +23,30 @@ fn crossings(times: &[f64], values: &[Vec<f64>], level: f64) -> Vec<f64> {
         }
     }
     out
+}
+
+/// The period of the motion in the second half of `traj`, from the last three intervals
+/// between upward crossings of state 0 through its mean there, if they agree to `1e-4`.
+pub fn estimate_period(traj: &Trajectory) -> Option<f64> {
+    let half = traj.values.len() / 2;
+    let tail = &traj.values[half..];
+    if tail.is_empty() {
+        return None;
+    }
+    let mean = tail.iter().map(|v| v[0]).sum::<f64>() / tail.len() as f64;
+    let cross = crossings(&traj.times[half..], tail, mean);
+    let k = cross.len();
+    if k < 4 {
+        return None;
+    }
+    let periods = [
+        cross[k - 1] - cross[k - 2],
+        cross[k - 2] - cross[k - 3],
+        cross[k - 3] - cross[k - 4],
+    ];
+    let t = periods[0];
+    let spread = periods.iter().map(|q| (q - t).abs()).fold(0.0, f64::max);
+    (t > 0.0 && spread <= 1e-4 * t).then_some(t)
 }
 
 /// Integrates `system` from `x0` until three successive periods of state 0 agree to `1e-4`
@@ -49,48 +73,34 @@ pub fn guess_from_simulation(
     for _attempt in 0..5 {
         let dt = period_hint.map_or(0.02, |t| t / 200.0).min(span / 2000.0);
         let traj = simulate(system, p, &start, &vec![0.0; n_aux], 0.0, span, dt, &opts)?;
-        let half = traj.values.len() / 2;
-        let tail = &traj.values[half..];
-        let mean = tail.iter().map(|v| v[0]).sum::<f64>() / tail.len() as f64;
-        let cross = crossings(&traj.times[half..], tail, mean);
-        if cross.len() >= 4 {
-            let k = cross.len();
-            let periods = [
-                cross[k - 1] - cross[k - 2],
-                cross[k - 2] - cross[k - 3],
-                cross[k - 3] - cross[k - 4],
-            ];
-            let t = periods[0];
-            let spread = periods.iter().map(|q| (q - t).abs()).fold(0.0, f64::max);
-            if t > 0.0 && spread <= 1e-4 * t {
-                // One more period from the final state, sampled on the basis' grid.
-                let last = traj
-                    .last()
-                    .ok_or_else(|| HbError::Integration("empty trajectory".into()))?;
-                let ns = basis.samples();
-                let one = simulate(
-                    system,
-                    p,
-                    &last[..n],
-                    &vec![0.0; n_aux],
-                    0.0,
-                    t,
-                    t / ns as f64,
-                    &opts,
-                )?;
-                if one.values.len() < ns {
-                    return Err(HbError::Integration(
-                        "too few samples over one period".into(),
-                    ));
-                }
-                let mut col = Collocation::new(ns);
-                let mut x = vec![0.0; basis.len()];
-                for (i, sb) in basis.states().iter().enumerate() {
-                    let samples: Vec<f64> = one.values[..ns].iter().map(|v| v[i]).collect();
-                    col.to_coeffs(sb, &samples, &mut x[sb.offset..sb.offset + sb.len()]);
-                }
-                return Ok((x, 2.0 * PI / t));
+        if let Some(t) = estimate_period(&traj) {
+            // One more period from the final state, sampled on the basis' grid.
+            let last = traj
+                .last()
+                .ok_or_else(|| HbError::Integration("empty trajectory".into()))?;
+            let ns = basis.samples();
+            let one = simulate(
+                system,
+                p,
+                &last[..n],
+                &vec![0.0; n_aux],
+                0.0,
+                t,
+                t / ns as f64,
+                &opts,
+            )?;
+            if one.values.len() < ns {
+                return Err(HbError::Integration(
+                    "too few samples over one period".into(),
+                ));
             }
+            let mut col = Collocation::new(ns);
+            let mut x = vec![0.0; basis.len()];
+            for (i, sb) in basis.states().iter().enumerate() {
+                let samples: Vec<f64> = one.values[..ns].iter().map(|v| v[i]).collect();
+                col.to_coeffs(sb, &samples, &mut x[sb.offset..sb.offset + sb.len()]);
+            }
+            return Ok((x, 2.0 * PI / t));
         }
         if let Some(last) = traj.last() {
             start = last[..n].to_vec();

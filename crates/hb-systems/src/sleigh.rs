@@ -179,6 +179,36 @@ impl Dynamics for Sleigh {
         }
     }
 
+    fn simulation_output_names(&self) -> Vec<String> {
+        vec!["v_net".into(), "heading".into()]
+    }
+
+    /// `v_net`: eq. (10), the distance between the centre's positions one period apart over the
+    /// period; `heading`: the mean of theta over the period (the settled heading theta_c,
+    /// which only a simulation gives).
+    fn simulation_output(
+        &self,
+        index: usize,
+        times: &[f64],
+        values: &[Vec<f64>],
+        _p: &[f64],
+    ) -> f64 {
+        let (Some(first), Some(last)) = (values.first(), values.last()) else {
+            return f64::NAN;
+        };
+        let period = times[times.len() - 1] - times[0];
+        match index {
+            // Auxiliary values follow the two states: theta, x, y.
+            0 => (last[3] - first[3]).hypot(last[4] - first[4]) / period,
+            1 => {
+                // Trapezoidal mean over the period (endpoint included once).
+                let s: f64 = values[..values.len() - 1].iter().map(|v| v[2]).sum();
+                s / (values.len() - 1) as f64
+            }
+            _ => f64::NAN,
+        }
+    }
+
     fn auxiliary_names(&self) -> Vec<String> {
         vec!["theta".into(), "x".into(), "y".into()]
     }
