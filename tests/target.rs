@@ -115,3 +115,66 @@ fn two_goals_at_once() {
     let _ = Output::parse("amplitude(w)", &Sleigh).unwrap();
     assert_eq!(Sleigh.output_names(), vec!["v_net".to_string()]);
 }
+
+#[test]
+fn an_unreachable_goal_reports_the_closest_reachable_value() {
+    // v_net rises with A to a maximum (about 1.217 near A = 6.07 at Omega = 1) and falls
+    // again: 5 is out of reach, and the closest reachable value is that maximum.
+    let problem = HbProblem::new(&Sleigh, 6)
+        .unwrap()
+        .with_parameter("A", 0.1)
+        .unwrap();
+    let closest = problem
+        .closest_reachable("A", "v_net", 5.0, (0.1, 10.0))
+        .unwrap();
+    assert!(
+        closest.value < 5.0 && closest.seen.1 == closest.value,
+        "{closest:?}"
+    );
+    assert!(
+        closest.parameter > 1.0 && closest.parameter < 10.0,
+        "{closest:?}"
+    );
+    // An independent solve at that A gives the reported value.
+    let at = HbProblem::new(&Sleigh, 6)
+        .unwrap()
+        .with_parameter("A", closest.parameter)
+        .unwrap()
+        .solve(None)
+        .unwrap();
+    assert!((at.output("v_net").unwrap() - closest.value).abs() < 1e-9);
+    // The inverse solve itself does not converge there.
+    let t = HbProblem::new(&Sleigh, 6)
+        .unwrap()
+        .with_parameter("A", 2.0)
+        .unwrap()
+        .solve_target(&["A"], &[("v_net", 5.0)], None)
+        .unwrap();
+    assert!(!t.converged() || (t.goals[0].2 - 5.0).abs() > 1e-3);
+}
+
+#[test]
+fn a_control_map_over_a_and_omega() {
+    use hb::sweep::{sweep, Axis};
+    let problem = HbProblem::new(&Sleigh, 6).unwrap();
+    let rows = Axis::linspace("A", 0.5, 2.5, 5);
+    let cols = Axis::linspace("Omega", 0.5, 2.0, 4);
+    let map = sweep(&problem, &rows, Some(&cols), &["v_net"], (0, 1), &|_| {}).unwrap();
+    assert_eq!(map.len(), 20);
+    assert!(map.iter().all(|p| p.converged));
+    // Each point equals an independent solve.
+    let p = &map[7];
+    let own = HbProblem::new(&Sleigh, 6)
+        .unwrap()
+        .with_parameter("A", p.parameters.0)
+        .unwrap()
+        .with_parameter("Omega", p.parameters.1)
+        .unwrap()
+        .solve(None)
+        .unwrap();
+    assert!((own.output("v_net").unwrap() - p.outputs[0]).abs() < 1e-10);
+    // Shards partition the rows.
+    let a = sweep(&problem, &rows, Some(&cols), &["v_net"], (0, 2), &|_| {}).unwrap();
+    let b = sweep(&problem, &rows, Some(&cols), &["v_net"], (1, 2), &|_| {}).unwrap();
+    assert_eq!(a.len() + b.len(), 20);
+}

@@ -35,6 +35,7 @@ pub mod shooting;
 pub mod simulate;
 pub mod solve;
 pub mod stability;
+pub mod sweep;
 pub mod target;
 pub mod validation;
 pub mod warmstart;

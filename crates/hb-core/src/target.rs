@@ -310,3 +310,61 @@ impl HbProblem<'_> {
         })
     }
 }
+
+/// Where an unreachable goal comes closest.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Closest {
+    /// The free parameter's value there.
+    pub parameter: f64,
+    /// The output's value there.
+    pub value: f64,
+    /// The range of the output seen along the branch (min, max).
+    pub seen: (f64, f64),
+}
+
+impl HbProblem<'_> {
+    /// Follows the forward problem in `free` across `range` (by continuation, which passes
+    /// folds) and returns where `output` comes closest to `goal`: what to report when
+    /// [`HbProblem::solve_target`] cannot reach the goal.
+    pub fn closest_reachable(
+        &self,
+        free: &str,
+        output: &str,
+        goal: f64,
+        range: (f64, f64),
+    ) -> Result<Closest, HbError> {
+        let out = Output::parse(output, self.system())?;
+        let k = self.parameter_index(free)?;
+        let mut opts = crate::continuation::ContinuationOptions::new(free, range.0, range.1);
+        opts.stability = false;
+        let branch = crate::continuation::continuation(self, &opts, None, &mut |_| true)?;
+        let mut best: Option<Closest> = None;
+        let mut seen = (f64::INFINITY, f64::NEG_INFINITY);
+        for pt in &branch.points {
+            let orbit = Orbit::new(self.basis().clone(), pt.coefficients.clone(), pt.omega);
+            let mut p = self.parameters().to_vec();
+            p[k] = pt.parameter;
+            let v = out.eval(self.system(), &orbit, &p);
+            if !v.is_finite() {
+                continue;
+            }
+            seen = (seen.0.min(v), seen.1.max(v));
+            if best
+                .as_ref()
+                .is_none_or(|b| (v - goal).abs() < (b.value - goal).abs())
+            {
+                best = Some(Closest {
+                    parameter: pt.parameter,
+                    value: v,
+                    seen,
+                });
+            }
+        }
+        best.map(|b| Closest { seen, ..b }).ok_or_else(|| {
+            HbError::InvalidInput(format!(
+                "no periodic solution along {free} in [{}, {}]",
+                range.0, range.1
+            ))
+        })
+    }
+}

@@ -1,0 +1,140 @@
+//! Control maps: outputs of the periodic solution over a grid of one or two parameters.
+//!
+//! The grid is split into rows (one value of the first parameter each); rows run in parallel
+//! on rayon's pool, and along a row each point starts from its converged neighbour (the
+//! first point of a row from the problem's own start). A shard `i/n` keeps the rows whose
+//! index is `i` modulo `n`, so a large map can be split across jobs and the parts
+//! concatenated.
+
+use rayon::prelude::*;
+
+use crate::error::HbError;
+use crate::output::Output;
+use crate::problem::HbProblem;
+
+/// One axis of the grid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axis {
+    /// The parameter.
+    pub parameter: String,
+    /// Its values.
+    pub values: Vec<f64>,
+}
+
+impl Axis {
+    /// `count` evenly spaced values from `from` to `to` (both included).
+    pub fn linspace(parameter: &str, from: f64, to: f64, count: usize) -> Self {
+        let values = match count {
+            0 => Vec::new(),
+            1 => vec![from],
+            _ => (0..count)
+                .map(|k| from + (to - from) * k as f64 / (count - 1) as f64)
+                .collect(),
+        };
+        Self {
+            parameter: parameter.to_string(),
+            values,
+        }
+    }
+}
+
+/// One grid point's result.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepPoint {
+    /// Row and column indices in the grid.
+    pub index: (usize, usize),
+    /// The parameter values (second is `NaN` for a one-parameter sweep).
+    pub parameters: (f64, f64),
+    /// Whether the solve converged.
+    pub converged: bool,
+    /// The requested outputs (`NaN` where not converged).
+    pub outputs: Vec<f64>,
+}
+
+/// Solves `problem` at every point of `rows x columns` (`columns` may be `None` for a line)
+/// and evaluates `outputs` there. `shard = (i, n)` keeps rows `r` with `r % n == i`.
+/// `on_row` sees every finished row (e.g. to stream it to a file) in completion order.
+pub fn sweep(
+    problem: &HbProblem<'_>,
+    rows: &Axis,
+    columns: Option<&Axis>,
+    outputs: &[&str],
+    shard: (usize, usize),
+    on_row: &(dyn Fn(&[SweepPoint]) + Sync),
+) -> Result<Vec<SweepPoint>, HbError> {
+    let (i, n) = shard;
+    if n == 0 || i >= n {
+        return Err(HbError::InvalidInput(format!(
+            "shard {i}/{n}: expected i/n with 0 <= i < n"
+        )));
+    }
+    problem.parameter_index(&rows.parameter)?;
+    if let Some(c) = columns {
+        problem.parameter_index(&c.parameter)?;
+    }
+    let outs: Vec<Output> = outputs
+        .iter()
+        .map(|o| Output::parse(o, problem.system()))
+        .collect::<Result<_, _>>()?;
+    let row_ids: Vec<usize> = (0..rows.values.len()).filter(|r| r % n == i).collect();
+    let results: Result<Vec<Vec<SweepPoint>>, HbError> = row_ids
+        .par_iter()
+        .map(|&r| {
+            let row = sweep_row(problem, rows, columns, &outs, r)?;
+            on_row(&row);
+            Ok(row)
+        })
+        .collect();
+    let mut all: Vec<SweepPoint> = results?.into_iter().flatten().collect();
+    all.sort_by_key(|p| p.index);
+    Ok(all)
+}
+
+fn sweep_row(
+    problem: &HbProblem<'_>,
+    rows: &Axis,
+    columns: Option<&Axis>,
+    outs: &[Output],
+    r: usize,
+) -> Result<Vec<SweepPoint>, HbError> {
+    let p1 = rows.values[r];
+    let base = problem.clone().with_parameter(&rows.parameter, p1)?;
+    let cols: Vec<f64> = columns.map_or(vec![f64::NAN], |c| c.values.clone());
+    let mut guess: Option<Vec<f64>> = None;
+    let mut prev_omega: Option<f64> = None;
+    let mut row = Vec::with_capacity(cols.len());
+    for (c, &p2) in cols.iter().enumerate() {
+        let at = match columns {
+            Some(axis) => base.clone().with_parameter(&axis.parameter, p2)?,
+            None => base.clone(),
+        };
+        // An autonomous neighbour also lends its frequency.
+        let at = match (&prev_omega, at.is_autonomous()) {
+            (Some(w), true) => at.with_frequency_guess(*w)?,
+            _ => at,
+        };
+        let sol = match at.solve(guess.as_deref()) {
+            Ok(s) if s.converged() => Some(s),
+            _ if guess.is_some() => at.solve(None).ok().filter(|s| s.converged()),
+            _ => None,
+        };
+        let (converged, values) = match &sol {
+            Some(s) => (
+                true,
+                outs.iter()
+                    .map(|o| o.eval(at.system(), &s.orbit, &s.parameters))
+                    .collect(),
+            ),
+            None => (false, vec![f64::NAN; outs.len()]),
+        };
+        prev_omega = sol.as_ref().map(|s| s.orbit.omega());
+        guess = sol.map(|s| s.orbit.coefficients().to_vec());
+        row.push(SweepPoint {
+            index: (r, c),
+            parameters: (p1, p2),
+            converged,
+            outputs: values,
+        });
+    }
+    Ok(row)
+}
