@@ -1,0 +1,115 @@
+//! Property tests: the FFT collocation round-trips random coefficients for many H and sample
+//! counts, even and odd; HB of a linear forced oscillator equals its exact response for every
+//! H; exact Jacobians equal finite differences on random states for every builtin.
+
+use hb::check::{check_balance_jacobian, check_dynamics};
+use hb::collocation::Collocation;
+use hb::systems::{Duffing, Sleigh, VanDerPol};
+use hb::{
+    Dynamics, FrequencyKind, HarmonicSelection, HbProblem, JacobianEntry, Parameter, SpectralBasis,
+};
+use proptest::prelude::*;
+
+/// x'' + 2 zeta x' + w0^2 x = F cos(Omega t): exact response a cos + b sin with
+/// (w0^2 - Omega^2) a + 2 zeta Omega b = F, (w0^2 - Omega^2) b - 2 zeta Omega a = 0.
+struct Linear;
+
+impl Dynamics for Linear {
+    fn name(&self) -> &str {
+        "linear"
+    }
+    fn state_names(&self) -> Vec<String> {
+        vec!["x".into(), "v".into()]
+    }
+    fn parameters(&self) -> Vec<Parameter> {
+        vec![
+            Parameter::new("zeta", 0.1, ""),
+            Parameter::new("w0", 1.0, ""),
+            Parameter::new("F", 1.0, ""),
+            Parameter::new("Omega", 1.0, ""),
+        ]
+    }
+    fn frequency(&self) -> FrequencyKind {
+        FrequencyKind::Parameter(3)
+    }
+    fn rhs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
+        out[0] = x[1];
+        out[1] = -2.0 * p[0] * x[1] - p[1] * p[1] * x[0] + p[2] * (p[3] * t).cos();
+    }
+    fn jacobian_pattern(&self) -> Vec<JacobianEntry> {
+        vec![
+            JacobianEntry::constant(0, 1),
+            JacobianEntry::constant(1, 0),
+            JacobianEntry::constant(1, 1),
+        ]
+    }
+    fn jacobian(&self, _t: f64, _x: &[f64], p: &[f64], v: &mut [f64]) {
+        v[0] = 1.0;
+        v[1] = -p[1] * p[1];
+        v[2] = -2.0 * p[0];
+    }
+    fn polynomial_degree(&self) -> Option<u32> {
+        Some(1)
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    #[test]
+    fn collocation_round_trips(h in 1usize..40, extra in 0usize..40, seed in any::<u64>(), sel in 0usize..3) {
+        let n = 2 * h + 1 + extra; // odd and even sample counts, at least 2H + 1
+        let selection = [HarmonicSelection::All, HarmonicSelection::Even, HarmonicSelection::Odd][sel].clone();
+        let basis = SpectralBasis::new(h, &[selection], None, Some(n)).unwrap();
+        let sb = basis.state(0);
+        let mut rng = hb::check::SplitMix::new(seed);
+        let coeffs: Vec<f64> = (0..sb.len()).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let mut col = Collocation::new(n);
+        let mut x = vec![0.0; n];
+        col.to_time(sb, &coeffs, &mut x);
+        let mut back = vec![0.0; sb.len()];
+        col.to_coeffs(sb, &x, &mut back);
+        for (a, b) in back.iter().zip(&coeffs) {
+            prop_assert!((a - b).abs() < 1e-12, "H = {h}, N = {n}: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn linear_oscillator_is_exact_for_every_h(h in 1usize..30, zeta in 0.01f64..1.0, w0 in 0.2f64..3.0, omega in 0.1f64..4.0, f in -3.0f64..3.0) {
+        let problem = HbProblem::new(&Linear, h).unwrap()
+            .with_parameter("zeta", zeta).unwrap()
+            .with_parameter("w0", w0).unwrap()
+            .with_parameter("F", f).unwrap()
+            .with_parameter("Omega", omega).unwrap();
+        let sol = problem.solve(None).unwrap();
+        prop_assert!(sol.converged());
+        let (d, c) = (w0 * w0 - omega * omega, 2.0 * zeta * omega);
+        let det = d * d + c * c;
+        let (a, b) = (f * d / det, f * c / det);
+        let (ca, sb) = sol.orbit.harmonic(0, 1).unwrap();
+        prop_assert!((ca - a).abs() < 1e-9 * (1.0 + a.abs()) && (sb - b).abs() < 1e-9 * (1.0 + b.abs()));
+        // Every other coefficient vanishes.
+        let others: f64 = sol.orbit.coefficients().iter().map(|v| v.abs()).sum::<f64>()
+            - ca.abs() - sb.abs() - sol.orbit.harmonic(1, 1).map_or(0.0, |(p, q)| p.abs() + q.abs());
+        prop_assert!(others < 1e-9, "{others}");
+    }
+
+    #[test]
+    fn hb_jacobians_match_finite_differences(seed in any::<u64>(), h in 1usize..7, which in 0usize..3) {
+        let systems: [&dyn Dynamics; 3] = [&Sleigh, &Duffing, &Linear];
+        let s = systems[which];
+        let problem = HbProblem::new(s, h).unwrap();
+        let mut rng = hb::check::SplitMix::new(seed);
+        let x: Vec<f64> = (0..problem.basis().len()).map(|_| rng.uniform(-1.5, 1.5)).collect();
+        let worst = check_balance_jacobian(&problem, &x).unwrap();
+        prop_assert!(worst < 1e-6, "{}: {worst:e}", s.name());
+    }
+}
+
+#[test]
+fn df_dx_of_every_builtin_on_random_states() {
+    for s in [&Sleigh as &dyn Dynamics, &Duffing, &VanDerPol] {
+        let p: Vec<f64> = s.parameters().iter().map(|q| q.default).collect();
+        check_dynamics(s, &p, 3.0, 200).unwrap_or_else(|e| panic!("{}: {e}", s.name()));
+    }
+}
