@@ -314,7 +314,7 @@ pub fn continuation(
         .with_parameter(&options.parameter, options.from)?;
     let first = start_problem.solve(start)?;
     if !first.converged() {
-        return Err(HbError::InvalidInput(format!(
+        return Err(HbError::NoConvergence(format!(
             "no periodic solution found at {} = {} to start the branch from ({})",
             options.parameter,
             options.from,

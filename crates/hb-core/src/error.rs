@@ -28,6 +28,10 @@ pub enum HbError {
         /// The Newton iteration at which it happened.
         iteration: usize,
     },
+    /// An iteration that a computation starts from did not converge (e.g. the first point of
+    /// a branch, or the forward solve before an inverse problem).
+    #[error("no convergence: {0}")]
+    NoConvergence(String),
     /// The time integrator failed.
     #[error("time integration failed: {0}")]
     Integration(String),

@@ -229,7 +229,7 @@ impl HbProblem<'_> {
             .collect::<Result<_, _>>()?;
         let first = self.solve(start)?;
         if !first.converged() {
-            return Err(HbError::InvalidInput(format!(
+            return Err(HbError::NoConvergence(format!(
                 "no periodic solution at the starting parameters ({}): give a better guess",
                 first.report.reason.describe()
             )));
