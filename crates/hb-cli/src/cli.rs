@@ -15,9 +15,18 @@ use clap::{Args, Parser, Subcommand};
         parameters, the harmonics kept and what to compute.",
     after_help = "Examples:\n  hb systems\n  hb solve examples/sleigh.toml --harmonics 2\n  \
         hb solve examples/duffing.toml --set F=1.2 --json\n  \
-        hb continue examples/duffing-frc.toml\n\n\
+        hb solve examples/duffing-user.toml          (a user-defined system: states + equations)\n  \
+        hb solve examples/van-der-pol-user.toml      (a user-defined autonomous system)\n  \
+        hb continue examples/duffing-frc.toml\n  \
+        hb solve --help                              (each command's help has examples)\n\n\
+        A minimal user-defined spec:\n  \
+        [system]\n  states = [\"x\", \"v\"]\n  \
+        equations = { x = \"v\", v = \"-2*zeta*v - x - gamma*x^3 + F*cos(Omega*t)\" }\n  \
+        [parameters]\n  zeta = 0.05\n  gamma = 0.1\n  F = 0.5\n  Omega = 1.0\n  \
+        [frequency]\n  parameter = \"Omega\"\n  [harmonics]\n  max = 7\n\n\
+        Every key of a spec: docs/spec.md. Sessions of every command: docs/cli.md.\n\n\
         Exit codes: 0 success, 1 numerical failure (what was computed is still printed), \
-        2 bad input."
+        2 bad input (spec or flags: the message names the file, line and column)."
 )]
 pub struct Cli {
     /// What to do.
@@ -88,7 +97,8 @@ pub enum Command {
     #[command(after_help = "Examples:\n  hb solve examples/sleigh.toml\n  \
         hb solve examples/sleigh.toml --harmonics 2 --json\n  \
         hb solve examples/duffing.toml --set F=1.0 --out duffing.csv\n  \
-        hb solve examples/van-der-pol.toml --set mu=10 --harmonics 151\n\n\
+        hb solve examples/van-der-pol.toml --set mu=10 --harmonics 151\n  \
+        hb solve examples/duffing-user.toml --set gamma=0.3 --json\n\n\
         The result includes the stability of the solution by Hill's method: stable or not, \
         and the Floquet multipliers with their moduli (JSON `stability`: `stable`, \
         `floquet_multipliers` as [re, im] pairs, `unstable_count` and, for an autonomous \
@@ -101,7 +111,9 @@ pub enum Command {
         `cos`, `sin` and `amplitude` for every kept harmonic k, and rows `min` and `max` \
         (k empty); per output one row `kind = output` (k empty) named after the output.\n\n\
         Exit codes: 0 converged, 1 Newton did not converge (the last iterate is still printed \
-        and written, with \"converged\": false), 2 bad input.")]
+        and written, with \"converged\": false), 2 bad input, including equations and \
+        parameters that make the right-hand side NaN or infinite at the starting orbit \
+        (e.g. log of a negative parameter, a division by a zero parameter).")]
     Solve(SpecArgs),
     /// A branch in the `[continuation]` parameter, with detected bifurcations.
     #[command(after_help = "Examples:\n  hb continue examples/duffing-frc.toml\n  \
@@ -122,18 +134,30 @@ pub enum Command {
         2 bad input.")]
     Continue(SpecArgs),
     /// Time integration from `[simulate]`, with the measures of the last period.
-    #[command(after_help = "Example:\n  hb simulate examples/sleigh.toml --periods 400")]
+    #[command(
+        after_help = "Example:\n  hb simulate examples/sleigh.toml --periods 400\n\n\
+        Pending (issue #5): the spec, with `[simulate]` (periods, initial) and --periods, is \
+        checked completely, then the command reports that it is not available yet and exits 2."
+    )]
     Simulate(SimulateArgs),
     /// Harmonic balance against simulation: the paper's error e (eq. 14) and output errors.
-    #[command(after_help = "Example:\n  hb validate examples/sleigh.toml --harmonics 2")]
+    #[command(
+        after_help = "Example:\n  hb validate examples/sleigh.toml --harmonics 2\n\n\
+        Pending (issue #5): the spec is checked completely, then the command reports that it \
+        is not available yet and exits 2."
+    )]
     Validate(SpecArgs),
     /// The inverse problem of `[target]`: free one parameter, demand an output value.
-    #[command(
-        after_help = "Example:\n  hb target examples/sleigh.toml --harmonics 2 --free A --output v_net --value 0.2"
-    )]
+    #[command(after_help = "Example:\n  \
+        hb target examples/sleigh.toml --harmonics 2 --free A --output v_net --value 0.2\n\n\
+        `free`, `output` and `value` come from `[target]` or the flags (a flag wins).\n\n\
+        Pending (issue #6): the spec, with `[target]` and the flags, is checked completely, \
+        then the command reports that it is not available yet and exits 2.")]
     Target(TargetArgs),
     /// The builtin systems: states, parameters with defaults, outputs, frequency.
-    #[command(after_help = "Examples:\n  hb systems\n  hb systems --json")]
+    #[command(after_help = "Examples:\n  hb systems\n  hb systems --json\n\n\
+        Any other system is written in a spec as `states` with `equations` (see `hb --help` \
+        and docs/spec.md).")]
     Systems,
 }
 

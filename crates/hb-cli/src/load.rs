@@ -11,9 +11,11 @@ use std::path::Path;
 
 use hb_core::basis::{Coefficient, MAX_HARMONICS};
 use hb_core::{
-    Dynamics, FrequencyKind, HarmonicSelection, HbProblem, NewtonOptions, SpectralBasis,
+    Dynamics, FrequencyKind, HarmonicSelection, HbError, HbProblem, NewtonOptions, SpectralBasis,
 };
 use toml::Spanned;
+
+use hb_cli::user_system::{UserSystem, UserSystemError};
 
 use crate::cli::Assignment;
 use crate::error::CliError;
@@ -126,9 +128,60 @@ pub struct Loaded {
     pub simulate: Option<Simulate>,
     /// Things ignored or worth knowing, for stderr.
     pub warnings: Vec<String>,
+    /// Where a non-finite value of the system is reported: each state's equation (a
+    /// user-defined system) or, for a builtin, `[parameters]` (else `[system]`).
+    blame: Blame,
+}
+
+/// Spans for errors found after loading (non-finite values of the system).
+#[derive(Clone, Debug, Default)]
+struct Blame {
+    /// `[parameters]` or, without it, `[system]`.
+    fallback: Range<usize>,
+    /// A user-defined system's equation string per state.
+    equations: Vec<(String, Range<usize>)>,
 }
 
 impl Loaded {
+    /// Maps an hb-core error of solving this spec: a non-finite value of `f` or `df/dx` is
+    /// bad input (exit 2) at the equation of the state that produced it (a user-defined
+    /// system) or at `[parameters]` (a builtin), because it comes from the equations and
+    /// parameters given, e.g. `log` of a negative parameter or a division by zero; anything
+    /// else as [`CliError::from_core`].
+    pub fn core_error(&self, e: HbError) -> CliError {
+        match e {
+            HbError::NonFinite {
+                what,
+                state,
+                sample,
+                time,
+            } => {
+                let span = self
+                    .blame
+                    .equations
+                    .iter()
+                    .find(|(n, _)| *n == state)
+                    .map_or(&self.blame.fallback, |(_, r)| r);
+                let what = if what == "f" {
+                    "the right-hand side"
+                } else {
+                    "the Jacobian (a derivative)"
+                };
+                CliError::at(
+                    &self.source,
+                    span,
+                    format!(
+                        "{what} of state `{state}` is not finite (NaN or infinite) at time sample \
+                         {sample} (t = {time}) of the starting orbit: check its equation and the \
+                         parameters (log or sqrt of a negative number, a division by zero, an \
+                         overflow, ...)"
+                    ),
+                )
+            }
+            other => CliError::from_core(&self.source.name, other),
+        }
+    }
+
     /// The HB problem of this spec (with the `[frequency] guess` of an autonomous system).
     pub fn problem(&self) -> Result<HbProblem<'_>, CliError> {
         let p = build_problem(self.system.as_ref(), self, &self.source.name)?;
@@ -245,8 +298,15 @@ impl Checker<'_> {
 
     fn check(mut self, spec: &Spec, purpose: Purpose) -> Result<Loaded, CliError> {
         let system_span = spec.system.span();
-        let system = self.system(spec)?;
+        let (system, equation_spans) = self.system(spec)?;
         let sys = system.as_ref();
+        let blame = Blame {
+            fallback: spec
+                .parameters
+                .as_ref()
+                .map_or(system_span.clone(), Spanned::span),
+            equations: equation_spans,
+        };
         let state_names = sys.state_names();
         let parameters = self.parameters(spec, sys, &system_span)?;
         let frequency_guess = self.frequency(spec, sys, &system_span, &parameters)?;
@@ -317,30 +377,45 @@ impl Checker<'_> {
             target,
             simulate,
             warnings: self.warnings,
+            blame,
         })
     }
 
     // ----- [system] -----
 
-    fn system(&self, spec: &Spec) -> Result<Box<dyn Dynamics>, CliError> {
+    /// The system of `[system]` with, for a user-defined one, the span of each equation.
+    #[allow(clippy::type_complexity)]
+    fn system(
+        &self,
+        spec: &Spec,
+    ) -> Result<(Box<dyn Dynamics>, Vec<(String, Range<usize>)>), CliError> {
         let s: &SystemSpec = spec.system.get_ref();
         let span = spec.system.span();
         match (&s.builtin, &s.states, &s.equations) {
-            (Some(b), None, None) => hb_systems::builtin(b.get_ref()).ok_or_else(|| {
-                self.at(
-                    &b.span(),
-                    format!(
-                        "unknown builtin system `{}`, expected one of: {} (see `hb systems`)",
-                        b.get_ref(),
-                        hb_systems::BUILTINS.join(", ")
-                    ),
-                )
-            }),
+            (Some(b), None, None) => hb_systems::builtin(b.get_ref())
+                .map(|sys| (sys, Vec::new()))
+                .ok_or_else(|| {
+                    self.at(
+                        &b.span(),
+                        format!(
+                            "unknown builtin system `{}`, expected one of: {} (see `hb systems`)",
+                            b.get_ref(),
+                            hb_systems::BUILTINS.join(", ")
+                        ),
+                    )
+                }),
             (Some(b), _, _) => Err(self.at(
                 &b.span(),
                 "[system] takes either `builtin` or `states` with `equations`, not both",
             )),
-            (None, Some(states), Some(equations)) => self.user_system(spec, states, equations),
+            (None, Some(states), Some(equations)) => {
+                let spans = equations
+                    .get_ref()
+                    .iter()
+                    .map(|(k, v)| (k.get_ref().clone(), v.span()))
+                    .collect();
+                Ok((self.user_system(spec, states, equations)?, spans))
+            }
             (None, Some(states), None) => Err(self.at(
                 &states.span(),
                 "a user-defined system needs `equations` next to `states`, e.g. \
@@ -408,11 +483,23 @@ impl Checker<'_> {
         }
         // Parameters: [parameters] in document order, with --set applied.
         let mut params: Vec<(String, f64)> = Vec::new();
+        let mut param_spans: Vec<(String, Range<usize>)> = Vec::new();
         if let Some(table) = &spec.parameters {
             let mut entries: Vec<(&Key, &Spanned<f64>)> = table.get_ref().iter().collect();
             entries.sort_by_key(|(k, _)| k.span().start);
             for (k, v) in entries {
+                if !v.get_ref().is_finite() {
+                    return Err(self.at(
+                        &v.span(),
+                        format!(
+                            "parameter `{}` must be finite, got {}",
+                            k.get_ref(),
+                            v.get_ref()
+                        ),
+                    ));
+                }
                 params.push((k.get_ref().clone(), *v.get_ref()));
+                param_spans.push((k.get_ref().clone(), k.span()));
             }
         }
         let param_names: Vec<String> = params.iter().map(|(n, _)| n.clone()).collect();
@@ -476,7 +563,21 @@ impl Checker<'_> {
         let name = Path::new(&self.source.name)
             .file_stem()
             .map_or_else(|| "user".to_string(), |s| s.to_string_lossy().into_owned());
-        build_user_system(self, &states.span(), name, names, exprs, params, kind)
+        let spans = UserSpans {
+            system: spec.system.span(),
+            states: states
+                .get_ref()
+                .iter()
+                .map(|s| (s.get_ref().clone(), s.span()))
+                .collect(),
+            equations: equations
+                .get_ref()
+                .iter()
+                .map(|(k, v)| (k.get_ref().clone(), v.span()))
+                .collect(),
+            parameters: param_spans,
+        };
+        build_user_system(self, &spans, name, names, exprs, params, kind)
     }
 
     // ----- [parameters] and --set -----
@@ -763,7 +864,10 @@ impl Checker<'_> {
         if let Some(t) = &s.tolerance {
             let v = *t.get_ref();
             if !(v > 0.0 && v.is_finite()) {
-                return Err(self.at(&t.span(), format!("`tolerance` must be positive, got {v}")));
+                return Err(self.at(
+                    &t.span(),
+                    format!("`tolerance` must be positive, got {v:e}"),
+                ));
             }
             newton.tolerance = v;
         }
@@ -1089,35 +1193,88 @@ impl Checker<'_> {
     }
 }
 
-/// HOOK(user-defined systems): builds the [`Dynamics`] of a `[system] states = [...]`,
-/// `equations = {...}` spec from checked pieces: the system name (the spec's file stem), the
-/// state names in order, one `(state, expression)` per state in that order, the parameters of
-/// `[parameters]` in document order with `--set` applied, and the frequency kind
-/// (`Parameter(i)` indexes `parameters`).
-///
-/// Until the user-system module (crates/hb-cli/src/user_system/, exported by the `hb_cli`
-/// library target) is wired in, this is a bad-input error. To wire it, replace the body with
-/// ```text
-/// let sys = hb_cli::user_system::UserSystem::new(name, states, exprs, parameters, kind)
-///     .map_err(|e| checker.at(states_span, e.to_string()))?;
-/// Ok(Box::new(sys))
-/// ```
-/// (and drop the "not yet available" test in this module).
+/// Where the pieces of a user-defined system are in the spec, for its error messages.
+struct UserSpans {
+    /// `[system]`.
+    system: Range<usize>,
+    /// Each entry of `states`, by name.
+    states: Vec<(String, Range<usize>)>,
+    /// Each equation's string value, by state name.
+    equations: Vec<(String, Range<usize>)>,
+    /// Each key of `[parameters]`, by name.
+    parameters: Vec<(String, Range<usize>)>,
+}
+
+impl UserSpans {
+    fn find<'a>(list: &'a [(String, Range<usize>)], name: &str) -> Option<&'a Range<usize>> {
+        list.iter().find(|(n, _)| n == name).map(|(_, r)| r)
+    }
+
+    fn equation(&self, state: &str) -> &Range<usize> {
+        Self::find(&self.equations, state).unwrap_or(&self.system)
+    }
+
+    fn state(&self, name: &str) -> &Range<usize> {
+        Self::find(&self.states, name).unwrap_or(&self.system)
+    }
+
+    fn parameter(&self, name: &str) -> &Range<usize> {
+        Self::find(&self.parameters, name).unwrap_or(&self.system)
+    }
+
+    /// The span a [`UserSystemError`] is about: the equation it names, else the state or
+    /// parameter it names, else `[system]`.
+    fn of(&self, e: &UserSystemError) -> &Range<usize> {
+        match e {
+            UserSystemError::Parse { state, .. }
+            | UserSystemError::UnknownSymbol { state, .. }
+            | UserSystemError::TooComplex { state, .. }
+            | UserSystemError::Derivative { state, .. }
+            | UserSystemError::DuplicateEquation { state }
+            | UserSystemError::MissingEquation { state } => self.equation(state),
+            UserSystemError::UnknownEquation { name, .. } => {
+                Self::find(&self.equations, name).unwrap_or(&self.system)
+            }
+            UserSystemError::DuplicateState { name } => self.state(name),
+            UserSystemError::DuplicateParameter { name }
+            | UserSystemError::NonFiniteDefault { name, .. } => self.parameter(name),
+            UserSystemError::InvalidName { kind, name, .. }
+            | UserSystemError::ReservedName { kind, name, .. } => {
+                if *kind == "state" {
+                    self.state(name)
+                } else {
+                    self.parameter(name)
+                }
+            }
+            // A clash involves a parameter unless it is a state named `t`.
+            UserSystemError::NameClash { name, .. } => Self::find(&self.parameters, name)
+                .or_else(|| Self::find(&self.states, name))
+                .unwrap_or(&self.system),
+            UserSystemError::NoStates { .. }
+            | UserSystemError::FrequencyOutOfRange { .. }
+            | UserSystemError::Internal { .. } => &self.system,
+        }
+    }
+}
+
+/// Builds the [`Dynamics`] of a `[system] states = [...]`, `equations = {...}` spec from
+/// checked pieces: the system name (the spec's file stem), the state names in order, one
+/// `(state, expression)` per state in that order, the parameters of `[parameters]` in
+/// document order with `--set` applied, and the frequency kind (`Parameter(i)` indexes
+/// `parameters`). A [`UserSystemError`] is bad input at the equation (or name) it is about.
 fn build_user_system(
     checker: &Checker<'_>,
-    states_span: &Range<usize>,
+    spans: &UserSpans,
     name: String,
     states: Vec<String>,
     exprs: Vec<(String, String)>,
     parameters: Vec<(String, f64)>,
     kind: FrequencyKind,
 ) -> Result<Box<dyn Dynamics>, CliError> {
-    let _ = (name, states, exprs, parameters, kind);
-    Err(checker.at(
-        states_span,
-        "user-defined systems: not yet available (the expression parser is on its way); \
-         use `builtin = \"...\"` for now (see `hb systems`)",
-    ))
+    match UserSystem::new(name, states, exprs, parameters, kind) {
+        Ok(sys) => Ok(Box::new(sys)),
+        Err(e) => Err(checker.at(spans.of(&e), e.to_string())),
+    }
 }
 
 #[cfg(test)]
@@ -1180,7 +1337,7 @@ mod tests {
     }
 
     #[test]
-    fn user_systems_are_checked_then_reported_unavailable() {
+    fn user_systems_are_checked_and_built() {
         let o = Overrides::default();
         let base = "[system]\nstates = [\"x\", \"v\"]\nequations = { x = \"v\", v = \"-x\" }\n";
         let m = message(load_text(base, &o));
@@ -1197,6 +1354,24 @@ mod tests {
             &format!("{base}[parameters]\nOmega = 1\n[frequency]\nparameter = \"Omega\"\n"),
             &o,
         ));
-        assert!(m.contains("user-defined systems: not yet available"), "{m}");
+        // The system is built; what is missing next is the harmonic count.
+        assert!(m.contains("the harmonic count is not given"), "{m}");
+        let l = load_text(
+            &format!(
+                "{base}[parameters]\nOmega = 1\n[frequency]\nparameter = \"Omega\"\n\
+                 [harmonics]\nmax = 3\n"
+            ),
+            &o,
+        )
+        .unwrap();
+        assert_eq!(l.system.state_names(), vec!["x", "v"]);
+        assert!(l.problem().is_ok());
+        // An error in an equation points at that equation's string.
+        let m = message(load_text(
+            "[system]\nstates = [\"x\", \"v\"]\nequations = { x = \"v\", v = \"-x^^2\" }\n\
+             [parameters]\nOmega = 1\n[frequency]\nparameter = \"Omega\"\n[harmonics]\nmax = 3\n",
+            &o,
+        ));
+        assert!(m.starts_with("t.toml:3:28:") && m.contains("`v`"), "{m}");
     }
 }

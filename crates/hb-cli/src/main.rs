@@ -1,4 +1,4 @@
-//! `hb`: harmonic balance from TOML system specs. See docs/CLI.md (the contract) and
+//! `hb`: harmonic balance from TOML system specs. See ../shared/CLI.md (the contract) and
 //! `hb --help`.
 
 mod cli;

@@ -136,7 +136,9 @@ pub fn run(spec: &Path, g: &GlobalArgs) -> Result<(), CliError> {
         .clone()
         .with_parameter(&c.parameter, c.from)
         .map_err(core)?;
-    let first = start_problem.solve(loaded.guess.as_deref()).map_err(core)?;
+    let first = start_problem
+        .solve(loaded.guess.as_deref())
+        .map_err(|e| loaded.core_error(e))?;
     if !first.converged() {
         warn(&[format!(
             "{file}: no periodic solution found at the start of the branch, {} = {}",

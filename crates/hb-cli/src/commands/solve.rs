@@ -39,7 +39,7 @@ pub fn run(spec: &Path, g: &GlobalArgs) -> Result<(), CliError> {
     }
     let solution = problem
         .solve(loaded.guess.as_deref())
-        .map_err(|e| CliError::from_core(&loaded.source.name, e))?;
+        .map_err(|e| loaded.core_error(e))?;
     // The stability of an iterate that is not a solution means nothing.
     let stability = if solution.converged() {
         stability_of(&problem, &solution)
