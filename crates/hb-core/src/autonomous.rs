@@ -8,115 +8,53 @@
 //! (e.g. `sin_1 = 0` of one state) because it never degenerates while the reference moves, and
 //! it is the condition AUTO and MANLAB use.
 
-use crate::balance::Balance;
+use crate::bordered::Bordered;
 use crate::error::HbError;
 use crate::newton::NewtonSystem;
 use crate::pattern::SparsityPattern;
+use crate::problem::HbProblem;
 
 /// The HB equations of an autonomous system with the phase condition, as a [`NewtonSystem`]
 /// in `(X, omega)`.
 pub struct AutonomousBalance<'a> {
-    balance: Balance<'a>,
-    parameters: Vec<f64>,
-    pattern: SparsityPattern,
-    inner_slots: Vec<usize>,
-    phase: Vec<f64>,
-    inner_values: Vec<f64>,
-    dx: Vec<f64>,
+    core: Bordered<'a>,
 }
 
 impl<'a> AutonomousBalance<'a> {
-    /// The system of `balance` at parameters `p`, with the phase condition relative to the
-    /// coefficients `reference`.
-    pub fn new(
-        balance: Balance<'a>,
-        parameters: Vec<f64>,
-        reference: &[f64],
-    ) -> Result<Self, HbError> {
-        let m = balance.len();
-        let pattern = balance.pattern().bordered(1);
-        let inner_slots = balance
-            .pattern()
-            .positions()
-            .map(|(r, c)| pattern.slot(r, c).unwrap_or(usize::MAX))
-            .collect();
-        let inner_values = vec![0.0; balance.pattern().nnz()];
-        let mut s = Self {
-            balance,
-            parameters,
-            pattern,
-            inner_slots,
-            phase: vec![0.0; m],
-            inner_values,
-            dx: vec![0.0; m],
-        };
-        s.set_reference(reference)?;
-        Ok(s)
+    /// The system of `problem` with the phase condition relative to the coefficients
+    /// `reference`.
+    pub fn new(problem: &HbProblem<'a>, reference: &[f64]) -> Result<Self, HbError> {
+        let mut core = Bordered::new(problem, &[])?;
+        if !core.autonomous() {
+            return Err(HbError::InvalidInput(format!(
+                "system `{}` is forced: its frequency is a parameter",
+                problem.system().name()
+            )));
+        }
+        core.set_phase_reference(reference)?;
+        Ok(Self { core })
     }
 
     /// Moves the phase condition's reference orbit to `reference`.
     pub fn set_reference(&mut self, reference: &[f64]) -> Result<(), HbError> {
-        self.balance
-            .basis()
-            .differentiate(reference, &mut self.phase);
-        let norm: f64 = self.phase.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if norm.is_nan() || norm <= 1e-12 {
-            return Err(HbError::InvalidInput(
-                "the guess of an autonomous orbit must oscillate (a non-zero harmonic): the phase condition needs it"
-                    .to_string(),
-            ));
-        }
-        self.phase.iter_mut().for_each(|v| *v /= norm);
-        Ok(())
-    }
-
-    /// The AFT evaluator.
-    pub fn balance(&mut self) -> &mut Balance<'a> {
-        &mut self.balance
+        self.core.set_phase_reference(reference)
     }
 }
 
 impl NewtonSystem for AutonomousBalance<'_> {
     fn len(&self) -> usize {
-        self.balance.len() + 1
+        self.core.pattern().dim()
     }
 
     fn pattern(&self) -> &SparsityPattern {
-        &self.pattern
+        self.core.pattern()
     }
 
     fn residual(&mut self, y: &[f64], r: &mut [f64]) -> Result<(), HbError> {
-        let m = self.balance.len();
-        let omega = y[m];
-        if !(omega > 0.0 && omega.is_finite()) {
-            return Err(HbError::InvalidInput(format!(
-                "the frequency left the positive axis ({omega})"
-            )));
-        }
-        self.balance
-            .residual(&y[..m], omega, &self.parameters, &mut r[..m])?;
-        r[m] = self.phase.iter().zip(&y[..m]).map(|(a, b)| a * b).sum();
-        Ok(())
+        self.core.equations(y, r).map(|_| ())
     }
 
     fn jacobian(&mut self, y: &[f64], values: &mut [f64]) -> Result<(), HbError> {
-        let m = self.balance.len();
-        self.balance
-            .jacobian(&y[..m], y[m], &self.parameters, &mut self.inner_values)?;
-        values.iter_mut().for_each(|v| *v = 0.0);
-        for (&s, &v) in self.inner_slots.iter().zip(&self.inner_values) {
-            values[s] = v;
-        }
-        self.balance.basis().differentiate(&y[..m], &mut self.dx);
-        for i in 0..m {
-            // d R_i / d omega = (D X)_i ; phase row.
-            if let Some(s) = self.pattern.slot(i, m) {
-                values[s] = self.dx[i];
-            }
-            if let Some(s) = self.pattern.slot(m, i) {
-                values[s] = self.phase[i];
-            }
-        }
-        Ok(())
+        self.core.jacobian_block(y, values).map(|_| ())
     }
 }

@@ -326,7 +326,7 @@ pub fn continuation(
     let mut y: Vec<f64> = first.orbit.coefficients().to_vec();
     if sys.autonomous() {
         y.push(first.orbit.omega());
-        sys.set_phase_reference(first.orbit.coefficients());
+        sys.set_phase_reference(first.orbit.coefficients())?;
     }
     y.push(options.from);
     let n = y.len();
@@ -415,7 +415,7 @@ pub fn continuation(
         }
         let t_new = tr.tangent(&y_new, &t)?;
         if tr.sys.autonomous() {
-            tr.sys.set_phase_reference(&y_new[..m]);
+            tr.sys.set_phase_reference(&y_new[..m])?;
         }
         let point = make_point(&tr, &y_new, &t_new, it)?;
         // Events between the last point and this one.

@@ -16,6 +16,7 @@
 pub mod autonomous;
 pub mod balance;
 pub mod basis;
+pub mod bordered;
 pub mod check;
 pub mod collocation;
 pub mod continuation;

@@ -142,8 +142,7 @@ impl HbProblem<'_> {
     fn solve_autonomous(&self, guess: Option<&[f64]>) -> Result<HbSolution, HbError> {
         let m = self.basis().len();
         let attempt = |x0: &[f64], omega0: f64| -> Result<HbSolution, HbError> {
-            let bal = Balance::new(self.system(), self.basis().clone())?;
-            let mut sys = AutonomousBalance::new(bal, self.parameters().to_vec(), x0)?;
+            let mut sys = AutonomousBalance::new(self, x0)?;
             let mut y = x0.to_vec();
             y.push(omega0);
             let mut newton = Newton::new(sys.pattern(), self.newton.clone())?;

@@ -8,8 +8,7 @@
 //! central differences of the residual and outputs (exact up to rounding for parameters that
 //! enter linearly, like the sleigh's torque `A`).
 
-use crate::balance::Balance;
-use crate::dynamics::FrequencyKind;
+use crate::bordered::{Bordered, DifferenceColumns};
 use crate::error::HbError;
 use crate::newton::{Newton, NewtonReport, NewtonSystem};
 use crate::orbit::Orbit;
@@ -20,81 +19,45 @@ use crate::solve::HbSolution;
 
 /// The joint system of an inverse problem.
 struct TargetBalance<'a> {
-    balance: Balance<'a>,
-    parameters: Vec<f64>,
-    free: Vec<usize>,
-    frequency: Option<usize>,
+    core: Bordered<'a>,
     outputs: Vec<Output>,
     values: Vec<f64>,
-    pattern: SparsityPattern,
-    inner_slots: Vec<usize>,
-    inner_values: Vec<f64>,
-    phase: Vec<f64>,
+    /// Rows of the goals, per output: the slots of its entries against X.
+    goal_rows: Vec<Vec<usize>>,
+    /// The columns by differences: omega (autonomous; goal rows only) and the parameters.
+    columns: Vec<(usize, Vec<usize>)>,
     grad: Vec<f64>,
-    dx: Vec<f64>,
-    rp: Vec<f64>,
-    rm: Vec<f64>,
+    fd: DifferenceColumns,
 }
 
-impl<'a> TargetBalance<'a> {
-    fn extra_start(&self) -> usize {
-        self.balance.len() + usize::from(self.frequency.is_none())
-    }
-
-    fn set(&mut self, y: &[f64]) -> f64 {
-        let s = self.extra_start();
-        for (j, &k) in self.free.iter().enumerate() {
-            self.parameters[k] = y[s + j];
-        }
-        match self.frequency {
-            Some(i) => self.parameters[i],
-            None => y[self.balance.len()],
-        }
-    }
-
-    fn orbit(&self, y: &[f64], omega: f64) -> Orbit {
-        let m = self.balance.len();
-        Orbit::new(self.balance.basis().clone(), y[..m].to_vec(), omega)
-    }
-
-    /// All equations but the goals, into `r`.
-    fn balance_equations(&mut self, y: &[f64], r: &mut [f64]) -> Result<f64, HbError> {
-        let m = self.balance.len();
-        let omega = self.set(y);
-        if !(omega > 0.0 && omega.is_finite()) {
-            return Err(HbError::InvalidInput(format!(
-                "the base frequency left the positive axis ({omega})"
-            )));
-        }
-        self.balance
-            .residual(&y[..m], omega, &self.parameters, &mut r[..m])?;
-        if self.frequency.is_none() {
-            r[m] = self.phase.iter().zip(&y[..m]).map(|(a, b)| a * b).sum();
-        }
-        Ok(omega)
-    }
-
-    fn goals(&self, y: &[f64], omega: f64, r: &mut [f64]) {
-        let orbit = self.orbit(y, omega);
-        let s = self.extra_start();
-        for (j, out) in self.outputs.iter().enumerate() {
-            r[s + j] = out.eval(self.balance.system(), &orbit, &self.parameters) - self.values[j];
-        }
+impl TargetBalance<'_> {
+    fn orbit(&self, y: &[f64]) -> Orbit {
+        let m = self.core.coefficients();
+        Orbit::new(
+            self.core.balance().basis().clone(),
+            y[..m].to_vec(),
+            self.core.omega_at(y),
+        )
     }
 }
 
 impl NewtonSystem for TargetBalance<'_> {
     fn len(&self) -> usize {
-        self.pattern.dim()
+        self.core.pattern().dim()
     }
 
     fn pattern(&self) -> &SparsityPattern {
-        &self.pattern
+        self.core.pattern()
     }
 
     fn residual(&mut self, y: &[f64], r: &mut [f64]) -> Result<(), HbError> {
-        let omega = self.balance_equations(y, r)?;
-        self.goals(y, omega, r);
+        self.core.equations(y, r)?;
+        let orbit = self.orbit(y);
+        let s = self.core.free_start();
+        let system = self.core.balance().system();
+        for (j, out) in self.outputs.iter().enumerate() {
+            r[s + j] = out.eval(system, &orbit, self.core.parameters()) - self.values[j];
+        }
         if r.iter().any(|v| !v.is_finite()) {
             return Err(HbError::InvalidInput("an output is not finite".into()));
         }
@@ -102,74 +65,21 @@ impl NewtonSystem for TargetBalance<'_> {
     }
 
     fn jacobian(&mut self, y: &[f64], values: &mut [f64]) -> Result<(), HbError> {
-        let m = self.balance.len();
-        let n = y.len();
-        let s = self.extra_start();
-        let omega = self.set(y);
-        self.balance
-            .jacobian(&y[..m], omega, &self.parameters, &mut self.inner_values)?;
-        values.iter_mut().for_each(|v| *v = 0.0);
-        for (&slot, &v) in self.inner_slots.iter().zip(&self.inner_values) {
-            values[slot] = v;
-        }
-        let put = |values: &mut [f64], r: usize, c: usize, v: f64| {
-            if let Some(slot) = self.pattern.slot(r, c) {
-                values[slot] = v;
-            }
-        };
-        if self.frequency.is_none() {
-            self.balance.basis().differentiate(&y[..m], &mut self.dx);
-            for i in 0..m {
-                put(values, i, m, self.dx[i]);
-                put(values, m, i, self.phase[i]);
+        self.core.jacobian_block(y, values)?;
+        let orbit = self.orbit(y);
+        let system = self.core.balance().system();
+        for (out, row) in self.outputs.iter().zip(&self.goal_rows) {
+            out.gradient(system, &orbit, self.core.parameters(), &mut self.grad);
+            for (&slot, &g) in row.iter().zip(&self.grad) {
+                values[slot] = g;
             }
         }
-        // Goal rows with respect to X.
-        let orbit = self.orbit(y, omega);
-        for (j, out) in self.outputs.clone().iter().enumerate() {
-            out.gradient(
-                self.balance.system(),
-                &orbit,
-                &self.parameters,
-                &mut self.grad,
-            );
-            for i in 0..m {
-                put(values, s + j, i, self.grad[i]);
-            }
-        }
-        // Columns of the extra unknowns (omega for autonomous systems, free parameters) by
-        // central differences of every equation.
-        let mut yy = y.to_vec();
-        let mut rp = std::mem::take(&mut self.rp);
-        let mut rm = std::mem::take(&mut self.rm);
-        let first_extra = if self.frequency.is_none() { m } else { s };
-        for c in first_extra..n {
-            let h = 1e-7 * (1.0 + y[c].abs());
-            yy[c] = y[c] + h;
-            let res = self.residual(&yy, &mut rp);
-            yy[c] = y[c] - h;
-            let res = res.and_then(|_| self.residual(&yy, &mut rm));
-            yy[c] = y[c];
-            if let Err(e) = res {
-                self.rp = rp;
-                self.rm = rm;
-                self.set(y);
-                return Err(e);
-            }
-            for r in 0..n {
-                // The omega column of the balance rows is exact (D X) and already set.
-                if c == m && self.frequency.is_none() && r <= m {
-                    continue;
-                }
-                if let Some(slot) = self.pattern.slot(r, c) {
-                    values[slot] = (rp[r] - rm[r]) / (2.0 * h);
-                }
-            }
-        }
-        self.rp = rp;
-        self.rm = rm;
-        self.set(y);
-        Ok(())
+        let mut fd = std::mem::take(&mut self.fd);
+        let cols = std::mem::take(&mut self.columns);
+        let res = fd.fill(self, y, &cols, values);
+        self.fd = fd;
+        self.columns = cols;
+        res
     }
 }
 
@@ -234,58 +144,54 @@ impl HbProblem<'_> {
                 first.report.reason.describe()
             )));
         }
-        let frequency = match self.system().frequency() {
-            FrequencyKind::Parameter(i) => Some(i),
-            FrequencyKind::Autonomous => None,
-        };
-        let balance = Balance::new(self.system(), self.basis().clone())?;
-        let m = balance.len();
-        let extra = free.len() + usize::from(frequency.is_none());
-        let pattern = balance.pattern().bordered(extra);
-        let inner_slots = balance
-            .pattern()
-            .positions()
-            .map(|(r, c)| pattern.slot(r, c).unwrap_or(usize::MAX))
-            .collect();
-        let mut phase = vec![0.0; m];
-        if frequency.is_none() {
-            // The phase condition of crate::autonomous, relative to the starting orbit.
-            self.basis()
-                .differentiate(first.orbit.coefficients(), &mut phase);
-            let norm: f64 = phase.iter().map(|v| v * v).sum::<f64>().sqrt();
-            if norm > 0.0 {
-                phase.iter_mut().for_each(|v| *v /= norm);
-            }
+        let mut core = Bordered::new(self, &free_idx)?;
+        let m = core.coefficients();
+        let autonomous = core.autonomous();
+        if autonomous {
+            core.set_phase_reference(first.orbit.coefficients())?;
         }
-        let n = m + extra;
+        let n = core.pattern().dim();
+        let s = core.free_start();
+        let goal_rows = (0..free.len())
+            .map(|j| (0..m).map(|i| core.slot(s + j, i)).collect())
+            .collect();
+        // omega's column is exact in the balance rows (D X) and the phase row (0).
+        let columns = (if autonomous { m } else { s }..n)
+            .map(|c| {
+                let rows = (0..n)
+                    .map(|r| {
+                        if c == m && autonomous && r <= m {
+                            usize::MAX
+                        } else {
+                            core.slot(r, c)
+                        }
+                    })
+                    .collect();
+                (c, rows)
+            })
+            .collect();
         let mut sys = TargetBalance {
-            inner_values: vec![0.0; balance.pattern().nnz()],
-            balance,
-            parameters: self.parameters().to_vec(),
-            free: free_idx.clone(),
-            frequency,
+            core,
             outputs,
             values: goals.iter().map(|g| g.1).collect(),
-            pattern,
-            inner_slots,
-            phase,
+            goal_rows,
+            columns,
             grad: vec![0.0; m],
-            dx: vec![0.0; m],
-            rp: vec![0.0; n],
-            rm: vec![0.0; n],
+            fd: DifferenceColumns::default(),
         };
         let mut y = first.orbit.coefficients().to_vec();
-        if frequency.is_none() {
+        if autonomous {
             y.push(first.orbit.omega());
         }
         y.extend(free_idx.iter().map(|&i| self.parameters()[i]));
         let mut newton = Newton::new(sys.pattern(), self.newton.clone())?;
         let report: NewtonReport = newton.solve(&mut sys, &mut y)?;
-        let omega = sys.set(&y);
+        let omega = sys.core.omega_at(&y);
+        let at_y = sys.core.parameters_at(&y);
         let found: Vec<(String, f64)> = free
             .iter()
             .zip(&free_idx)
-            .map(|(f, &i)| (f.to_string(), sys.parameters[i]))
+            .map(|(f, &i)| (f.to_string(), at_y[i]))
             .collect();
         let mut at = self.clone();
         for (name, v) in &found {

@@ -1,0 +1,244 @@
+//! The HB equations bordered by extra unknowns: the base frequency of an autonomous system
+//! (with its phase condition) and any number of free parameters.
+//!
+//! Unknowns `y = (X, [omega], p_free...)`. [`Bordered`] evaluates `R(X)` and the phase
+//! condition, fills their exact Jacobian block (`dR/dX`, `dR/domega = D X`, the phase row)
+//! into the bordered pattern, and leaves the rows for whatever closes the system (an
+//! arclength condition, goals on outputs) and the parameter columns to its users:
+//! [`crate::autonomous`], [`crate::extended`] and [`crate::target`].
+//!
+//! The phase condition is the integral condition `(D X_ref) . X = 0` (see
+//! [`crate::autonomous`]), with `D X_ref` normalised.
+
+use crate::balance::Balance;
+use crate::dynamics::FrequencyKind;
+use crate::error::HbError;
+use crate::newton::NewtonSystem;
+use crate::pattern::SparsityPattern;
+use crate::problem::HbProblem;
+
+/// The bordered HB system's shared part.
+pub struct Bordered<'a> {
+    balance: Balance<'a>,
+    parameters: Vec<f64>,
+    free: Vec<usize>,
+    /// `Some(i)`: forced with frequency parameter `i`; `None`: autonomous.
+    frequency: Option<usize>,
+    pattern: SparsityPattern,
+    inner_slots: Vec<usize>,
+    omega_col: Vec<usize>,
+    phase_row: Vec<usize>,
+    phase: Vec<f64>,
+    inner_values: Vec<f64>,
+    dx: Vec<f64>,
+}
+
+impl<'a> Bordered<'a> {
+    /// The bordered system of `problem` with the parameters `free` (indices) as unknowns and
+    /// as many extra equations as free parameters.
+    pub fn new(problem: &HbProblem<'a>, free: &[usize]) -> Result<Self, HbError> {
+        let frequency = match problem.system().frequency() {
+            FrequencyKind::Parameter(i) => Some(i),
+            FrequencyKind::Autonomous => None,
+        };
+        let balance = Balance::new(problem.system(), problem.basis().clone())?;
+        let m = balance.len();
+        let extra = free.len() + usize::from(frequency.is_none());
+        let pattern = balance.pattern().bordered(extra);
+        let slot = |r: usize, c: usize| pattern.slot(r, c).unwrap_or(usize::MAX);
+        let inner_slots = balance
+            .pattern()
+            .positions()
+            .map(|(r, c)| slot(r, c))
+            .collect();
+        let (omega_col, phase_row) = if frequency.is_none() {
+            (
+                (0..m).map(|i| slot(i, m)).collect(),
+                (0..m).map(|i| slot(m, i)).collect(),
+            )
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        Ok(Self {
+            inner_values: vec![0.0; balance.pattern().nnz()],
+            balance,
+            parameters: problem.parameters().to_vec(),
+            free: free.to_vec(),
+            frequency,
+            pattern,
+            inner_slots,
+            omega_col,
+            phase_row,
+            phase: vec![0.0; m],
+            dx: vec![0.0; m],
+        })
+    }
+
+    /// The number of HB coefficients `M`.
+    pub fn coefficients(&self) -> usize {
+        self.balance.len()
+    }
+
+    /// Whether `omega` is an unknown.
+    pub fn autonomous(&self) -> bool {
+        self.frequency.is_none()
+    }
+
+    /// The index in `y` of the first free parameter.
+    pub fn free_start(&self) -> usize {
+        self.balance.len() + usize::from(self.frequency.is_none())
+    }
+
+    /// The bordered pattern.
+    pub fn pattern(&self) -> &SparsityPattern {
+        &self.pattern
+    }
+
+    /// The slot of `(row, col)` in the bordered pattern (`usize::MAX` if absent).
+    pub fn slot(&self, row: usize, col: usize) -> usize {
+        self.pattern.slot(row, col).unwrap_or(usize::MAX)
+    }
+
+    /// The evaluator.
+    pub fn balance(&self) -> &Balance<'a> {
+        &self.balance
+    }
+
+    /// The parameter vector (free parameters as last set).
+    pub fn parameters(&self) -> &[f64] {
+        &self.parameters
+    }
+
+    /// The parameter vector with the free parameters taken from `y`.
+    pub fn parameters_at(&self, y: &[f64]) -> Vec<f64> {
+        let mut p = self.parameters.clone();
+        let s = self.free_start();
+        for (j, &k) in self.free.iter().enumerate() {
+            p[k] = y[s + j];
+        }
+        p
+    }
+
+    /// The base frequency at `y`.
+    pub fn omega_at(&self, y: &[f64]) -> f64 {
+        match self.frequency {
+            None => y[self.balance.len()],
+            Some(i) => match self.free.iter().position(|&k| k == i) {
+                Some(j) => y[self.free_start() + j],
+                None => self.parameters[i],
+            },
+        }
+    }
+
+    /// Takes the free parameters from `y`; returns the base frequency, checked positive.
+    fn set(&mut self, y: &[f64]) -> Result<f64, HbError> {
+        let s = self.free_start();
+        for (j, &k) in self.free.iter().enumerate() {
+            let v = y[s + j];
+            if !v.is_finite() {
+                return Err(HbError::InvalidInput(
+                    "a free parameter became non-finite".into(),
+                ));
+            }
+            self.parameters[k] = v;
+        }
+        let omega = self.omega_at(y);
+        if omega > 0.0 && omega.is_finite() {
+            Ok(omega)
+        } else {
+            Err(HbError::InvalidInput(format!(
+                "the base frequency left the positive axis ({omega})"
+            )))
+        }
+    }
+
+    /// Moves the phase condition's reference orbit to the coefficients `x`.
+    pub fn set_phase_reference(&mut self, x: &[f64]) -> Result<(), HbError> {
+        self.balance.basis().differentiate(x, &mut self.phase);
+        let norm: f64 = self.phase.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if norm.is_nan() || norm <= 1e-12 {
+            return Err(HbError::InvalidInput(
+                "the reference of an autonomous orbit must oscillate (a non-zero harmonic): the phase condition needs it"
+                    .to_string(),
+            ));
+        }
+        self.phase.iter_mut().for_each(|v| *v /= norm);
+        Ok(())
+    }
+
+    /// Writes `R` and the phase condition at `y` into `r[..free_start()]`; returns `omega`.
+    pub fn equations(&mut self, y: &[f64], r: &mut [f64]) -> Result<f64, HbError> {
+        let m = self.balance.len();
+        let omega = self.set(y)?;
+        self.balance
+            .residual(&y[..m], omega, &self.parameters, &mut r[..m])?;
+        if self.frequency.is_none() {
+            r[m] = self.phase.iter().zip(&y[..m]).map(|(a, b)| a * b).sum();
+        }
+        Ok(omega)
+    }
+
+    /// Zeroes `values` and fills the exact block of `R` and the phase condition: `dR/dX`,
+    /// `dR/domega = D X` and the phase row. Returns `omega`.
+    pub fn jacobian_block(&mut self, y: &[f64], values: &mut [f64]) -> Result<f64, HbError> {
+        let m = self.balance.len();
+        let omega = self.set(y)?;
+        self.balance
+            .jacobian(&y[..m], omega, &self.parameters, &mut self.inner_values)?;
+        values.iter_mut().for_each(|v| *v = 0.0);
+        for (&s, &v) in self.inner_slots.iter().zip(&self.inner_values) {
+            values[s] = v;
+        }
+        if self.frequency.is_none() {
+            self.balance.basis().differentiate(&y[..m], &mut self.dx);
+            for i in 0..m {
+                values[self.omega_col[i]] = self.dx[i];
+                values[self.phase_row[i]] = self.phase[i];
+            }
+        }
+        Ok(omega)
+    }
+}
+
+/// Buffers for central-difference columns of a bordered system.
+#[derive(Default)]
+pub struct DifferenceColumns {
+    y: Vec<f64>,
+    rp: Vec<f64>,
+    rm: Vec<f64>,
+}
+
+impl DifferenceColumns {
+    /// Writes central differences `(R(y + h e_c) - R(y - h e_c)) / 2h`, `h = 1e-7 (1 + |y_c|)`,
+    /// of `system`'s residual into `values`: for each `(c, slots)` of `columns`, row `r` goes to
+    /// `values[slots[r]]` unless that is `usize::MAX`. The system's parameters are left as
+    /// perturbed: every evaluation of a bordered system starts by taking them from its `y`.
+    pub fn fill<S: NewtonSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        y: &[f64],
+        columns: &[(usize, Vec<usize>)],
+        values: &mut [f64],
+    ) -> Result<(), HbError> {
+        let n = y.len();
+        self.y.clear();
+        self.y.extend_from_slice(y);
+        self.rp.resize(n, 0.0);
+        self.rm.resize(n, 0.0);
+        for (c, slots) in columns {
+            let c = *c;
+            let h = 1e-7 * (1.0 + y[c].abs());
+            self.y[c] = y[c] + h;
+            system.residual(&self.y, &mut self.rp)?;
+            self.y[c] = y[c] - h;
+            system.residual(&self.y, &mut self.rm)?;
+            self.y[c] = y[c];
+            for (r, &s) in slots.iter().enumerate() {
+                if s != usize::MAX {
+                    values[s] = (self.rp[r] - self.rm[r]) / (2.0 * h);
+                }
+            }
+        }
+        Ok(())
+    }
+}
