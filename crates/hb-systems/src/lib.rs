@@ -8,6 +8,7 @@
 //! | `sleigh` | [`Sleigh`]: dissipative Chaplygin sleigh with a rotor | `u`, `w` |
 //! | `duffing` | [`Duffing`]: forced Duffing oscillator | `x`, `v` |
 //! | `van_der_pol` | [`VanDerPol`]: self-excited Van der Pol oscillator | `x`, `v` |
+//! | `duffing_chain` | [`DuffingChain`]: `N` coupled Duffing oscillators (default `N = 10`) | `x0`, `v0`, `x1`, ... |
 //!
 //! ```
 //! use hb_core::HbProblem;
@@ -21,12 +22,14 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod chain;
 pub mod duffing;
 pub mod registry;
 pub mod sleigh;
 pub mod van_der_pol;
 
+pub use chain::DuffingChain;
 pub use duffing::Duffing;
-pub use registry::{builtin, BUILTINS};
+pub use registry::{builtin, duffing_chain, BUILTINS};
 pub use sleigh::Sleigh;
 pub use van_der_pol::VanDerPol;

@@ -1,0 +1,51 @@
+//! # `continuation`: a Duffing frequency-response curve
+//!
+//! The builtin Duffing (defaults: `zeta = 0.05`, `gamma = 0.1`, `F = 0.5`, `alpha = 1`) at
+//! `H = 7`, continued in `Omega` from 0.5 to 2.5 with `ContinuationOptions::new("Omega", 0.5,
+//! 2.5)` (initial step 0.02, adaptive), the starting solve at `Omega = 0.5` included:
+//!
+//! - `duffing_frc/stability`: with Hill stability and stability events at every point (the
+//!   default).
+//! - `duffing_frc/no_stability`: `options.stability = false`.
+//!
+//! The number of points (printed to stderr) over the time gives points per second.
+//!
+//! Run: `cargo bench --bench continuation`.
+
+mod common;
+
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use hb::systems::Duffing;
+use hb::{continuation, ContinuationOptions, HbProblem};
+
+fn frc(c: &mut Criterion) {
+    let problem = HbProblem::new(&Duffing, 7).expect("problem");
+    let mut group = c.benchmark_group("continuation");
+    for (name, stability) in [
+        ("duffing_frc/stability", true),
+        ("duffing_frc/no_stability", false),
+    ] {
+        let mut options = ContinuationOptions::new("Omega", 0.5, 2.5);
+        options.stability = stability;
+        let branch = continuation(&problem, &options, None, &mut |_| true).expect("branch");
+        eprintln!(
+            "{name}: {} points, {} events, end {:?}",
+            branch.points.len(),
+            branch.events.len(),
+            branch.end
+        );
+        group.bench_function(name, |b| {
+            b.iter(|| continuation(&problem, &options, None, &mut |_| true).expect("branch"))
+        });
+    }
+    group.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = common::quick().measurement_time(Duration::from_secs(2)).sample_size(10);
+    targets = frc
+}
+criterion_main!(benches);

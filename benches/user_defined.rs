@@ -1,0 +1,85 @@
+//! # `user_defined`: the TOML/expression Duffing against the builtin
+//!
+//! The Duffing oscillator written as a user system (`hb_cli::user_system::UserSystem`, the
+//! equations parsed and differentiated symbolically by exmex, as `[system]` in a TOML spec
+//! builds it) against the builtin [`Duffing`], same parameters (the builtin's defaults), same
+//! Jacobian pattern (the user system's is derived; it comes out the same: `(x, v)` and
+//! `(v, v)` constant, `(v, x)` varying), at `H = 7`:
+//!
+//! - `residual`, `jacobian`: at the converged solution;
+//! - `solve`: `HbProblem::solve(None)` from zero, set-up included.
+//!
+//! Run: `cargo bench --bench user_defined`.
+
+mod common;
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use hb::systems::Duffing;
+use hb::{Balance, Dynamics, FrequencyKind, HbProblem};
+use hb_cli::user_system::UserSystem;
+
+use common::defaults;
+
+const H: usize = 7;
+
+fn user_duffing() -> UserSystem {
+    let params = Duffing
+        .parameters()
+        .into_iter()
+        .map(|p| (p.name, p.default))
+        .collect();
+    UserSystem::new(
+        "duffing_user",
+        vec!["x".into(), "v".into()],
+        [
+            ("x", "v"),
+            ("v", "-2*zeta*v - alpha*x - gamma*x^3 + F*cos(Omega*t)"),
+        ],
+        params,
+        FrequencyKind::Parameter(3),
+    )
+    .expect("user system")
+}
+
+fn user_defined(c: &mut Criterion) {
+    let user = user_duffing();
+    assert_eq!(user.jacobian_pattern(), Duffing.jacobian_pattern());
+    let mut group = c.benchmark_group("user_defined");
+    for (name, system) in [("builtin", &Duffing as &dyn Dynamics), ("user", &user)] {
+        let problem = HbProblem::new(system, H).expect("problem");
+        let sol = problem.solve(None).expect("solve");
+        assert!(sol.converged());
+        let x = sol.orbit.coefficients().to_vec();
+        let omega = sol.orbit.omega();
+        let p = defaults(system);
+        let mut bal = Balance::new(system, problem.basis().clone()).expect("balance");
+        let mut r = vec![0.0; bal.len()];
+        let mut values = vec![0.0; bal.pattern().nnz()];
+        group.bench_with_input(BenchmarkId::new("residual", name), &name, |b, _| {
+            b.iter(|| {
+                bal.residual(black_box(&x), omega, &p, &mut r).expect("r");
+                r[0]
+            })
+        });
+        group.bench_with_input(BenchmarkId::new("jacobian", name), &name, |b, _| {
+            b.iter(|| {
+                bal.jacobian(black_box(&x), omega, &p, &mut values)
+                    .expect("j");
+                values[0]
+            })
+        });
+        group.bench_with_input(BenchmarkId::new("solve", name), &name, |b, _| {
+            b.iter(|| problem.solve(None).expect("solve"))
+        });
+    }
+    group.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = common::quick();
+    targets = user_defined
+}
+criterion_main!(benches);
