@@ -94,8 +94,7 @@ fn bench_system(c: &mut Criterion, system: &dyn Dynamics) {
         });
 
         if prob.is_autonomous() {
-            let bal = Balance::new(system, basis.clone()).expect("balance");
-            let sys = AutonomousBalance::new(bal, p.clone(), &x).expect("phase");
+            let sys = AutonomousBalance::new(&prob, &x).expect("phase");
             let mut y = x.clone();
             y.push(omega);
             let mut it = SystemIteration::new(sys, y, LinearSolverKind::Auto);
