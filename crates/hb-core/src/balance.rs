@@ -31,6 +31,7 @@ pub struct Balance<'a> {
     f_at: Vec<f64>,
     j_at: Vec<f64>,
     coeff: Vec<f64>,
+    two_sided: Vec<num_complex::Complex64>,
 }
 
 impl<'a> Balance<'a> {
@@ -69,6 +70,10 @@ impl<'a> Balance<'a> {
             f_at: vec![0.0; n_states],
             j_at: vec![0.0; entries.len()],
             coeff: vec![0.0; max_len],
+            two_sided: vec![
+                num_complex::Complex64::new(0.0, 0.0);
+                JacobianLayout::scratch_len(&basis)
+            ],
             layout,
             entries,
             basis,
@@ -195,8 +200,14 @@ impl<'a> Balance<'a> {
                 self.js[e * n + j] = jv;
             }
         }
-        self.layout
-            .assemble(&self.basis, omega, &self.js, &mut self.col, values);
+        self.layout.assemble(
+            &self.basis,
+            omega,
+            &self.js,
+            &mut self.col,
+            &mut self.two_sided,
+            values,
+        );
         Ok(())
     }
 }

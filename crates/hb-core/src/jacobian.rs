@@ -45,6 +45,8 @@ pub struct JacobianLayout {
     blocks: Vec<Block>,
     /// `(slot, k)` for `+omega k` entries and `(slot, k)` for `-omega k` entries.
     derivative: Vec<(usize, f64)>,
+    /// The kind of every local coefficient of every state.
+    kinds: Vec<Vec<Coefficient>>,
 }
 
 impl JacobianLayout {
@@ -107,11 +109,21 @@ impl JacobianLayout {
             })
             .collect();
         let derivative = d_pairs.iter().map(|(p, k)| (slot(p), *k)).collect();
+        let kinds = states
+            .iter()
+            .map(|sb| (0..sb.len()).map(|a| sb.describe(a)).collect())
+            .collect();
         Self {
             pattern,
             blocks,
             derivative,
+            kinds,
         }
+    }
+
+    /// The length of the scratch [`JacobianLayout::assemble`] needs for `basis`: `4H + 1`.
+    pub fn scratch_len(basis: &SpectralBasis) -> usize {
+        4 * basis.harmonics() + 1
     }
 
     /// The sparsity pattern of `dR/dX`.
@@ -121,7 +133,8 @@ impl JacobianLayout {
 
     /// Fills `values` (pattern order) with `omega D - P J E`.
     ///
-    /// `jac_samples[e * N + s]` is entry `e` of `df/dx` at sample `s`; `col` transforms them.
+    /// `jac_samples[e * N + s]` is entry `e` of `df/dx` at sample `s`; `col` transforms them;
+    /// `two_sided` is scratch of length `4H + 1` (see [`JacobianLayout::scratch_len`]).
     /// Does not allocate.
     pub fn assemble(
         &self,
@@ -129,6 +142,7 @@ impl JacobianLayout {
         omega: f64,
         jac_samples: &[f64],
         col: &mut Collocation,
+        two_sided: &mut [Complex64],
         values: &mut [f64],
     ) {
         let n = col.samples();
@@ -151,17 +165,46 @@ impl JacobianLayout {
                     slots,
                 } => {
                     let c = col.spectrum(&jac_samples[entry * n..(entry + 1) * n]);
-                    let (si, sj) = (basis.state(*row), basis.state(*cj));
-                    let nj = sj.len();
-                    for a in 0..si.len() {
-                        let ra = si.describe(a);
-                        for b in 0..nj {
-                            let v = galerkin_entry(c, n, ra, sj.describe(b));
-                            values[slots[a * nj + b]] -= v;
+                    // The two-sided spectrum C_m, m = -2H ..= 2H, once per block.
+                    let h2 = 2 * basis.harmonics() as i64;
+                    for (q, z) in two_sided.iter_mut().enumerate() {
+                        *z = spectrum_at(c, n, q as i64 - h2);
+                    }
+                    let (ki, kj) = (&self.kinds[*row], &self.kinds[*cj]);
+                    let nj = kj.len();
+                    for (a, &ra) in ki.iter().enumerate() {
+                        let out = &slots[a * nj..(a + 1) * nj];
+                        for (&s, &cb) in out.iter().zip(kj) {
+                            values[s] -= entry_from_two_sided(two_sided, h2, ra, cb);
                         }
                     }
                 }
             }
+        }
+    }
+}
+
+/// [`galerkin_entry`] from the two-sided spectrum `cs[m + h2]`, `m = -h2 ..= h2`, `h2 = 2H`.
+#[inline]
+fn entry_from_two_sided(cs: &[Complex64], h2: i64, row: Coefficient, col: Coefficient) -> f64 {
+    let at = |m: i64| cs[(m + h2) as usize];
+    match (row, col) {
+        (Coefficient::Mean, Coefficient::Mean) => cs[h2 as usize].re,
+        (Coefficient::Cos(l), Coefficient::Mean) => 2.0 * at(l as i64).re,
+        (Coefficient::Sin(l), Coefficient::Mean) => -2.0 * at(l as i64).im,
+        (Coefficient::Mean, Coefficient::Cos(k)) => at(k as i64).re,
+        (Coefficient::Mean, Coefficient::Sin(k)) => -at(k as i64).im,
+        (Coefficient::Cos(l), Coefficient::Cos(k)) => {
+            (at(l as i64 - k as i64) + at((l + k) as i64)).re
+        }
+        (Coefficient::Sin(l), Coefficient::Cos(k)) => {
+            -(at(l as i64 - k as i64) + at((l + k) as i64)).im
+        }
+        (Coefficient::Cos(l), Coefficient::Sin(k)) => {
+            (at(l as i64 - k as i64) - at((l + k) as i64)).im
+        }
+        (Coefficient::Sin(l), Coefficient::Sin(k)) => {
+            (at(l as i64 - k as i64) - at((l + k) as i64)).re
         }
     }
 }

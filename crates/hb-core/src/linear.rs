@@ -18,8 +18,10 @@ use crate::pattern::SparsityPattern;
 /// Which factorisation to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum LinearSolverKind {
-    /// Dense when the matrix is small (`n <= 400`) or dense enough (`nnz >= n^2 / 4` and
-    /// `n <= 3000`), sparse otherwise.
+    /// Dense when the matrix is tiny (`n <= 64`), small and not too sparse (`n <= 400` with
+    /// `nnz >= n^2 / 8`) or nearly full (`nnz >= n^2 / 2`, `n <= 3000`); sparse otherwise.
+    /// Measured in benches/solver_choices.rs (docs/performance.md): at 25% density sparse LU
+    /// wins from about 500 unknowns (2.6 ms against 5.6 ms at 514, 14 ms against 40 ms at 1026).
     #[default]
     Auto,
     /// Dense LU with partial pivoting.
@@ -34,7 +36,8 @@ impl LinearSolverKind {
         match self {
             LinearSolverKind::Auto => {
                 let n = pattern.dim();
-                if n <= 400 || (4 * pattern.nnz() >= n * n && n <= 3000) {
+                let nnz = pattern.nnz();
+                if n <= 64 || (n <= 400 && 8 * nnz >= n * n) || (2 * nnz >= n * n && n <= 3000) {
                     LinearSolverKind::Dense
                 } else {
                     LinearSolverKind::Sparse
