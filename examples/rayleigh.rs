@@ -75,7 +75,12 @@ fn main() -> Result<(), HbError> {
         sol.report.iterations
     );
 
-    let branch = continuation(&problem, &ContinuationOptions::new("mu", 1.0, 4.0), None, &mut |_| true)?;
+    let branch = continuation(
+        &problem,
+        &ContinuationOptions::new("mu", 1.0, 4.0),
+        None,
+        &mut |_| true,
+    )?;
     for p in branch.points.iter().step_by(4) {
         println!(
             "mu = {:.4}  period = {:.6}  stable = {}",

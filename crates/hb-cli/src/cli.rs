@@ -134,26 +134,85 @@ pub enum Command {
         2 bad input.")]
     Continue(SpecArgs),
     /// Time integration from `[simulate]`, with the measures of the last period.
-    #[command(
-        after_help = "Example:\n  hb simulate examples/sleigh.toml --periods 400\n\n\
-        Pending (issue #5): the spec, with `[simulate]` (periods, initial) and --periods, is \
-        checked completely, then the command reports that it is not available yet and exits 2."
-    )]
+    #[command(after_help = "Examples:\n  hb simulate examples/sleigh.toml\n  \
+        hb simulate examples/sleigh.toml --periods 100 --json\n  \
+        hb simulate examples/sleigh.toml --until-steady 1e-12 --out samples.csv --plot sim.png\n  \
+        hb simulate examples/van-der-pol.toml        (autonomous: `[simulate] span`, default 400)\n\n\
+        Integrates from `[simulate] initial` (unnamed states, and the default, start at rest) \
+        by an adaptive 8th-order Dormand-Prince method (DOP853, tolerances 1e-12), for `periods` \
+        forcing periods (--periods N, default 400) or, for an autonomous system, the time \
+        `[simulate] span`, whose last period is found from upward crossings. Reports the final \
+        state, the measures of the last period of every state and auxiliary quantity (mean, \
+        min, max, half peak-to-peak amplitude, Fourier coefficients k = 1..8), the system's \
+        simulation outputs (the sleigh: v_net by eq. 10 and the settled heading theta_c) and \
+        the period-to-period change max_i |x_i(kT) - x_i((k-1)T)| of the last period.\n\n\
+        --until-steady TOL stops once that change falls below TOL (checked every 10 periods); \
+        the periods are then the cap (default 20000 with this flag); \"steady\" says whether it \
+        was met (exit 1 when not).\n\n\
+        --out FILE.csv writes every sample: header `t`, then every state and auxiliary \
+        quantity. --out FILE.json writes the JSON object of --json. --plot FILE draws every \
+        state and auxiliary quantity against time; when the auxiliary quantities include x \
+        and y (the sleigh) the path (x, y) replaces their time histories.")]
     Simulate(SimulateArgs),
     /// Harmonic balance against simulation: the paper's error e (eq. 14) and output errors.
     #[command(
-        after_help = "Example:\n  hb validate examples/sleigh.toml --harmonics 2\n\n\
-        Pending (issue #5): the spec is checked completely, then the command reports that it \
-        is not available yet and exits 2."
+        after_help = "Examples:\n  hb validate examples/sleigh.toml --harmonics 2\n  \
+        hb validate examples/sleigh.toml --harmonics 12 --json\n  \
+        hb validate examples/duffing-user.toml --harmonics 15 --plot validate.svg\n\n\
+        Solves by harmonic balance as `hb solve` does and simulates as `hb simulate` does (the \
+        same flags), then reports the paper's error e of eq. (14) generalised to every state, \
+        e = sqrt(sum_i (mean_i - mean_i*)^2 + (A_i - A_i*)^2) with A half the peak-to-peak \
+        amplitude and * the simulated last period; the error of every output the simulation \
+        also measures (e_v of eq. 19 for the sleigh's v_net); and the largest pointwise \
+        difference over one period between the HB orbit and the simulation (after the best \
+        time shift for an autonomous system).\n\n\
+        JSON: `hb` (the solve object), `simulation` (the simulate object), `error`, `states`, \
+        `outputs_error`, `max_pointwise`, `shift`. --out FILE.csv writes the comparison \
+        (header `name,quantity,hb,simulation,difference`). --plot FILE draws the simulated \
+        transient (dashed) converging onto the HB orbit (solid) in the plane of the first two \
+        states, as the paper's Fig. 3.\n\n\
+        Exit codes: 0 done, 1 Newton did not converge or the simulation failed (what was \
+        computed is printed), 2 bad input."
     )]
-    Validate(SpecArgs),
-    /// The inverse problem of `[target]`: free one parameter, demand an output value.
-    #[command(after_help = "Example:\n  \
-        hb target examples/sleigh.toml --harmonics 2 --free A --output v_net --value 0.2\n\n\
-        `free`, `output` and `value` come from `[target]` or the flags (a flag wins).\n\n\
-        Pending (issue #6): the spec, with `[target]` and the flags, is checked completely, \
-        then the command reports that it is not available yet and exits 2.")]
+    Validate(SimulateArgs),
+    /// The inverse problem of `[target]`: free parameters, demand output values.
+    #[command(after_help = "Examples:\n  \
+        hb target examples/sleigh.toml --harmonics 2 --free A --output v_net --value 0.2\n  \
+        hb target examples/sleigh-target.toml --json\n  \
+        hb target examples/sleigh.toml --harmonics 6 --free A --free Omega \\\n      \
+        --output v_net --output \"amplitude(w)\" --value 0.33 --value 0.6\n\n\
+        `free`, `output` and `value` come from `[target]` or the flags (a flag wins; repeat \
+        them for several goals: the i-th --free, --output and --value go together). \
+        `[target] guess` is the starting value of the free parameter(s); without it the \
+        spec's value is the start. Outputs: the system's own (see `hb systems`) and mean(x), \
+        amplitude(x), harmonic(x, k), rms(x), max(x), min(x) of any state x.\n\n\
+        Newton runs on the HB equations with the goals appended (the bordered Jacobian). \
+        The result is the solve table (or JSON object) plus the target: JSON `target` = \
+        { free, value, output, goal, reached } (arrays for several goals).\n\n\
+        When one goal cannot be reached, the free parameter is followed by continuation \
+        across `[target] range = [a, b]` (default: guess +- 10 (1 + |guess|)) and the \
+        closest reachable value is reported (JSON `closest`).\n\n\
+        Exit codes: 0 the goals are met, 1 Newton did not converge (the closest reachable \
+        value is reported), 2 bad input.")]
     Target(TargetArgs),
+    /// A control map: outputs over a grid of one or two parameters (`[sweep]`).
+    #[command(
+        after_help = "Examples:\n  hb sweep examples/sleigh-map.toml --out map.csv --plot map.png\n  \
+        hb sweep examples/sleigh-map.toml --shard 0/2 --out part0.csv\n\n\
+        `[sweep] rows = { parameter, from, to, count }`, optional `columns = { ... }`, \
+        `outputs = [...]`. Rows run in parallel; along a row each point starts from its \
+        converged neighbour.\n\n\
+        CSV (stdout, or --out FILE.csv, written row by row as rows finish): header \
+        `row,col,<row parameter>,<column parameter>,converged,<outputs...>`, one line per \
+        point, sorted on stdout; a point that did not converge has empty outputs. \
+        --shard i/n computes only the rows r with r % n == i: the shards' files, with \
+        repeated headers dropped, make the whole map. --json prints { rows, columns, \
+        outputs, shard, points }. --plot FILE.svg|.png draws the first output as a heat map \
+        (a line for a one-parameter sweep).\n\n\
+        Exit codes: 0 the map was computed (points that did not converge are left empty and \
+        counted in a warning), 1 no point converged, 2 bad input."
+    )]
+    Sweep(SweepArgs),
     /// The builtin systems: states, parameters with defaults, outputs, frequency.
     #[command(after_help = "Examples:\n  hb systems\n  hb systems --json\n\n\
         Any other system is written in a spec as `states` with `equations` (see `hb --help` \
@@ -175,9 +234,13 @@ pub struct SimulateArgs {
     /// The TOML spec file.
     #[arg(value_name = "SPEC")]
     pub spec: PathBuf,
-    /// Override `[simulate] periods`: the number of forcing periods integrated.
+    /// Override `[simulate] periods`: the number of forcing periods integrated (the cap with
+    /// --until-steady).
     #[arg(long, value_name = "N")]
     pub periods: Option<usize>,
+    /// Stop once the period-to-period change of the state falls below TOL.
+    #[arg(long, value_name = "TOL")]
+    pub until_steady: Option<f64>,
 }
 
 /// `hb target` arguments.
@@ -186,15 +249,41 @@ pub struct TargetArgs {
     /// The TOML spec file.
     #[arg(value_name = "SPEC")]
     pub spec: PathBuf,
-    /// Override `[target] free`: the parameter set free.
+    /// Override `[target] free`: the parameter set free (repeatable).
     #[arg(long, value_name = "P")]
-    pub free: Option<String>,
-    /// Override `[target] output`: the output to match.
+    pub free: Vec<String>,
+    /// Override `[target] output`: the output to match (repeatable).
     #[arg(long, value_name = "NAME")]
-    pub output: Option<String>,
-    /// Override `[target] value`: the demanded output value.
+    pub output: Vec<String>,
+    /// Override `[target] value`: the demanded output value (repeatable).
     #[arg(long, value_name = "V", allow_negative_numbers = true)]
-    pub value: Option<f64>,
+    pub value: Vec<f64>,
+}
+
+/// `hb sweep` arguments.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// The TOML spec file.
+    #[arg(value_name = "SPEC")]
+    pub spec: PathBuf,
+    /// Compute only the rows r with r % n == i (`i/n`, 0 <= i < n).
+    #[arg(long, value_name = "i/n", value_parser = parse_shard)]
+    pub shard: Option<(usize, usize)>,
+}
+
+/// Parses `i/n` with `0 <= i < n`.
+pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (i, n) = s
+        .split_once('/')
+        .ok_or_else(|| format!("expected i/n (e.g. 0/2), got `{s}`"))?;
+    let parse = |v: &str| v.trim().parse::<usize>();
+    match (parse(i), parse(n)) {
+        (Ok(i), Ok(n)) if i < n => Ok((i, n)),
+        (Ok(i), Ok(n)) => Err(format!("shard {i}/{n}: expected i/n with 0 <= i < n")),
+        _ => Err(format!(
+            "expected i/n with whole numbers 0 <= i < n, got `{s}`"
+        )),
+    }
 }
 
 #[cfg(test)]
@@ -220,5 +309,15 @@ mod tests {
         assert!(parse_assignment("=1").is_err());
         assert!(parse_assignment("A=x").is_err());
         assert!(parse_assignment("A=inf").is_err());
+    }
+
+    #[test]
+    fn shards_parse() {
+        assert_eq!(parse_shard("0/2"), Ok((0, 2)));
+        assert_eq!(parse_shard("1/2"), Ok((1, 2)));
+        assert!(parse_shard("2/2").is_err());
+        assert!(parse_shard("0/0").is_err());
+        assert!(parse_shard("-1/2").is_err());
+        assert!(parse_shard("1").is_err());
     }
 }

@@ -45,17 +45,6 @@ pub enum CliError {
         /// Why.
         source: std::io::Error,
     },
-    /// A command whose implementation has not landed yet.
-    #[error("`hb {command}` is not available yet (tracked in issue #{issue})")]
-    NotYetAvailable {
-        /// The subcommand name.
-        command: &'static str,
-        /// The issue number tracking it.
-        issue: u32,
-    },
-    /// A feature that cannot be used yet (bad input: the request cannot be honoured).
-    #[error("{0}")]
-    Unsupported(String),
     /// Newton's method stopped without converging (what was computed has been printed).
     #[error("Newton's method did not converge: {reason} after {iterations} iterations (residual norm {residual_norm:.3e})")]
     NotConverged {
@@ -80,6 +69,9 @@ pub enum CliError {
     /// A numerical failure reported by hb-core (non-finite values, singular Jacobian, ...).
     #[error("numerical failure: {0}")]
     Numerical(HbError),
+    /// A plot could not be drawn or written (the numeric output has been printed first).
+    #[error("{0}")]
+    Plot(String),
     /// A result could not be encoded as JSON.
     #[error("cannot encode the result as JSON: {0}")]
     Encode(#[from] serde_json::Error),
@@ -110,13 +102,12 @@ impl CliError {
             CliError::NotConverged { .. }
             | CliError::BranchStopped { .. }
             | CliError::Numerical(_)
+            | CliError::Plot(_)
             | CliError::Encode(_) => EXIT_NUMERICAL,
             CliError::Spec { .. }
             | CliError::Usage(_)
             | CliError::Read { .. }
-            | CliError::Write { .. }
-            | CliError::NotYetAvailable { .. }
-            | CliError::Unsupported(_) => EXIT_BAD_INPUT,
+            | CliError::Write { .. } => EXIT_BAD_INPUT,
         }
     }
 }

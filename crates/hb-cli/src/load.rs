@@ -11,7 +11,8 @@ use std::path::Path;
 
 use hb_core::basis::{Coefficient, MAX_HARMONICS};
 use hb_core::{
-    Dynamics, FrequencyKind, HarmonicSelection, HbError, HbProblem, NewtonOptions, SpectralBasis,
+    Dynamics, FrequencyKind, HarmonicSelection, HbError, HbProblem, NewtonOptions, Output,
+    SpectralBasis,
 };
 use toml::Spanned;
 
@@ -21,9 +22,23 @@ use crate::cli::Assignment;
 use crate::error::CliError;
 use crate::source::SourceFile;
 use crate::spec::{
-    ContinuationSpec, FrequencySpec, HarmonicsSpec, Key, SelectionSpec, SimulateSpec, SolveSpec,
-    Spec, StateGuess, SystemSpec, TargetSpec,
+    AxisSpec, ContinuationSpec, FrequencySpec, HarmonicsSpec, Key, OneOrMany, SelectionSpec,
+    SimulateSpec, SolveSpec, Spec, StateGuess, SweepSpec, SystemSpec, TargetSpec,
 };
+
+/// The most values an axis of `[sweep]` may have.
+pub const MAX_SWEEP_COUNT: usize = 100_000;
+
+/// Values with the spans they were written at.
+type Entries<T> = Vec<(T, Range<usize>)>;
+
+/// The entries of a one-or-many value with their spans (a single value has the whole span).
+fn one_or_many<T: Clone>(v: &Spanned<OneOrMany<T>>) -> Entries<T> {
+    match v.get_ref() {
+        OneOrMany::One(x) => vec![(x.clone(), v.span())],
+        OneOrMany::Many(xs) => xs.iter().map(|x| (x.get_ref().clone(), x.span())).collect(),
+    }
+}
 
 /// What the command line adds to or overrides in a spec.
 #[derive(Clone, Debug, Default)]
@@ -34,12 +49,12 @@ pub struct Overrides {
     pub harmonics: Option<usize>,
     /// `--periods N` (simulate).
     pub periods: Option<usize>,
-    /// `--free P` (target).
-    pub free: Option<String>,
-    /// `--output NAME` (target).
-    pub output: Option<String>,
-    /// `--value V` (target).
-    pub value: Option<f64>,
+    /// `--free P` (target; repeatable).
+    pub free: Vec<String>,
+    /// `--output NAME` (target; repeatable).
+    pub output: Vec<String>,
+    /// `--value V` (target; repeatable).
+    pub value: Vec<f64>,
 }
 
 /// Which command the spec is loaded for: decides which sections must be present.
@@ -55,6 +70,8 @@ pub enum Purpose {
     Validate,
     /// `hb target`: needs `free`, `output` and `value` from `[target]` or flags.
     Target,
+    /// `hb sweep`: needs `[sweep]`.
+    Sweep,
 }
 
 /// `[continuation]`, checked.
@@ -76,17 +93,44 @@ pub struct Continuation {
     pub max_points: Option<usize>,
 }
 
-/// `[target]` merged with `--free/--output/--value`, checked (complete for `hb target`).
+/// `[target]` merged with `--free/--output/--value`, checked: for `hb target` the three lists
+/// are complete and of equal length (one entry per goal); otherwise they may be empty.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Target {
-    /// The parameter set free.
-    pub free: Option<String>,
-    /// The output to match.
-    pub output: Option<String>,
-    /// The demanded output value.
-    pub value: Option<f64>,
-    /// First guess of the free parameter.
-    pub guess: Option<f64>,
+    /// The parameters set free.
+    pub free: Vec<String>,
+    /// The outputs to match.
+    pub output: Vec<String>,
+    /// The demanded output values.
+    pub value: Vec<f64>,
+    /// First guesses of the free parameters (empty, or one per free parameter).
+    pub guess: Vec<f64>,
+    /// `[target] range = [a, b]`: where to look for the closest reachable value.
+    pub range: Option<(f64, f64)>,
+}
+
+/// One checked axis of `[sweep]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepAxis {
+    /// The parameter.
+    pub parameter: String,
+    /// The first value.
+    pub from: f64,
+    /// The last value.
+    pub to: f64,
+    /// The number of values (at least 1).
+    pub count: usize,
+}
+
+/// `[sweep]`, checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sweep {
+    /// The row axis.
+    pub rows: SweepAxis,
+    /// The column axis, if any.
+    pub columns: Option<SweepAxis>,
+    /// The outputs (valid output names of the system).
+    pub outputs: Vec<String>,
 }
 
 /// `[simulate]` merged with `--periods`, checked.
@@ -96,6 +140,8 @@ pub struct Simulate {
     pub periods: Option<usize>,
     /// Initial values by state index (others start at 0).
     pub initial: Vec<(usize, f64)>,
+    /// For autonomous systems: the time span, if given.
+    pub span: Option<f64>,
 }
 
 /// A checked spec with the system it names; [`Loaded::problem`] builds the HB problem.
@@ -121,10 +167,10 @@ pub struct Loaded {
     /// `[continuation]`, if present.
     pub continuation: Option<Continuation>,
     /// `[target]` with its flags, if any.
-    #[allow(dead_code)] // read by `hb target` (issue #6)
     pub target: Option<Target>,
+    /// `[sweep]`, if any.
+    pub sweep: Option<Sweep>,
     /// `[simulate]` with its flags, if any.
-    #[allow(dead_code)] // read by `hb simulate` / `hb validate` (issue #5)
     pub simulate: Option<Simulate>,
     /// Things ignored or worth knowing, for stderr.
     pub warnings: Vec<String>,
@@ -337,6 +383,17 @@ impl Checker<'_> {
             &system_span,
             purpose == Purpose::Target,
         )?;
+        let sweep = match &spec.sweep {
+            Some(w) => Some(self.sweep(w.get_ref(), sys, &names)?),
+            None => None,
+        };
+        if purpose == Purpose::Sweep && sweep.is_none() {
+            return Err(self.at(
+                &(0..0),
+                "the spec has no [sweep] section, which `hb sweep` needs (rows = { parameter, \
+                 from, to, count }, optional columns = { ... }, outputs = [...])",
+            ));
+        }
         let simulate = self.simulate(
             spec.simulate.as_ref().map(Spanned::get_ref),
             &state_names,
@@ -375,6 +432,7 @@ impl Checker<'_> {
             frequency_guess,
             continuation,
             target,
+            sweep,
             simulate,
             warnings: self.warnings,
             blame,
@@ -1045,6 +1103,52 @@ impl Checker<'_> {
 
     // ----- [target] and --free/--output/--value -----
 
+    /// One key of `[target]` merged with its repeatable flag: the entries with their spans
+    /// (flag entries carry `system_span`) and where the list came from, for messages.
+    fn merged<T: Clone>(
+        &self,
+        flags: &[T],
+        key: Option<&Spanned<OneOrMany<T>>>,
+        system_span: &Range<usize>,
+    ) -> (Entries<T>, Option<Range<usize>>) {
+        if !flags.is_empty() {
+            let list = flags
+                .iter()
+                .map(|v| (v.clone(), system_span.clone()))
+                .collect();
+            return (list, None);
+        }
+        match key {
+            None => (Vec::new(), None),
+            Some(k) => (one_or_many(k), Some(k.span())),
+        }
+    }
+
+    /// Checks that `name` is an output of `sys`: one of its own or a generic functional of a
+    /// state (`prefix` starts the message, e.g. the flag).
+    fn output_name(
+        &self,
+        name: &str,
+        span: &Range<usize>,
+        sys: &dyn Dynamics,
+        prefix: &str,
+    ) -> Result<(), CliError> {
+        if Output::parse(name, sys).is_ok() {
+            return Ok(());
+        }
+        let own = sys.output_names();
+        Err(self.at(
+            span,
+            format!(
+                "{prefix}system `{}` has no output `{name}` (its own outputs: {}; for any state \
+                 x of {}: mean(x), amplitude(x), harmonic(x, k), rms(x), max(x), min(x))",
+                sys.name(),
+                list(&own),
+                list(&sys.state_names())
+            ),
+        ))
+    }
+
     fn target(
         &self,
         t: Option<&Spanned<TargetSpec>>,
@@ -1055,87 +1159,96 @@ impl Checker<'_> {
     ) -> Result<Option<Target>, CliError> {
         let o = self.overrides;
         let spec = t.map(Spanned::get_ref);
-        let outputs = sys.output_names();
-        // free
-        let free = match (&o.free, spec.and_then(|s| s.free.as_ref())) {
-            (Some(f), _) => {
-                if !names.contains(f) {
-                    return Err(self.at(
-                        system_span,
-                        format!(
-                            "--free {f}: system `{}` has no parameter `{f}` (it has: {})",
-                            sys.name(),
-                            list(names)
-                        ),
-                    ));
-                }
-                Some(f.clone())
-            }
-            (None, Some(f)) => Some(self.param_name(f, names, sys)?),
-            (None, None) => None,
-        };
-        // output
-        let output = match (&o.output, spec.and_then(|s| s.output.as_ref())) {
-            (Some(n), _) => {
-                if !outputs.contains(n) {
-                    return Err(self.at(
-                        system_span,
-                        format!(
-                            "--output {n}: system `{}` has no output `{n}` (it has: {})",
-                            sys.name(),
-                            list(&outputs)
-                        ),
-                    ));
-                }
-                Some(n.clone())
-            }
-            (None, Some(n)) => {
-                if !outputs.contains(n.get_ref()) {
-                    return Err(self.at(
-                        &n.span(),
-                        format!(
-                            "system `{}` has no output `{}` (it has: {})",
-                            sys.name(),
-                            n.get_ref(),
-                            list(&outputs)
-                        ),
-                    ));
-                }
-                Some(n.get_ref().clone())
-            }
-            (None, None) => None,
-        };
-        // value
-        let value = match (o.value, spec.and_then(|s| s.value.as_ref())) {
-            (Some(v), _) if !v.is_finite() => {
+        let (free, free_span) =
+            self.merged(&o.free, spec.and_then(|s| s.free.as_ref()), system_span);
+        let (output, output_span) =
+            self.merged(&o.output, spec.and_then(|s| s.output.as_ref()), system_span);
+        let (value, value_span) =
+            self.merged(&o.value, spec.and_then(|s| s.value.as_ref()), system_span);
+        let (guess, guess_span) =
+            self.merged(&[], spec.and_then(|s| s.guess.as_ref()), system_span);
+        // free: parameters, each once
+        for (n, (f, span)) in free.iter().enumerate() {
+            let flag = if free_span.is_none() {
+                format!("--free {f}: ")
+            } else {
+                String::new()
+            };
+            if !names.contains(f) {
                 return Err(self.at(
-                    system_span,
-                    format!("--value {v}: the value must be finite"),
-                ))
+                    span,
+                    format!(
+                        "{flag}system `{}` has no parameter `{f}` (it has: {})",
+                        sys.name(),
+                        list(names)
+                    ),
+                ));
             }
-            (Some(v), _) => Some(v),
-            (None, Some(v)) if !v.get_ref().is_finite() => {
-                return Err(self.at(&v.span(), "`value` must be finite"))
+            if free[..n].iter().any(|(g, _)| g == f) {
+                return Err(self.at(span, format!("{flag}parameter `{f}` is freed twice")));
             }
-            (None, Some(v)) => Some(*v.get_ref()),
-            (None, None) => None,
-        };
-        let guess = match spec.and_then(|s| s.guess.as_ref()) {
-            Some(g) if !g.get_ref().is_finite() => {
-                return Err(self.at(&g.span(), "`guess` must be finite"))
+        }
+        // output: a system output or a generic functional of a state
+        for (name, span) in &output {
+            let flag = if output_span.is_none() {
+                format!("--output {name}: ")
+            } else {
+                String::new()
+            };
+            self.output_name(name, span, sys, &flag)?;
+        }
+        for (v, span) in &value {
+            if !v.is_finite() {
+                let msg = if value_span.is_none() {
+                    format!("--value {v}: the value must be finite")
+                } else {
+                    "`value` must be finite".to_string()
+                };
+                return Err(self.at(span, msg));
             }
-            Some(g) => Some(*g.get_ref()),
+        }
+        for (g, span) in &guess {
+            if !g.is_finite() {
+                return Err(self.at(span, "`guess` must be finite"));
+            }
+        }
+        let range = match spec.and_then(|s| s.range.as_ref()) {
             None => None,
+            Some(r) => {
+                let ends = r.get_ref();
+                if ends.len() != 2 {
+                    return Err(self.at(
+                        &r.span(),
+                        format!(
+                            "`range` must be [a, b], two numbers; got {} value(s)",
+                            ends.len()
+                        ),
+                    ));
+                }
+                for e in ends {
+                    if !e.get_ref().is_finite() {
+                        return Err(self.at(&e.span(), "`range` ends must be finite"));
+                    }
+                }
+                let (a, b) = (*ends[0].get_ref(), *ends[1].get_ref());
+                if a >= b {
+                    return Err(self.at(
+                        &r.span(),
+                        format!("`range` must be [a, b] with a < b, got [{a}, {b}]"),
+                    ));
+                }
+                Some((a, b))
+            }
         };
         if required {
             let mut missing = Vec::new();
-            if free.is_none() {
+            if free.is_empty() {
                 missing.push("`free` (or --free P)");
             }
-            if output.is_none() {
+            if output.is_empty() {
                 missing.push("`output` (or --output NAME)");
             }
-            if value.is_none() {
+            if value.is_empty() {
                 missing.push("`value` (or --value V)");
             }
             if !missing.is_empty() {
@@ -1145,16 +1258,144 @@ impl Checker<'_> {
                     format!("`hb target` needs in [target]: {}", missing.join(", ")),
                 ));
             }
+            // One goal per free parameter: blame the list whose length differs from `free`.
+            let describe = |what: &str, flag: &str, n: usize, from_spec: bool| {
+                if from_spec {
+                    format!("`{what}` has {n} entr{}", if n == 1 { "y" } else { "ies" })
+                } else {
+                    format!("{flag} is given {n} time{}", if n == 1 { "" } else { "s" })
+                }
+            };
+            let nf = free.len();
+            let free_desc = describe("free", "--free", nf, free_span.is_some());
+            for (len, what, flag, span) in [
+                (output.len(), "output", "--output", &output_span),
+                (value.len(), "value", "--value", &value_span),
+            ] {
+                if len != nf {
+                    let blame = span.as_ref().or(free_span.as_ref()).unwrap_or(system_span);
+                    return Err(self.at(
+                        blame,
+                        format!(
+                            "{} but {free_desc}: an inverse problem needs one output and one \
+                             value per free parameter",
+                            describe(what, flag, len, span.is_some())
+                        ),
+                    ));
+                }
+            }
+            if !guess.is_empty() && guess.len() != nf {
+                let blame = guess_span.as_ref().unwrap_or(system_span);
+                return Err(self.at(
+                    blame,
+                    format!(
+                        "`guess` has {} entr{} but {free_desc}: give one starting value per free \
+                         parameter",
+                        guess.len(),
+                        if guess.len() == 1 { "y" } else { "ies" }
+                    ),
+                ));
+            }
         }
-        if t.is_none() && free.is_none() && output.is_none() && value.is_none() {
+        if t.is_none() && free.is_empty() && output.is_empty() && value.is_empty() {
             return Ok(None);
         }
+        let firsts = |v: Vec<(_, Range<usize>)>| v.into_iter().map(|(x, _)| x).collect();
         Ok(Some(Target {
-            free,
-            output,
-            value,
-            guess,
+            free: firsts(free),
+            output: firsts(output),
+            value: value.into_iter().map(|(x, _)| x).collect(),
+            guess: guess.into_iter().map(|(x, _)| x).collect(),
+            range,
         }))
+    }
+
+    // ----- [sweep] -----
+
+    fn sweep_axis(
+        &self,
+        a: &Spanned<AxisSpec>,
+        sys: &dyn Dynamics,
+        names: &[String],
+    ) -> Result<SweepAxis, CliError> {
+        let axis = a.get_ref();
+        let parameter = self.param_name(&axis.parameter, names, sys)?;
+        for (v, what) in [(&axis.from, "from"), (&axis.to, "to")] {
+            if !v.get_ref().is_finite() {
+                return Err(self.at(&v.span(), format!("`{what}` must be finite")));
+            }
+        }
+        let is_frequency = matches!(sys.frequency(), FrequencyKind::Parameter(i)
+            if names.get(i) == Some(&parameter));
+        if is_frequency {
+            for (v, what) in [(&axis.from, "from"), (&axis.to, "to")] {
+                if *v.get_ref() <= 0.0 {
+                    return Err(self.at(
+                        &v.span(),
+                        format!("`{what}` must be positive: `{parameter}` is the base frequency"),
+                    ));
+                }
+            }
+        }
+        let count = *axis.count.get_ref();
+        if count == 0 || count > MAX_SWEEP_COUNT {
+            return Err(self.at(
+                &axis.count.span(),
+                format!("`count` must be between 1 and {MAX_SWEEP_COUNT}, got {count}"),
+            ));
+        }
+        Ok(SweepAxis {
+            parameter,
+            from: *axis.from.get_ref(),
+            to: *axis.to.get_ref(),
+            count,
+        })
+    }
+
+    fn sweep(
+        &self,
+        w: &SweepSpec,
+        sys: &dyn Dynamics,
+        names: &[String],
+    ) -> Result<Sweep, CliError> {
+        let rows = self.sweep_axis(&w.rows, sys, names)?;
+        let columns = match &w.columns {
+            Some(c) => {
+                let axis = self.sweep_axis(c, sys, names)?;
+                if axis.parameter == rows.parameter {
+                    return Err(self.at(
+                        &c.get_ref().parameter.span(),
+                        format!(
+                            "`columns` sweeps `{}` like `rows`: choose another parameter",
+                            axis.parameter
+                        ),
+                    ));
+                }
+                Some(axis)
+            }
+            None => None,
+        };
+        if w.outputs.get_ref().is_empty() {
+            return Err(self.at(
+                &w.outputs.span(),
+                format!(
+                    "`outputs` must name at least one output (e.g. {})",
+                    sys.output_names()
+                        .first()
+                        .map_or("\"mean(x)\"".to_string(), |n| format!("\"{n}\""))
+                ),
+            ));
+        }
+        let mut outputs = Vec::new();
+        for o in w.outputs.get_ref() {
+            self.output_name(o.get_ref(), &o.span(), sys, "")?;
+            outputs.push(o.get_ref().clone());
+        }
+        Ok(Sweep {
+            rows,
+            columns,
+            outputs,
+        })
     }
 
     // ----- [simulate] and --periods -----
@@ -1186,10 +1427,21 @@ impl Checker<'_> {
                 initial.push((i, *v.get_ref()));
             }
         }
+        let span = match s.and_then(|s| s.span.as_ref()) {
+            Some(v) if !(v.get_ref().is_finite() && *v.get_ref() > 0.0) => {
+                return Err(self.at(&v.span(), "`span` must be a positive, finite time"))
+            }
+            Some(v) => Some(*v.get_ref()),
+            None => None,
+        };
         if s.is_none() && periods.is_none() {
             return Ok(None);
         }
-        Ok(Some(Simulate { periods, initial }))
+        Ok(Some(Simulate {
+            periods,
+            initial,
+            span,
+        }))
     }
 }
 

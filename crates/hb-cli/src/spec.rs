@@ -35,6 +35,8 @@ pub struct Spec {
     pub target: Option<Spanned<TargetSpec>>,
     /// `[simulate]`: time integration.
     pub simulate: Option<Spanned<SimulateSpec>>,
+    /// `[sweep]`: a control map over one or two parameters.
+    pub sweep: Option<Spanned<SweepSpec>>,
 }
 
 /// `[system]`: either `builtin = "name"` or `states` with `equations`.
@@ -154,18 +156,102 @@ pub struct ContinuationSpec {
     pub max_points: Option<Spanned<usize>>,
 }
 
-/// `[target]`: free one parameter, demand an output value (flags may complete it).
+/// `[target]`: free parameters, demand output values (flags may complete it). Each of `free`,
+/// `output`, `value` and `guess` is one value or an array (several goals at once).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TargetSpec {
-    /// The parameter set free.
-    pub free: Option<Spanned<String>>,
-    /// The output to match.
-    pub output: Option<Spanned<String>>,
-    /// The demanded output value.
-    pub value: Option<Spanned<f64>>,
-    /// A first guess of the free parameter.
-    pub guess: Option<Spanned<f64>>,
+    /// The parameter(s) set free.
+    pub free: Option<Spanned<OneOrMany<String>>>,
+    /// The output(s) to match.
+    pub output: Option<Spanned<OneOrMany<String>>>,
+    /// The demanded output value(s).
+    pub value: Option<Spanned<OneOrMany<f64>>>,
+    /// A first guess of the free parameter(s).
+    pub guess: Option<Spanned<OneOrMany<f64>>>,
+    /// `[a, b]`: where to look for the closest reachable value when a goal is out of reach.
+    pub range: Option<Spanned<Vec<Spanned<f64>>>>,
+}
+
+/// One value or an array of values, each array element with its own span.
+#[derive(Debug, Clone, PartialEq)]
+pub enum OneOrMany<T> {
+    /// A single value (its span is the enclosing [`Spanned`]'s).
+    One(T),
+    /// An array.
+    Many(Vec<Spanned<T>>),
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        use serde::de::IntoDeserializer;
+
+        struct OneOrManyVisitor<T>(std::marker::PhantomData<T>);
+
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for OneOrManyVisitor<T> {
+            type Value = OneOrMany<T>;
+
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a value or an array of values")
+            }
+
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrMany::One)
+            }
+
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrMany::One)
+            }
+
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrMany::One)
+            }
+
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrMany::One)
+            }
+
+            fn visit_bool<E: de::Error>(self, v: bool) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrMany::One)
+            }
+
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut all = Vec::new();
+                while let Some(v) = seq.next_element::<Spanned<T>>()? {
+                    all.push(v);
+                }
+                Ok(OneOrMany::Many(all))
+            }
+        }
+
+        deserializer.deserialize_any(OneOrManyVisitor(std::marker::PhantomData))
+    }
+}
+
+/// `[sweep]`: a grid of one or two parameters and the outputs computed at every point.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// The first parameter (one grid row per value).
+    pub rows: Spanned<AxisSpec>,
+    /// The second parameter (one grid column per value), if any.
+    pub columns: Option<Spanned<AxisSpec>>,
+    /// The outputs evaluated at every point.
+    pub outputs: Spanned<Vec<Spanned<String>>>,
+}
+
+/// One axis of a sweep: `{ parameter, from, to, count }`, evenly spaced, ends included.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisSpec {
+    /// The parameter.
+    pub parameter: Spanned<String>,
+    /// The first value.
+    pub from: Spanned<f64>,
+    /// The last value.
+    pub to: Spanned<f64>,
+    /// The number of values (at least 1).
+    pub count: Spanned<usize>,
 }
 
 /// `[simulate]`.
@@ -176,4 +262,6 @@ pub struct SimulateSpec {
     pub periods: Option<Spanned<usize>>,
     /// The initial state by name (unnamed states start at 0).
     pub initial: Option<BTreeMap<Key, Spanned<f64>>>,
+    /// For autonomous systems: the time span integrated (default 400).
+    pub span: Option<Spanned<f64>>,
 }

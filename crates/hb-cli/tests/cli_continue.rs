@@ -264,8 +264,8 @@ fn bad_continuation_sections_are_bad_input() {
     let spec = spec_file("no_section.toml", base);
     assert_bad_input(&hb(&["continue", &spec]), "[continuation]");
     assert_bad_input(
-        &hb(&["continue", &example("duffing-frc.toml"), "--plot", "b.svg"]),
-        "issue #3",
+        &hb(&["continue", &example("duffing-frc.toml"), "--plot", "b.txt"]),
+        ".svg or .png",
     );
     assert_bad_input(
         &hb(&["continue", &example("duffing-frc.toml"), "--out", "b.txt"]),

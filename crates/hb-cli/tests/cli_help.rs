@@ -25,16 +25,12 @@ fn every_help_shows_an_example() {
         assert!(top.contains(needle), "`{needle}` not in hb --help:\n{top}");
     }
     for command in [
-        "solve", "continue", "simulate", "validate", "target", "systems",
+        "solve", "continue", "simulate", "validate", "target", "sweep", "systems",
     ] {
         let text = help(&[command, "--help"]);
         assert!(
             text.contains("Example") && text.contains(&format!("hb {command}")),
             "hb {command} --help has no example:\n{text}"
         );
-    }
-    for pending in ["simulate", "validate", "target"] {
-        let text = help(&[pending, "--help"]);
-        assert!(text.contains("Pending"), "hb {pending} --help:\n{text}");
     }
 }

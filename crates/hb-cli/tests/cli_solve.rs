@@ -221,9 +221,6 @@ fn non_convergence_prints_the_iterate_and_exits_1() {
 
 #[test]
 fn pending_commands_check_the_spec_then_exit_2() {
-    let o = hb(&["simulate", &example("sleigh.toml")]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("`hb simulate` is not available yet (tracked in issue #5)"));
     let p = spec_file(
         "bad_continuation.toml",
         "[system]\nbuiltin = \"duffing\"\n[harmonics]\nmax = 3\n[continuation]\nparameter = \"W\"\nfrom = 0.5\nto = 1.0\n",

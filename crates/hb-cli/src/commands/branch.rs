@@ -10,6 +10,7 @@ use std::fs::File;
 use std::io::{BufWriter, IsTerminal, Write};
 use std::path::Path;
 
+use hb_cli::plot::{self, Figure};
 use hb_core::{continuation, BranchPoint, ContinuationOptions, HbError};
 
 use crate::cli::GlobalArgs;
@@ -17,7 +18,7 @@ use crate::commands::{overrides, warn};
 use crate::error::CliError;
 use crate::load::{load, Purpose};
 use crate::output::branch::{self, BranchReport, EndReport, EventReport, PointReport};
-use crate::output::{print_stdout, write_file, OutFormat, PlotFormat};
+use crate::output::{plots, print_stdout, write_file, OutFormat, PlotFormat};
 
 /// A one-line progress indicator on stderr, drawn only when stderr is a terminal.
 struct Progress {
@@ -106,10 +107,6 @@ pub fn run(spec: &Path, g: &GlobalArgs) -> Result<(), CliError> {
     };
     if let Some(p) = &g.plot {
         PlotFormat::of(p)?;
-        return Err(CliError::Unsupported(format!(
-            "--plot {}: plots come with issue #3",
-            p.display()
-        )));
     }
     let loaded = load(spec, &overrides(g), Purpose::Continue)?;
     warn(&loaded.warnings);
@@ -238,6 +235,9 @@ pub fn run(spec: &Path, g: &GlobalArgs) -> Result<(), CliError> {
     if let Some(e) = write_error {
         return Err(e);
     }
+    if let Some(path) = &g.plot {
+        plots::render(&[branch_plot(&report)], (1, 1), path, (1000, 700))?;
+    }
     if let Some(e) = failure {
         return Err(if report.points.is_empty() {
             core(e)
@@ -271,4 +271,32 @@ pub fn run(spec: &Path, g: &GlobalArgs) -> Result<(), CliError> {
 /// An hb-core error after some points were computed: a numerical failure whatever its kind.
 fn numerical(e: HbError) -> CliError {
     CliError::Numerical(e)
+}
+
+/// `hb continue --plot`: the amplitude of the first state's first kept harmonic against the
+/// parameter, stable stretches solid, unstable ones dashed (points without a stability verdict
+/// count as stable), events marked with their kind at the point before them.
+fn branch_plot(report: &BranchReport) -> Figure {
+    let amplitude = |p: &PointReport| p.states.first().map_or(f64::NAN, |s| s.amplitude);
+    let points: Vec<(f64, f64, bool)> = report
+        .points
+        .iter()
+        .map(|p| (p.parameter, amplitude(p), p.stable().unwrap_or(true)))
+        .collect();
+    let events: Vec<(String, f64, f64)> = report
+        .events
+        .iter()
+        .map(|e| {
+            let a = report.points.get(e.point).map_or(f64::NAN, amplitude);
+            (e.kind.to_string(), e.parameter, a)
+        })
+        .collect();
+    let mut figure = plot::branch_figure(&report.parameter, &points, &events);
+    if let (Some(name), Some(Some(k))) =
+        (report.state_names.first(), report.first_harmonics.first())
+    {
+        figure.y_label = format!("|{name}|_{k}");
+    }
+    figure.title = format!("{}: branch in {}", report.system, report.parameter);
+    figure
 }

@@ -1,14 +1,17 @@
-//! The subcommands: [`solve`], [`branch`] (`hb continue`) and [`systems`] work; the others
-//! check their spec completely and then report that they are not available yet ([`pending`]).
+//! The subcommands: [`solve`], [`branch`] (`hb continue`), [`simulate`], [`validate`],
+//! [`target`], [`sweep`] and [`systems`].
 
 pub mod branch;
-pub mod pending;
+pub mod simulate;
 pub mod solve;
+pub mod sweep;
 pub mod systems;
+pub mod target;
+pub mod validate;
 
 use crate::cli::{Cli, Command, GlobalArgs};
 use crate::error::CliError;
-use crate::load::{Overrides, Purpose};
+use crate::load::Overrides;
 
 /// Runs the parsed command line.
 pub fn run(cli: &Cli) -> Result<(), CliError> {
@@ -16,23 +19,10 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
     match &cli.command {
         Command::Solve(a) => solve::run(&a.spec, g),
         Command::Continue(a) => branch::run(&a.spec, g),
-        Command::Validate(a) => pending::run(&a.spec, g, overrides(g), Purpose::Validate),
-        Command::Simulate(a) => {
-            let o = Overrides {
-                periods: a.periods,
-                ..overrides(g)
-            };
-            pending::run(&a.spec, g, o, Purpose::Simulate)
-        }
-        Command::Target(a) => {
-            let o = Overrides {
-                free: a.free.clone(),
-                output: a.output.clone(),
-                value: a.value,
-                ..overrides(g)
-            };
-            pending::run(&a.spec, g, o, Purpose::Target)
-        }
+        Command::Validate(a) => validate::run(a, g),
+        Command::Simulate(a) => simulate::run(a, g),
+        Command::Target(a) => target::run(a, g),
+        Command::Sweep(a) => sweep::run(a, g),
         Command::Systems => systems::run(g),
     }
 }

@@ -9,7 +9,7 @@ use crate::commands::{overrides, warn};
 use crate::error::CliError;
 use crate::load::{load, Purpose};
 use crate::output::report::SolveReport;
-use crate::output::{csv, json, print_stdout, table, write_file, OutFormat, PlotFormat};
+use crate::output::{csv, json, plots, print_stdout, table, write_file, OutFormat, PlotFormat};
 
 /// Runs `hb solve`. Not converging prints and writes what was computed, then returns
 /// [`CliError::NotConverged`] (exit 1).
@@ -20,10 +20,6 @@ pub fn run(spec: &Path, g: &GlobalArgs) -> Result<(), CliError> {
     };
     if let Some(p) = &g.plot {
         PlotFormat::of(p)?;
-        return Err(CliError::Unsupported(format!(
-            "--plot {}: plots come with issue #3",
-            p.display()
-        )));
     }
     let loaded = load(spec, &overrides(g), Purpose::Solve)?;
     warn(&loaded.warnings);
@@ -65,6 +61,10 @@ pub fn run(spec: &Path, g: &GlobalArgs) -> Result<(), CliError> {
             OutFormat::Csv => csv::solve(&report),
         };
         write_file(path, &contents)?;
+    }
+    if let Some(path) = &g.plot {
+        let figures = plots::solve_figures(&solution.orbit, &solution.state_names);
+        plots::render(&figures, (1, 2), path, (1400, 600))?;
     }
     if !report.converged {
         return Err(CliError::NotConverged {

@@ -7,7 +7,7 @@ use std::fmt::Write;
 use crate::output::report::SolveReport;
 
 /// Quotes a field if it needs it (RFC 4180).
-fn field(s: &str) -> String {
+pub fn field(s: &str) -> String {
     if s.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {

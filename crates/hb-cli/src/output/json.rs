@@ -95,26 +95,35 @@ fn state(s: &StateReport) -> (String, StateJson) {
     )
 }
 
+/// The `hb solve` JSON object of a report as a serializable value, for embedding in larger
+/// objects (the `"hb"` object of `hb validate`).
+pub struct SolveObject<'a>(pub &'a SolveReport);
+
+impl Serialize for SolveObject<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let report = self.0;
+        let states: Vec<(String, StateJson)> = report.states.iter().map(state).collect();
+        SolveJson {
+            system: &report.system,
+            converged: report.converged,
+            iterations: report.iterations,
+            residual_norm: report.residual_norm,
+            harmonics: report.harmonics,
+            samples: report.samples,
+            frequency: report.frequency,
+            period: report.period,
+            parameters: Ordered(&report.parameters),
+            states: Ordered(&states),
+            outputs: Ordered(&report.outputs),
+            stability: report.stability.as_ref().map(StabilityJson::new),
+        }
+        .serialize(serializer)
+    }
+}
+
 /// The `hb solve` JSON object (pretty-printed, with a trailing newline).
 pub fn solve(report: &SolveReport) -> Result<String, serde_json::Error> {
-    let states: Vec<(String, StateJson)> = report.states.iter().map(state).collect();
-    let json = SolveJson {
-        system: &report.system,
-        converged: report.converged,
-        iterations: report.iterations,
-        residual_norm: report.residual_norm,
-        harmonics: report.harmonics,
-        samples: report.samples,
-        frequency: report.frequency,
-        period: report.period,
-        parameters: Ordered(&report.parameters),
-        states: Ordered(&states),
-        outputs: Ordered(&report.outputs),
-        stability: report.stability.as_ref().map(StabilityJson::new),
-    };
-    let mut s = serde_json::to_string_pretty(&json)?;
-    s.push('\n');
-    Ok(s)
+    pretty(&SolveObject(report))
 }
 
 /// Any serializable value as pretty JSON with a trailing newline.

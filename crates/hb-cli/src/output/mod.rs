@@ -5,8 +5,12 @@
 pub mod branch;
 pub mod csv;
 pub mod json;
+pub mod plots;
 pub mod report;
+pub mod simulation;
+pub mod sweep;
 pub mod table;
+pub mod target;
 
 use std::path::Path;
 

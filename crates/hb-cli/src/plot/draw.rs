@@ -14,14 +14,14 @@ use super::{Figure, LineStyle, PlotError, Series};
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
 /// Font family used for every text element; registered in [`ensure_font`].
-const FAMILY: &str = "sans-serif";
+pub(super) const FAMILY: &str = "sans-serif";
 
 /// Values beyond this magnitude are treated like non-finite ones (skipped),
 /// so axis spans stay finite and pixel mapping cannot overflow in plotters.
 const HUGE: f64 = 1e300;
 
 /// Whether `v` can be drawn.
-fn drawable(v: f64) -> bool {
+pub(super) fn drawable(v: f64) -> bool {
     v.is_finite() && v.abs() <= HUGE
 }
 
@@ -80,19 +80,19 @@ pub(super) fn draw_grid<DB: DrawingBackend>(
 }
 
 /// Pixel sizes derived from the cell size, so small grid cells stay legible.
-struct Metrics {
-    title: f64,
-    desc: f64,
-    tick: f64,
-    margin: u32,
-    x_area: u32,
-    y_area: u32,
-    stroke: u32,
-    dot: u32,
+pub(super) struct Metrics {
+    pub(super) title: f64,
+    pub(super) desc: f64,
+    pub(super) tick: f64,
+    pub(super) margin: u32,
+    pub(super) x_area: u32,
+    pub(super) y_area: u32,
+    pub(super) stroke: u32,
+    pub(super) dot: u32,
 }
 
 impl Metrics {
-    fn for_cell(w: u32, h: u32) -> Self {
+    pub(super) fn for_cell(w: u32, h: u32) -> Self {
         // Geometric mean, so wide-but-short cells (stacked time histories)
         // do not get tiny text; bounded by the short side for tall or wide
         // extremes.

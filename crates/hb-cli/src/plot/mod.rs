@@ -20,6 +20,7 @@
 
 mod builders;
 mod draw;
+pub mod heatmap;
 #[cfg(test)]
 mod tests;
 
@@ -30,7 +31,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use plotters::prelude::{BitMapBackend, IntoDrawingArea, SVGBackend};
+use plotters::coord::Shift;
+use plotters::prelude::{BitMapBackend, DrawingArea, DrawingBackend, IntoDrawingArea, SVGBackend};
 
 /// How a [`Series`] is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -179,17 +181,41 @@ pub fn render(
     path: &Path,
     size: (u32, u32),
 ) -> Result<(), PlotError> {
+    let layout = fit_layout(layout, figures.len());
+    write_image(&Grid { figures, layout }, path, size)
+}
+
+/// Something drawn over a whole image: the figure grid of [`render`], or a heat map.
+trait Drawing {
+    /// Draws onto `root` (any backend).
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), PlotError>;
+}
+
+/// Figures on a grid, as [`render`] lays them out.
+struct Grid<'a> {
+    figures: &'a [Figure],
+    layout: (usize, usize),
+}
+
+impl Drawing for Grid<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), PlotError> {
+        draw::draw_grid(root, self.figures, self.layout)
+    }
+}
+
+/// Checks the format and size, draws `drawing` into a temporary file beside `path` and
+/// renames it into place (removing the temporary file on failure).
+fn write_image(drawing: &impl Drawing, path: &Path, size: (u32, u32)) -> Result<(), PlotError> {
     let format = format_of(path)?;
     let (width, height) = size;
     if !(MIN_SIDE..=MAX_SIDE).contains(&width) || !(MIN_SIDE..=MAX_SIDE).contains(&height) {
         return Err(PlotError::InvalidSize { width, height });
     }
     draw::ensure_font()?;
-    let layout = fit_layout(layout, figures.len());
     let tmp = temp_path(path, format);
     let result = match format {
-        Format::Svg => render_svg(figures, layout, &tmp, path, size),
-        Format::Png => render_png(figures, layout, &tmp, path, size),
+        Format::Svg => render_svg(drawing, &tmp, path, size),
+        Format::Png => render_png(drawing, &tmp, path, size),
     }
     .and_then(|()| {
         fs::rename(&tmp, path).map_err(|source| PlotError::Io {
@@ -241,8 +267,7 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> PlotError + '_ {
 }
 
 fn render_svg(
-    figures: &[Figure],
-    layout: (usize, usize),
+    drawing: &impl Drawing,
     tmp: &Path,
     dest: &Path,
     size: (u32, u32),
@@ -250,7 +275,7 @@ fn render_svg(
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        draw::draw_grid(&root, figures, layout)?;
+        drawing.draw(&root)?;
         root.present().map_err(draw::backend_err)?;
     }
     let mut file = File::create(tmp).map_err(io_err(dest))?;
@@ -259,8 +284,7 @@ fn render_svg(
 }
 
 fn render_png(
-    figures: &[Figure],
-    layout: (usize, usize),
+    drawing: &impl Drawing,
     tmp: &Path,
     dest: &Path,
     size: (u32, u32),
@@ -270,7 +294,7 @@ fn render_png(
     File::create(tmp).map_err(io_err(dest))?;
     {
         let root = BitMapBackend::new(tmp, size).into_drawing_area();
-        draw::draw_grid(&root, figures, layout)?;
+        drawing.draw(&root)?;
         root.present().map_err(draw::backend_err)?;
     }
     File::open(tmp)

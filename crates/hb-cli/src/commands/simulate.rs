@@ -1,0 +1,213 @@
+//! `hb simulate SPEC`: time integration from `[simulate] initial` (default: rest) for
+//! `periods` forcing periods (`--periods`, default 400) or, for an autonomous system, the time
+//! `[simulate] span`; the measures of the last period, the system's simulation outputs and the
+//! period-to-period change, as a table or JSON; the samples as CSV; the time histories as a
+//! plot. `--until-steady TOL` stops once the change falls below TOL. [`simulate_spec`] is
+//! shared with `hb validate`.
+
+use hb_cli::plot::{self, Figure, LineStyle, Series};
+use hb_core::validation::{run_simulation, SimulationRun, SimulationSetup};
+use hb_core::{FrequencyKind, HbError};
+
+use crate::cli::{GlobalArgs, SimulateArgs};
+use crate::commands::{overrides, warn};
+use crate::error::CliError;
+use crate::load::{load, Loaded, Overrides, Purpose};
+use crate::output::simulation::{samples_csv, simulate_json, simulate_table, SimulationReport};
+use crate::output::{plots, print_stdout, write_file, OutFormat, PlotFormat};
+
+/// The cap on periods with `--until-steady` when no `periods` is given.
+pub const STEADY_CAP: usize = 20_000;
+
+/// The most points drawn per curve of a time plot (longer runs are thinned evenly).
+const MAX_PLOT_POINTS: usize = 20_000;
+
+/// The overrides of `hb simulate` and `hb validate`: the global ones and `--periods`.
+pub fn simulate_overrides(a: &SimulateArgs, g: &GlobalArgs) -> Overrides {
+    Overrides {
+        periods: a.periods,
+        ..overrides(g)
+    }
+}
+
+/// Checks `--until-steady`: a positive, finite tolerance.
+pub fn check_until_steady(a: &SimulateArgs) -> Result<Option<f64>, CliError> {
+    match a.until_steady {
+        Some(t) if !(t.is_finite() && t > 0.0) => Err(CliError::Usage(format!(
+            "--until-steady {t}: expected a positive tolerance such as 1e-10"
+        ))),
+        t => Ok(t),
+    }
+}
+
+/// A simulation as the spec and flags say, with its report.
+pub struct Simulated {
+    /// hb-core's run, with every sample.
+    pub run: SimulationRun,
+    /// What is shown.
+    pub report: SimulationReport,
+}
+
+/// Integrates the loaded spec's system as `[simulate]` and the flags say.
+pub fn simulate_spec(loaded: &Loaded, until_steady: Option<f64>) -> Result<Simulated, CliError> {
+    let system = loaded.system.as_ref();
+    let file = loaded.source.name.as_str();
+    let n = system.dim();
+    let mut initial = vec![0.0; n];
+    let mut setup = SimulationSetup::default();
+    let autonomous = matches!(system.frequency(), FrequencyKind::Autonomous);
+    if let Some(s) = &loaded.simulate {
+        for &(i, v) in &s.initial {
+            if let Some(x) = initial.get_mut(i) {
+                *x = v;
+            }
+        }
+        if let Some(p) = s.periods {
+            setup.periods = p;
+            setup.max_periods = p;
+        }
+        setup.span = s.span;
+        if autonomous && s.periods.is_some() {
+            warn(&[format!(
+                "{file}: system `{}` is autonomous: `periods` is ignored; it is integrated \
+                 over `[simulate] span` ({} time units)",
+                system.name(),
+                s.span.unwrap_or(400.0)
+            )]);
+        } else if !autonomous && s.span.is_some() {
+            warn(&[format!(
+                "{file}: `[simulate] span` applies to autonomous systems only; system `{}` is \
+                 forced and is integrated over `periods` forcing periods",
+                system.name()
+            )]);
+        }
+    }
+    if until_steady.is_some() {
+        if autonomous {
+            warn(&[format!(
+                "--until-steady: system `{}` is autonomous and is integrated over its span",
+                system.name()
+            )]);
+        } else if loaded.simulate.as_ref().and_then(|s| s.periods).is_none() {
+            setup.max_periods = STEADY_CAP;
+        }
+    }
+    setup.until_steady = until_steady;
+    setup.initial = Some(initial.clone());
+    let p: Vec<f64> = loaded.parameters.iter().map(|(_, v)| *v).collect();
+    let from_rest = initial.iter().all(|&x| x == 0.0);
+    let run = run_simulation(system, &p, &setup).map_err(|e| match e {
+        HbError::InvalidInput(_) => CliError::from_core(file, e),
+        HbError::Integration(msg) if autonomous && from_rest => {
+            CliError::Numerical(HbError::Integration(format!(
+                "{msg}; a self-excited system started at rest may stay at its equilibrium: \
+                 give `[simulate] initial` (e.g. initial = {{ {} = 0.1 }})",
+                system.state_names().first().map_or("x", String::as_str)
+            )))
+        }
+        other => CliError::Numerical(other),
+    })?;
+    let report = SimulationReport::new(system.name(), autonomous, &run, &initial, until_steady);
+    Ok(Simulated { run, report })
+}
+
+/// Runs `hb simulate`.
+pub fn run(a: &SimulateArgs, g: &GlobalArgs) -> Result<(), CliError> {
+    let out = match &g.out {
+        Some(p) => Some((p, OutFormat::of(p)?)),
+        None => None,
+    };
+    if let Some(p) = &g.plot {
+        PlotFormat::of(p)?;
+    }
+    let until_steady = check_until_steady(a)?;
+    let loaded = load(&a.spec, &simulate_overrides(a, g), Purpose::Simulate)?;
+    warn(&loaded.warnings);
+    if g.harmonics.is_some() {
+        warn(&[
+            "--harmonics: not used by `hb simulate` (the last period is measured up to \
+                k = 8)"
+                .to_string(),
+        ]);
+    }
+    let sim = simulate_spec(&loaded, until_steady)?;
+    let text = if g.json {
+        simulate_json(&sim.report)?
+    } else {
+        simulate_table(&sim.report)
+    };
+    print_stdout(&text)?;
+    if let Some((path, format)) = out {
+        let contents = match format {
+            OutFormat::Json => simulate_json(&sim.report)?,
+            OutFormat::Csv => samples_csv(&sim.run),
+        };
+        write_file(path, &contents)?;
+    }
+    if let Some(path) = &g.plot {
+        let figures = time_plot(&sim.run);
+        let rows = figures.len().div_ceil(2).max(1);
+        let cols = if figures.len() > 1 { 2 } else { 1 };
+        let height = (360 * rows as u32).clamp(400, 4000);
+        plots::render(&figures, (rows, cols), path, (1400, height))?;
+    }
+    if sim.report.steady == Some(false) {
+        return Err(CliError::Numerical(HbError::Integration(format!(
+            "not steady after {} periods: the period-to-period change {:.3e} is not below \
+             --until-steady {:e}",
+            sim.report.periods,
+            sim.report.change,
+            until_steady.unwrap_or(f64::NAN)
+        ))));
+    }
+    Ok(())
+}
+
+/// Evenly thinned indices `0, s, 2s, ...` (and the last) so that at most
+/// [`MAX_PLOT_POINTS`] remain.
+fn thin<T: Copy>(v: &[T]) -> Vec<T> {
+    let stride = v.len().div_ceil(MAX_PLOT_POINTS).max(1);
+    let mut out: Vec<T> = v.iter().step_by(stride).copied().collect();
+    if stride > 1 {
+        if let Some(&last) = v.last() {
+            out.push(last);
+        }
+    }
+    out
+}
+
+/// The figures of `hb simulate --plot`: when the auxiliary quantities include `x` and `y`,
+/// the path (x, y) first; then every state and every other auxiliary quantity against time.
+pub fn time_plot(run: &SimulationRun) -> Vec<Figure> {
+    let names = &run.names;
+    let n = run.trajectory.dim;
+    let aux = &names[n.min(names.len())..];
+    let ix = aux.iter().position(|s| s == "x").map(|i| i + n);
+    let iy = aux.iter().position(|s| s == "y").map(|i| i + n);
+    let t = thin(&run.trajectory.times);
+    let component = |i: usize| thin(&run.trajectory.component(i));
+    let mut figures = Vec::new();
+    if let (Some(ix), Some(iy)) = (ix, iy) {
+        figures.push(Figure {
+            title: "Path (x, y)".to_string(),
+            x_label: "x".to_string(),
+            y_label: "y".to_string(),
+            series: vec![Series {
+                label: String::new(),
+                x: component(ix),
+                y: component(iy),
+                style: LineStyle::Solid,
+                color: 0,
+            }],
+            markers: Vec::new(),
+        });
+    }
+    let shown: Vec<(String, Vec<f64>)> = names
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| Some(i) != ix && Some(i) != iy)
+        .map(|(i, name)| (name.clone(), component(i)))
+        .collect();
+    figures.extend(plot::time_figures(&t, &shown));
+    figures
+}

@@ -1,0 +1,194 @@
+//! `hb target SPEC`: the inverse problem of `[target]` (or `--free/--output/--value`): free
+//! `k` parameters and solve for the periodic orbit whose `k` outputs have the wanted values,
+//! by Newton on the HB equations bordered with the goals
+//! ([`hb_core::HbProblem::solve_target`]). When a single goal is out of reach, the free
+//! parameter is followed by continuation across a range and the closest reachable value is
+//! reported ([`hb_core::HbProblem::closest_reachable`]).
+
+use hb_core::target::Closest;
+use hb_core::{FrequencyKind, HbError, HbProblem};
+
+use crate::cli::{GlobalArgs, TargetArgs};
+use crate::commands::solve::stability_of;
+use crate::commands::{overrides, warn};
+use crate::error::CliError;
+use crate::load::{load, Overrides, Purpose, Target};
+use crate::output::report::SolveReport;
+use crate::output::target::{self, ClosestReport, TargetReport};
+use crate::output::{plots, print_stdout, write_file, OutFormat, PlotFormat};
+
+/// Runs `hb target`. A goal not met prints and writes the last iterate (with the closest
+/// reachable value for a single goal), then exits 1.
+pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
+    let out = match &g.out {
+        Some(p) => Some((p, OutFormat::of(p)?)),
+        None => None,
+    };
+    if let Some(p) = &g.plot {
+        PlotFormat::of(p)?;
+    }
+    let o = Overrides {
+        free: a.free.clone(),
+        output: a.output.clone(),
+        value: a.value.clone(),
+        ..overrides(g)
+    };
+    let loaded = load(&a.spec, &o, Purpose::Target)?;
+    warn(&loaded.warnings);
+    let Some(t) = loaded.target.clone() else {
+        // The loader requires a complete target for `hb target`.
+        return Err(CliError::Usage(format!(
+            "{}: `hb target` needs [target] free, output and value",
+            loaded.source.name
+        )));
+    };
+    let core = |e| loaded.core_error(e);
+    let mut problem = loaded.problem()?;
+    for (f, v) in t.free.iter().zip(&t.guess) {
+        problem = problem.with_parameter(f, *v).map_err(core)?;
+    }
+    let free: Vec<&str> = t.free.iter().map(String::as_str).collect();
+    let goals: Vec<(&str, f64)> = t
+        .output
+        .iter()
+        .map(String::as_str)
+        .zip(t.value.iter().copied())
+        .collect();
+    let found = problem
+        .solve_target(&free, &goals, loaded.guess.as_deref())
+        .map_err(|e| match e {
+            // The forward solve at the starting parameters failed: a numerical failure.
+            HbError::NoConvergence(_) => CliError::Numerical(e),
+            other => core(other),
+        })?;
+    let converged = found.converged();
+    let stability = if converged {
+        stability_of(&problem, &found.solution)
+    } else {
+        None
+    };
+    let closest = if converged || t.free.len() != 1 {
+        None
+    } else {
+        closest(&problem, &t)
+    };
+    let report = TargetReport {
+        solve: SolveReport::new(
+            loaded.system.name(),
+            &found.solution,
+            problem.is_autonomous(),
+            stability.as_ref(),
+        ),
+        free: found.free.clone(),
+        goals: found.goals.clone(),
+        closest,
+    };
+
+    let text = if g.json {
+        target::json(&report)?
+    } else {
+        target::table(&report)
+    };
+    print_stdout(&text)?;
+    if let Some((path, format)) = out {
+        let contents = match format {
+            OutFormat::Json => target::json(&report)?,
+            OutFormat::Csv => target::csv(&report),
+        };
+        write_file(path, &contents)?;
+    }
+    if let Some(path) = &g.plot {
+        let figures = plots::solve_figures(&found.solution.orbit, &found.solution.state_names);
+        plots::render(&figures, (1, 2), path, (1400, 600))?;
+    }
+    if converged {
+        return Ok(());
+    }
+    match &report.closest {
+        Some(c) => Err(CliError::Numerical(HbError::NoConvergence(c.sentence()))),
+        None => Err(CliError::NotConverged {
+            iterations: report.solve.iterations,
+            residual_norm: report.solve.residual_norm,
+            reason: report.solve.stop_reason,
+        }),
+    }
+}
+
+/// The range searched for the closest reachable value: `[target] range`, else
+/// `guess -+ 10 (1 + |guess|)` around the starting value, kept positive for the base
+/// frequency.
+pub fn search_range(problem: &HbProblem<'_>, t: &Target) -> Option<(f64, f64)> {
+    if let Some(r) = t.range {
+        return Some(r);
+    }
+    let name = t.free.first()?;
+    let start = problem.parameter(name).ok()?;
+    let half = 10.0 * (1.0 + start.abs());
+    let (mut lo, hi) = (start - half, start + half);
+    let is_frequency = matches!(problem.system().frequency(), FrequencyKind::Parameter(i)
+        if problem.parameter_names().get(i) == Some(name));
+    if is_frequency {
+        // omega must stay positive: go down to a hundredth of the start.
+        lo = lo.max(start / 100.0);
+    }
+    Some((lo, hi))
+}
+
+/// Follows the single free parameter across the search range and reports where its goal
+/// comes closest; a failure of that search is a warning and `None`.
+///
+/// The branch starts where the forward problem is known to be solvable, at the starting
+/// value, and is followed from there to each end of the range (a start inside the range) or
+/// across it (a start outside); the two halves are merged.
+fn closest(problem: &HbProblem<'_>, t: &Target) -> Option<ClosestReport> {
+    let (free, output, goal) = (t.free.first()?, t.output.first()?, *t.value.first()?);
+    let range = search_range(problem, t)?;
+    let start = problem.parameter(free).ok()?;
+    let legs: Vec<(f64, f64)> = if start > range.0 && start < range.1 {
+        vec![(start, range.1), (start, range.0)]
+    } else {
+        vec![range]
+    };
+    let mut best: Option<Closest> = None;
+    let mut errors = Vec::new();
+    for leg in legs {
+        match problem.closest_reachable(free, output, goal, leg) {
+            Ok(c) => {
+                best = Some(match best {
+                    None => c,
+                    Some(b) => {
+                        let seen = (b.seen.0.min(c.seen.0), b.seen.1.max(c.seen.1));
+                        let nearer = if (c.value - goal).abs() < (b.value - goal).abs() {
+                            c
+                        } else {
+                            b
+                        };
+                        Closest { seen, ..nearer }
+                    }
+                })
+            }
+            Err(e) => errors.push(e.to_string()),
+        }
+    }
+    match best {
+        Some(c) => Some(ClosestReport {
+            free: free.clone(),
+            output: output.clone(),
+            goal,
+            range,
+            parameter: c.parameter,
+            value: c.value,
+            seen: c.seen,
+        }),
+        None => {
+            warn(&[format!(
+                "the goal {output} = {goal} was not reached, and no closest value was found \
+                 along {free} in [{}, {}]: {}",
+                range.0,
+                range.1,
+                errors.join("; ")
+            )]);
+            None
+        }
+    }
+}

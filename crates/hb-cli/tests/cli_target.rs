@@ -1,0 +1,505 @@
+//! `hb target` (the inverse problem, one goal and two) and `hb sweep` (control maps, shards),
+//! run as the binary.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn hb(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hb"))
+        .current_dir(root())
+        .args(args)
+        .output()
+        .expect("the hb binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn json(o: &Output) -> Value {
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{e}: {}", stdout(o)))
+}
+
+fn num(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("{v} is not a number"))
+}
+
+/// A scratch directory for this test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("hb-cli-target-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a scratch directory");
+    dir
+}
+
+/// The harmonic `k` of state `s` as (cos, sin).
+fn harmonic(j: &Value, s: &str, k: u64) -> (f64, f64) {
+    let h = j["states"][s]["harmonics"]
+        .as_array()
+        .and_then(|hs| hs.iter().find(|h| h["k"].as_u64() == Some(k)))
+        .unwrap_or_else(|| panic!("no harmonic {k} of {s}"));
+    (num(&h["cos"]), num(&h["sin"]))
+}
+
+#[test]
+fn the_paper_feedforward_torque_is_found() {
+    let o = hb(&[
+        "target",
+        "examples/sleigh.toml",
+        "--harmonics",
+        "2",
+        "--free",
+        "A",
+        "--output",
+        "v_net",
+        "--value",
+        "0.2",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j = json(&o);
+    assert_eq!(j["converged"], true);
+    assert!(
+        j["iterations"].as_u64().is_some_and(|n| n <= 6),
+        "{}",
+        j["iterations"]
+    );
+    let t = &j["target"];
+    assert_eq!(t["free"], "A");
+    assert_eq!(t["output"], "v_net");
+    assert_eq!(num(&t["goal"]), 0.2);
+    let a = num(&t["value"]);
+    assert!((a.abs() - 1.1403).abs() < 5e-5, "A = {a}");
+    assert_eq!(num(&j["parameters"]["A"]), a);
+    assert!((num(&j["outputs"]["v_net"]) - 0.2).abs() < 1e-10);
+    // The paper's (u_c, A_u, B_u, A_w, B_w) for A = -1.1403; A > 0 is the mirror, w negated.
+    let mirror = if a > 0.0 { -1.0 } else { 1.0 };
+    let (b_u, a_u) = harmonic(&j, "u", 2);
+    let (b_w, a_w) = harmonic(&j, "w", 1);
+    let ours = [
+        num(&j["states"]["u"]["mean"]),
+        a_u,
+        b_u,
+        mirror * a_w,
+        mirror * b_w,
+    ];
+    let paper = [0.2106, 0.0466, 0.0208, -0.0400, 0.4571];
+    for (x, p) in ours.iter().zip(paper) {
+        // The paper truncates to four decimals.
+        assert!((x - p).abs() < 1e-4, "{ours:?} vs the paper's {paper:?}");
+    }
+}
+
+#[test]
+fn the_target_table_ends_with_the_target_line() {
+    let o = hb(&["target", "examples/sleigh-target.toml"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("sleigh: converged after"), "{text}");
+    assert!(
+        text.contains("target: A = -1.140325 gives v_net = 0.200000 (goal 0.2)"),
+        "{text}"
+    );
+}
+
+#[test]
+fn two_goals_are_met_and_the_simulation_agrees() {
+    let o = hb(&[
+        "target",
+        "examples/sleigh.toml",
+        "--harmonics",
+        "12",
+        "--free",
+        "A",
+        "--free",
+        "Omega",
+        "--output",
+        "v_net",
+        "--output",
+        "amplitude(w)",
+        "--value",
+        "0.33",
+        "--value",
+        "0.6",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j = json(&o);
+    assert_eq!(j["converged"], true);
+    let t = &j["target"];
+    assert_eq!(t["free"], serde_json::json!(["A", "Omega"]));
+    assert_eq!(t["output"], serde_json::json!(["v_net", "amplitude(w)"]));
+    let (a, omega) = (num(&t["value"][0]), num(&t["value"][1]));
+    for (k, goal) in [0.33, 0.6].into_iter().enumerate() {
+        assert_eq!(num(&t["goal"][k]), goal);
+        assert!((num(&t["reached"][k]) - goal).abs() < 1e-9, "{t}");
+    }
+    let (c, s) = harmonic(&j, "w", 1);
+    assert!((c.hypot(s) - 0.6).abs() < 1e-9);
+    assert!((num(&j["frequency"]) - omega).abs() < 1e-15);
+    // The simulation at the found A and Omega settles on the same speed and amplitude.
+    let sim = hb(&[
+        "simulate",
+        "examples/sleigh.toml",
+        "--set",
+        &format!("A={a:?}"),
+        "--set",
+        &format!("Omega={omega:?}"),
+        "--json",
+    ]);
+    assert_eq!(sim.status.code(), Some(0), "{}", stderr(&sim));
+    let sj = json(&sim);
+    let v = num(&sj["outputs"]["v_net"]);
+    assert!((v - 0.33).abs() < 1e-6, "simulated v_net = {v}");
+    let w1 = sj["last_period"]["w"]["harmonics"]
+        .as_array()
+        .and_then(|hs| hs.iter().find(|h| h["k"].as_u64() == Some(1)))
+        .map(|h| num(&h["amplitude"]))
+        .unwrap_or(f64::NAN);
+    assert!((w1 - 0.6).abs() < 1e-5, "simulated amplitude(w) = {w1}");
+}
+
+#[test]
+fn at_a_converged_h_the_simulated_speed_is_the_goal() {
+    let o = hb(&[
+        "target",
+        "examples/sleigh-target.toml",
+        "--harmonics",
+        "12",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let a = num(&json(&o)["target"]["value"]);
+    assert!((a + 1.140279).abs() < 1e-6, "A = {a}");
+    let sim = hb(&[
+        "simulate",
+        "examples/sleigh.toml",
+        "--set",
+        &format!("A={a:?}"),
+        "--json",
+    ]);
+    assert_eq!(sim.status.code(), Some(0), "{}", stderr(&sim));
+    let v = num(&json(&sim)["outputs"]["v_net"]);
+    assert!((v - 0.2).abs() < 1e-7, "simulated v_net = {v}");
+}
+
+#[test]
+fn an_unreachable_goal_reports_the_closest_value() {
+    let o = hb(&["target", "examples/sleigh-target.toml", "--value", "5"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains(
+            "v_net = 5 is out of reach for A in [-10, 10]: the closest reachable value is"
+        ),
+        "{err}"
+    );
+    assert!(err.contains("(seen range "), "{err}");
+    assert!(stdout(&o).contains("is out of reach"), "{}", stdout(&o));
+    assert!(!err.contains("panicked"));
+
+    let o = hb(&[
+        "target",
+        "examples/sleigh-target.toml",
+        "--value",
+        "5",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let j = json(&o);
+    assert_eq!(j["converged"], false);
+    let c = &j["closest"];
+    assert_eq!(c["free"], "A");
+    assert_eq!(c["range"], serde_json::json!([-10.0, 10.0]));
+    let (value, seen) = (num(&c["value"]), [num(&c["seen"][0]), num(&c["seen"][1])]);
+    assert!(value > 1.0 && value < 1.3, "{c}");
+    assert!(seen[0] <= value && value == seen[1], "{c}");
+}
+
+fn write_spec(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).expect("the spec is written");
+    p.display().to_string()
+}
+
+const SLEIGH: &str = "[system]\nbuiltin = \"sleigh\"\n[harmonics]\nmax = 2\n";
+
+#[test]
+fn bad_targets_are_bad_input_with_a_location() {
+    let dir = scratch("bad-target");
+    let cases: &[(&str, &str, &str)] = &[
+        (
+            "[target]\nfree = [\"A\", \"Omega\"]\noutput = [\"v_net\"]\nvalue = [0.3, 0.6]\n",
+            "`output` has 1 entry but `free` has 2 entries",
+            ":7:10:",
+        ),
+        (
+            "[target]\nfree = [\"A\", \"Omega\"]\noutput = [\"v_net\", \"amplitude(q)\"]\nvalue = [0.3, 0.6]\n",
+            "system `sleigh` has no output `amplitude(q)`",
+            ":7:20:",
+        ),
+        (
+            "[target]\nfree = [\"A\", \"A\"]\noutput = [\"v_net\", \"amplitude(w)\"]\nvalue = [0.3, 0.6]\n",
+            "parameter `A` is freed twice",
+            ":6:14:",
+        ),
+        (
+            "[target]\nfree = \"A\"\noutput = \"v_net\"\nvalue = 0.3\nrange = [3, 1]\n",
+            "`range` must be [a, b] with a < b",
+            ":9:9:",
+        ),
+        (
+            "[target]\nfree = \"A\"\noutput = \"v_net\"\nvalue = 0.3\nguess = [1, 2]\n",
+            "`guess` has 2 entries but `free` has 1 entry",
+            ":9:9:",
+        ),
+    ];
+    for (n, (section, message, location)) in cases.iter().enumerate() {
+        let name = format!("t{n}.toml");
+        let path = write_spec(&dir, &name, &format!("{SLEIGH}{section}"));
+        let o = hb(&["target", &path]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{section}: {err}");
+        assert!(err.contains(message), "{section}: {err}");
+        assert!(
+            err.contains(&format!("{name}{location}")),
+            "{section}: {err}"
+        );
+    }
+    // Flags of unequal counts.
+    let o = hb(&[
+        "target",
+        "examples/sleigh.toml",
+        "--free",
+        "A",
+        "--free",
+        "Omega",
+        "--output",
+        "v_net",
+        "--value",
+        "0.2",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--output is given 1 time but --free is given 2 times"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The lines of a CSV after the header, sorted by (row, col).
+fn sorted_rows(text: &str) -> (String, Vec<String>) {
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or("").to_string();
+    let mut rows: Vec<String> = lines.map(str::to_string).collect();
+    let key = |l: &String| -> (usize, usize) {
+        let mut f = l
+            .split(',')
+            .map(|v| v.parse::<usize>().unwrap_or(usize::MAX));
+        (f.next().unwrap_or(0), f.next().unwrap_or(0))
+    };
+    rows.sort_by_key(key);
+    (header, rows)
+}
+
+#[test]
+fn shards_concatenate_to_the_whole_map() {
+    let dir = scratch("shards");
+    let whole = dir.join("whole.csv");
+    let o = hb(&[
+        "sweep",
+        "examples/sleigh-map.toml",
+        "--out",
+        &whole.display().to_string(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("2500 points (2500 converged)"),
+        "{}",
+        stdout(&o)
+    );
+    let whole = std::fs::read_to_string(&whole).expect("the map is written");
+    let mut parts = String::new();
+    for i in 0..2 {
+        let p = dir.join(format!("part{i}.csv"));
+        let o = hb(&[
+            "sweep",
+            "examples/sleigh-map.toml",
+            "--shard",
+            &format!("{i}/2"),
+            "--out",
+            &p.display().to_string(),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let text = std::fs::read_to_string(&p).expect("the shard is written");
+        // Shard i has the rows r % 2 == i only, in grid order.
+        let (_, rows) = sorted_rows(&text);
+        assert_eq!(rows.len(), 25 * 50);
+        assert!(rows.iter().all(|l| l
+            .split(',')
+            .next()
+            .and_then(|r| r.parse::<usize>().ok())
+            .is_some_and(|r| r % 2 == i)));
+        let body: Vec<&str> = text.lines().collect();
+        if i == 0 {
+            parts.push_str(&body.join("\n"));
+        } else {
+            parts.push('\n');
+            parts.push_str(&body[1..].join("\n"));
+        }
+    }
+    let (h1, r1) = sorted_rows(&whole);
+    let (h2, r2) = sorted_rows(&parts);
+    assert_eq!(h1, "row,col,A,Omega,converged,v_net,amplitude(w)");
+    assert_eq!(h1, h2);
+    assert_eq!(r1.len(), 2500);
+    assert_eq!(r1, r2);
+    // The file is in grid order, as is the CSV printed without --out.
+    assert_eq!(whole.lines().skip(1).collect::<Vec<_>>(), r1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_one_parameter_sweep_prints_csv_json_and_a_plot() {
+    let dir = scratch("line");
+    let spec = write_spec(
+        &dir,
+        "line.toml",
+        &format!(
+            "{SLEIGH}[sweep]\nrows = {{ parameter = \"A\", from = 0.5, to = 2.5, count = 5 }}\n\
+             outputs = [\"v_net\", \"harmonic(w, 1)\"]\n"
+        ),
+    );
+    let o = hb(&["sweep", &spec]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = stdout(&o);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "row,col,A,converged,v_net,\"harmonic(w, 1)\"");
+    assert_eq!(lines.len(), 6);
+    assert!(lines[1].starts_with("0,0,0.5,true,"), "{text}");
+    let plot = dir.join("line.svg");
+    let o = hb(&[
+        "sweep",
+        &spec,
+        "--json",
+        "--plot",
+        &plot.display().to_string(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j = json(&o);
+    assert_eq!(j["rows"]["parameter"], "A");
+    assert_eq!(j["columns"], Value::Null);
+    assert_eq!(j["points"].as_array().map(Vec::len), Some(5));
+    assert!(num(&j["points"][2]["outputs"]["v_net"]) > 0.0);
+    assert!(std::fs::metadata(&plot).is_ok_and(|m| m.len() > 100));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_heat_map_is_drawn_for_two_parameters() {
+    let dir = scratch("heat");
+    let spec = write_spec(
+        &dir,
+        "heat.toml",
+        &format!(
+            "{SLEIGH}[sweep]\nrows = {{ parameter = \"A\", from = 0.5, to = 2.5, count = 4 }}\n\
+             columns = {{ parameter = \"Omega\", from = 0.5, to = 2.0, count = 3 }}\n\
+             outputs = [\"v_net\"]\n"
+        ),
+    );
+    for ext in ["svg", "png"] {
+        let plot = dir.join(format!("heat.{ext}"));
+        let o = hb(&[
+            "sweep",
+            &spec,
+            "--shard",
+            "1/2",
+            "--plot",
+            &plot.display().to_string(),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        assert_eq!(stdout(&o).lines().count(), 1 + 2 * 3);
+        assert!(std::fs::metadata(&plot).is_ok_and(|m| m.len() > 100));
+    }
+    // The rows of the other shard are grey.
+    let svg = std::fs::read_to_string(dir.join("heat.svg")).unwrap_or_default();
+    assert!(svg.contains("no solution"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_sweeps_are_bad_input_with_a_location() {
+    let dir = scratch("bad-sweep");
+    let rows = "rows = { parameter = \"A\", from = 0.5, to = 2.5, count = 5 }\n";
+    let cases: Vec<(String, &str, &str)> = vec![
+        (
+            format!("[sweep]\n{rows}outputs = [\"v_net\"]\nsteps = 3\n"),
+            "unknown field `steps`",
+            ":8:1:",
+        ),
+        (
+            "[sweep]\nrows = { parameter = \"A\", from = 0.5, to = 2.5, count = 0 }\noutputs = [\"v_net\"]\n".into(),
+            "`count` must be between 1 and",
+            ":6:57:",
+        ),
+        (
+            "[sweep]\nrows = { parameter = \"B\", from = 0.5, to = 2.5, count = 5 }\noutputs = [\"v_net\"]\n".into(),
+            "system `sleigh` has no parameter `B`",
+            ":6:22:",
+        ),
+        (
+            format!("[sweep]\n{rows}outputs = [\"v_net\", \"speed\"]\n"),
+            "system `sleigh` has no output `speed`",
+            ":7:21:",
+        ),
+        (
+            format!("[sweep]\n{rows}outputs = []\n"),
+            "`outputs` must name at least one output",
+            ":7:11:",
+        ),
+        (
+            format!("[sweep]\n{rows}columns = {{ parameter = \"Omega\", from = 0.0, to = 2, count = 3 }}\noutputs = [\"v_net\"]\n"),
+            "`from` must be positive: `Omega` is the base frequency",
+            ":7:41:",
+        ),
+        (
+            format!("[sweep]\n{rows}columns = {{ parameter = \"A\", from = 1, to = 2, count = 3 }}\noutputs = [\"v_net\"]\n"),
+            "`columns` sweeps `A` like `rows`",
+            ":7:25:",
+        ),
+        (
+            "[sweep]\noutputs = [\"v_net\"]\n".into(),
+            "missing field `rows`",
+            ":5:1:",
+        ),
+    ];
+    for (n, (section, message, location)) in cases.iter().enumerate() {
+        let name = format!("s{n}.toml");
+        let path = write_spec(&dir, &name, &format!("{SLEIGH}{section}"));
+        let o = hb(&["sweep", &path]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{section}: {err}");
+        assert!(err.contains(message), "{section}: {err}");
+        assert!(
+            err.contains(&format!("{name}{location}")),
+            "{section}: {err}"
+        );
+        assert!(stdout(&o).is_empty());
+    }
+    // No [sweep] at all, and shards out of range.
+    let o = hb(&["sweep", "examples/sleigh.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no [sweep] section"), "{}", stderr(&o));
+    for shard in ["2/2", "0/0", "a/2", "1"] {
+        let o = hb(&["sweep", "examples/sleigh-map.toml", "--shard", shard]);
+        assert_eq!(o.status.code(), Some(2), "--shard {shard}");
+        assert!(stderr(&o).contains("i/n"), "{}", stderr(&o));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
