@@ -16,6 +16,8 @@
 
 use std::f64::consts::PI;
 
+use hb_core::basis::next_fast_size;
+use hb_core::collocation::Collocation;
 use hb_core::{Dynamics, FrequencyKind, HarmonicSelection, JacobianEntry, Orbit, Parameter};
 
 /// Parameter indices, in the order of [`Sleigh::parameters`].
@@ -68,21 +70,31 @@ impl Sleigh {
     pub fn v_net(orbit: &Orbit, p: &[f64]) -> f64 {
         let b = p[param::B];
         let omega = orbit.omega();
+        let basis = orbit.basis();
+        let x = orbit.coefficients();
+        let (su, sw) = (basis.state(0), basis.state(1));
         let w_mean = orbit.mean(1);
-        let m = (64 * (orbit.basis().harmonics() + 1)).max(512);
+        // u, w and the periodic part of theta sampled by inverse FFTs on a fine grid.
+        let m = next_fast_size((64 * (basis.harmonics() + 1)).max(512));
+        let mut col = Collocation::new(m);
+        let (mut u, mut w, mut theta) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+        col.to_time(su, &x[su.offset..su.offset + su.len()], &mut u);
+        col.to_time(sw, &x[sw.offset..sw.offset + sw.len()], &mut w);
+        // theta = integral of w: cos_k <- -sin_k / (k omega), sin_k <- cos_k / (k omega).
+        let mut tc = vec![0.0; sw.len()];
+        for (q, &k) in sw.harmonics.iter().enumerate() {
+            let a = sw.cos_index(q);
+            let kw = k as f64 * omega;
+            tc[a] = -x[sw.offset + a + 1] / kw;
+            tc[a + 1] = x[sw.offset + a] / kw;
+        }
+        col.to_time(sw, &tc, &mut theta);
         let (mut sx, mut sy) = (0.0, 0.0);
         for j in 0..m {
             let tau = 2.0 * PI * j as f64 / m as f64;
-            let u = orbit.eval_tau(0, tau, 0);
-            let w = orbit.eval_tau(1, tau, 0);
-            let mut theta = w_mean * tau / omega;
-            for (k, c, s) in orbit.harmonics(1) {
-                let kf = k as f64;
-                theta += (c * (kf * tau).sin() - s * (kf * tau).cos()) / (kf * omega);
-            }
-            let (st, ct) = theta.sin_cos();
-            sx += u * ct - b * w * st;
-            sy += u * st + b * w * ct;
+            let (st, ct) = (theta[j] + w_mean * tau / omega).sin_cos();
+            sx += u[j] * ct - b * w[j] * st;
+            sy += u[j] * st + b * w[j] * ct;
         }
         // With a drifting heading (a mean in w, possible only when w is not odd) the sums
         // are a trapezoidal estimate of the displacement over [0, T], no longer spectral.
