@@ -3,14 +3,17 @@
 //! and `# column: C`; `hb solve FILE` must exit 2 with that substring, with `FILE:L:C` when
 //! given, and must not panic.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
+
+use common::root;
 
 /// The smallest corpus accepted.
 const MIN_FILES: usize = 30;
 
 fn corpus_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/bad-specs")
+    root().join("tests/bad-specs")
 }
 
 /// What a corpus file's header demands.
@@ -82,11 +85,7 @@ fn every_bad_spec_is_bad_input_with_its_message() {
     for path in &files {
         let text = std::fs::read_to_string(path).expect("the corpus file is readable");
         let want = expectation(path, &text);
-        let out = Command::new(env!("CARGO_BIN_EXE_hb"))
-            .arg("solve")
-            .arg(path)
-            .output()
-            .expect("the hb binary runs");
+        let out = common::hb(&["solve", &path.display().to_string()]);
         let stderr = String::from_utf8_lossy(&out.stderr);
         let name = path
             .file_name()

@@ -2,48 +2,10 @@
 //! table, JSON and streamed CSV output, bad input) and of autonomous `hb solve` (Van der Pol:
 //! the literature period and the trivial Floquet multiplier).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
+use common::{assert_bad_input, example, f, hb, json, spec_path as spec_file, stderr, tmp};
 use serde_json::Value;
-
-fn hb(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hb"))
-        .args(args)
-        .output()
-        .expect("the hb binary runs")
-}
-
-fn example(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-        .display()
-        .to_string()
-}
-
-fn tmp(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_TARGET_TMPDIR")).join(name)
-}
-
-/// Writes `text` to a fresh spec file under Cargo's per-test temporary directory.
-fn spec_file(name: &str, text: &str) -> String {
-    let path = tmp(name);
-    std::fs::write(&path, text).expect("the temporary spec is written");
-    path.display().to_string()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn json(o: &Output) -> Value {
-    serde_json::from_slice(&o.stdout).expect("stdout is JSON")
-}
-
-fn f(v: &Value) -> f64 {
-    v.as_f64().unwrap_or(f64::NAN)
-}
 
 /// The folds of the Duffing defaults (zeta = 0.05, gamma = 0.1, F = 0.5), located by
 /// independent shooting with det(M - I) = 0 in the workspace tests.
@@ -240,12 +202,6 @@ fn van_der_pol_branch_without_a_frequency_guess_reaches_the_end() {
     assert!(w.windows(2).all(|p| p[1] < p[0]), "{w:?}");
     assert!(points.iter().all(|p| p["stable"] == Value::Bool(true)));
     assert_eq!(j["events"].as_array().map(Vec::len), Some(0));
-}
-
-fn assert_bad_input(o: &Output, needle: &str) {
-    let msg = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "{msg}");
-    assert!(msg.contains(needle), "`{needle}` not in: {msg}");
 }
 
 #[test]

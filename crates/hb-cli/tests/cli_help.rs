@@ -1,15 +1,14 @@
 //! `hb --help` and every subcommand's help show at least one example and the exit codes or
 //! the pending status.
 
-use std::process::Command;
+mod common;
+
+use common::{hb, stdout};
 
 fn help(args: &[&str]) -> String {
-    let o = Command::new(env!("CARGO_BIN_EXE_hb"))
-        .args(args)
-        .output()
-        .expect("the hb binary runs");
+    let o = hb(args);
     assert_eq!(o.status.code(), Some(0), "{args:?}");
-    String::from_utf8_lossy(&o.stdout).into_owned()
+    stdout(&o)
 }
 
 #[test]

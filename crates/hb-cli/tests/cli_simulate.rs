@@ -3,44 +3,13 @@
 //! on Duffing (builtin and user-defined), and `--plot` for solve, continue, simulate and
 //! validate.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use std::path::Path;
 
 use serde_json::Value;
 
-fn hb(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hb"))
-        .args(args)
-        .output()
-        .expect("the hb binary runs")
-}
-
-fn example(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-        .display()
-        .to_string()
-}
-
-fn tmp(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_TARGET_TMPDIR")).join(name)
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Runs `hb args`, expects exit 0 and JSON on stdout.
-fn json(args: &[&str]) -> Value {
-    let o = hb(args);
-    assert_eq!(o.status.code(), Some(0), "hb {args:?}: {}", stderr(&o));
-    serde_json::from_slice(&o.stdout).expect("stdout is JSON")
-}
-
-fn f(v: &Value) -> f64 {
-    v.as_f64().unwrap_or(f64::NAN)
-}
+use common::{example, f, hb, ok_json as json, stderr, tmp};
 
 /// The converged HB net velocity of the sleigh at A = 2, Omega = 1 (H = 12).
 const V_NET_HB: f64 = 0.5405432622;

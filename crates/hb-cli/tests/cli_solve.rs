@@ -1,36 +1,13 @@
 //! End-to-end tests of the `hb` binary: `hb solve` against the paper's published numbers,
 //! bad input (exit 2 with `file:line:column`), and `hb systems --json`.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use std::process::Output;
 
 use serde_json::Value;
 
-fn hb(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hb"))
-        .args(args)
-        .output()
-        .expect("the hb binary runs")
-}
-
-fn example(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-        .display()
-        .to_string()
-}
-
-/// Writes `text` to a fresh spec file under Cargo's per-test temporary directory.
-fn spec_file(name: &str, text: &str) -> PathBuf {
-    let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    std::fs::write(&path, text).expect("the temporary spec is written");
-    path
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{example, hb, spec_file, stderr, tmp};
 
 /// `NAME:LINE:COLUMN` appears in `msg`.
 fn has_location(msg: &str, file: &str) -> bool {
@@ -100,7 +77,7 @@ fn sleigh_one_harmonic_balance_matches_the_paper() {
 
 #[test]
 fn the_table_and_csv_carry_the_same_numbers() {
-    let csv = Path::new(env!("CARGO_TARGET_TMPDIR")).join("sleigh.csv");
+    let csv = tmp("sleigh.csv");
     let o = hb(&[
         "solve",
         &example("sleigh.toml"),

@@ -1,38 +1,14 @@
 //! `hb target` (the inverse problem, one goal and two) and `hb sweep` (control maps, shards),
 //! run as the binary.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use serde_json::Value;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn hb(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hb"))
-        .current_dir(root())
-        .args(args)
-        .output()
-        .expect("the hb binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn json(o: &Output) -> Value {
-    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{e}: {}", stdout(o)))
-}
-
-fn num(v: &Value) -> f64 {
-    v.as_f64().unwrap_or_else(|| panic!("{v} is not a number"))
-}
+use common::{hb_at_root as hb, json, num, stderr, stdout};
 
 /// A scratch directory for this test.
 fn scratch(name: &str) -> PathBuf {
@@ -233,6 +209,28 @@ fn write_spec(dir: &Path, name: &str, text: &str) -> String {
 
 const SLEIGH: &str = "[system]\nbuiltin = \"sleigh\"\n[harmonics]\nmax = 2\n";
 
+/// `hb COMMAND` on [`SLEIGH`] plus `section`, written to `dir/name`: exit 2 with `message`
+/// at `name` + `location`.
+fn assert_bad_section(
+    dir: &Path,
+    command: &str,
+    name: &str,
+    section: &str,
+    message: &str,
+    location: &str,
+) -> Output {
+    let path = write_spec(dir, name, &format!("{SLEIGH}{section}"));
+    let o = hb(&[command, &path]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{section}: {err}");
+    assert!(err.contains(message), "{section}: {err}");
+    assert!(
+        err.contains(&format!("{name}{location}")),
+        "{section}: {err}"
+    );
+    o
+}
+
 #[test]
 fn bad_targets_are_bad_input_with_a_location() {
     let dir = scratch("bad-target");
@@ -265,15 +263,7 @@ fn bad_targets_are_bad_input_with_a_location() {
     ];
     for (n, (section, message, location)) in cases.iter().enumerate() {
         let name = format!("t{n}.toml");
-        let path = write_spec(&dir, &name, &format!("{SLEIGH}{section}"));
-        let o = hb(&["target", &path]);
-        let err = stderr(&o);
-        assert_eq!(o.status.code(), Some(2), "{section}: {err}");
-        assert!(err.contains(message), "{section}: {err}");
-        assert!(
-            err.contains(&format!("{name}{location}")),
-            "{section}: {err}"
-        );
+        assert_bad_section(&dir, "target", &name, section, message, location);
     }
     // Flags of unequal counts.
     let o = hb(&[
@@ -481,15 +471,7 @@ fn bad_sweeps_are_bad_input_with_a_location() {
     ];
     for (n, (section, message, location)) in cases.iter().enumerate() {
         let name = format!("s{n}.toml");
-        let path = write_spec(&dir, &name, &format!("{SLEIGH}{section}"));
-        let o = hb(&["sweep", &path]);
-        let err = stderr(&o);
-        assert_eq!(o.status.code(), Some(2), "{section}: {err}");
-        assert!(err.contains(message), "{section}: {err}");
-        assert!(
-            err.contains(&format!("{name}{location}")),
-            "{section}: {err}"
-        );
+        let o = assert_bad_section(&dir, "sweep", &name, section, message, location);
         assert!(stdout(&o).is_empty());
     }
     // No [sweep] at all, and shards out of range.

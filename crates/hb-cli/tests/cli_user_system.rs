@@ -1,36 +1,11 @@
 //! User-defined systems through the `hb` binary: a user-written Duffing matches the builtin,
 //! a user-written Van der Pol (autonomous) finds the literature period.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
 use serde_json::Value;
 
-fn hb(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hb"))
-        .args(args)
-        .output()
-        .expect("the hb binary runs")
-}
-
-fn example(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-        .display()
-        .to_string()
-}
-
-fn solve_json(args: &[&str]) -> Value {
-    let o = hb(args);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    serde_json::from_slice(&o.stdout).expect("stdout is JSON")
-}
+use common::{example, hb, ok_json as solve_json, tmp};
 
 /// Every coefficient of a solve result, labelled: `x mean`, `x cos1`, `v sin3`, ...
 fn coefficients(j: &Value) -> Vec<(String, f64)> {
@@ -148,8 +123,7 @@ fn a_user_defined_van_der_pol_finds_the_literature_period() {
 #[test]
 fn a_user_defined_van_der_pol_without_a_frequency_guess_solves() {
     // `[frequency] autonomous = true` alone: the start comes from a time integration.
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
-    let path = dir.join("vdp_no_guess.toml");
+    let path = tmp("vdp_no_guess.toml");
     std::fs::write(
         &path,
         "[system]\nstates = [\"x\", \"v\"]\nequations = { x = \"v\", v = \"mu*(1 - x^2)*v - x\" }\n\

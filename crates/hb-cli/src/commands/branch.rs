@@ -14,11 +14,11 @@ use hb_cli::plot::{self, Figure};
 use hb_core::{continuation, BranchPoint, ContinuationOptions, HbError};
 
 use crate::cli::GlobalArgs;
-use crate::commands::{overrides, warn};
+use crate::commands::{check_files, overrides, warn, warn_unused_guess};
 use crate::error::CliError;
 use crate::load::{load, Purpose};
 use crate::output::branch::{self, BranchReport, EndReport, EventReport, PointReport};
-use crate::output::{plots, print_stdout, write_file, OutFormat, PlotFormat};
+use crate::output::{plots, print_stdout, write_file, OutFormat};
 
 /// A one-line progress indicator on stderr, drawn only when stderr is a terminal.
 struct Progress {
@@ -101,13 +101,7 @@ impl CsvStream {
 /// Runs `hb continue`. A branch that stops early prints and writes what was computed, then
 /// returns [`CliError::BranchStopped`] or [`CliError::Numerical`] (exit 1).
 pub fn run(spec: &Path, g: &GlobalArgs) -> Result<(), CliError> {
-    let out = match &g.out {
-        Some(p) => Some((p, OutFormat::of(p)?)),
-        None => None,
-    };
-    if let Some(p) = &g.plot {
-        PlotFormat::of(p)?;
-    }
+    let out = check_files(g)?;
     let loaded = load(spec, &overrides(g), Purpose::Continue)?;
     warn(&loaded.warnings);
     let file = loaded.source.name.as_str();
@@ -120,13 +114,7 @@ pub fn run(spec: &Path, g: &GlobalArgs) -> Result<(), CliError> {
     let problem = loaded.problem()?;
     let index = problem.parameter_index(&c.parameter).map_err(core)?;
     let autonomous = problem.is_autonomous();
-    if autonomous && loaded.guess.is_some() && loaded.frequency_guess.is_none() {
-        warn(&[format!(
-            "{file}: system `{}` is autonomous: a `[solve] guess` is used only together with a \
-             `[frequency] guess`; starting from a time integration instead",
-            loaded.system.name()
-        )]);
-    }
+    warn_unused_guess(&loaded, autonomous);
 
     // The first point, solved here so that a failed start reads like a failed solve.
     let start_problem = problem

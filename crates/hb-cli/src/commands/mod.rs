@@ -9,9 +9,13 @@ pub mod systems;
 pub mod target;
 pub mod validate;
 
+use std::path::PathBuf;
+
 use crate::cli::{Cli, Command, GlobalArgs};
 use crate::error::CliError;
-use crate::load::Overrides;
+use crate::load::{Loaded, Overrides};
+use crate::output::report::SolveReport;
+use crate::output::{OutFormat, PlotFormat};
 
 /// Runs the parsed command line.
 pub fn run(cli: &Cli) -> Result<(), CliError> {
@@ -40,5 +44,39 @@ pub fn overrides(g: &GlobalArgs) -> Overrides {
 pub fn warn(warnings: &[String]) {
     for w in warnings {
         eprintln!("warning: {w}");
+    }
+}
+
+/// Checks the extensions of `--out` and `--plot` before any computation (a usage error);
+/// the `--out` file with its format.
+pub fn check_files(g: &GlobalArgs) -> Result<Option<(&PathBuf, OutFormat)>, CliError> {
+    let out = match &g.out {
+        Some(p) => Some((p, OutFormat::of(p)?)),
+        None => None,
+    };
+    if let Some(p) = &g.plot {
+        PlotFormat::of(p)?;
+    }
+    Ok(out)
+}
+
+/// The error of an HB solve that did not converge.
+pub fn not_converged(report: &SolveReport) -> CliError {
+    CliError::NotConverged {
+        iterations: report.iterations,
+        residual_norm: report.residual_norm,
+        reason: report.stop_reason,
+    }
+}
+
+/// Warns that an autonomous system's `[solve] guess` is unused without a `[frequency] guess`.
+pub fn warn_unused_guess(loaded: &Loaded, autonomous: bool) {
+    if autonomous && loaded.guess.is_some() && loaded.frequency_guess.is_none() {
+        warn(&[format!(
+            "{}: system `{}` is autonomous: a `[solve] guess` is used only together with a \
+             `[frequency] guess`; starting from a time integration instead",
+            loaded.source.name,
+            loaded.system.name()
+        )]);
     }
 }

@@ -10,11 +10,11 @@ use hb_core::validation::{run_simulation, SimulationRun, SimulationSetup};
 use hb_core::{FrequencyKind, HbError};
 
 use crate::cli::{GlobalArgs, SimulateArgs};
-use crate::commands::{overrides, warn};
+use crate::commands::{check_files, overrides, warn};
 use crate::error::CliError;
 use crate::load::{load, Loaded, Overrides, Purpose};
 use crate::output::simulation::{samples_csv, simulate_json, simulate_table, SimulationReport};
-use crate::output::{plots, print_stdout, write_file, OutFormat, PlotFormat};
+use crate::output::{plots, print_stdout, write_file, OutFormat};
 
 /// The cap on periods with `--until-steady` when no `periods` is given.
 pub const STEADY_CAP: usize = 20_000;
@@ -113,13 +113,7 @@ pub fn simulate_spec(loaded: &Loaded, until_steady: Option<f64>) -> Result<Simul
 
 /// Runs `hb simulate`.
 pub fn run(a: &SimulateArgs, g: &GlobalArgs) -> Result<(), CliError> {
-    let out = match &g.out {
-        Some(p) => Some((p, OutFormat::of(p)?)),
-        None => None,
-    };
-    if let Some(p) = &g.plot {
-        PlotFormat::of(p)?;
-    }
+    let out = check_files(g)?;
     let until_steady = check_until_steady(a)?;
     let loaded = load(&a.spec, &simulate_overrides(a, g), Purpose::Simulate)?;
     warn(&loaded.warnings);

@@ -7,11 +7,11 @@ use std::sync::Mutex;
 use hb_core::sweep::{sweep, Axis, SweepPoint};
 
 use crate::cli::{GlobalArgs, SweepArgs};
-use crate::commands::{overrides, warn};
+use crate::commands::{check_files, overrides, warn};
 use crate::error::CliError;
 use crate::load::{load, Purpose, SweepAxis};
 use crate::output::sweep::{self as out, CsvRows, SweepReport};
-use crate::output::{print_stdout, write_file, OutFormat, PlotFormat};
+use crate::output::{print_stdout, write_file, OutFormat};
 
 fn axis(a: &SweepAxis) -> Axis {
     Axis::linspace(&a.parameter, a.from, a.to, a.count)
@@ -20,13 +20,7 @@ fn axis(a: &SweepAxis) -> Axis {
 /// Runs `hb sweep`. Points that do not converge are left empty (a warning counts them); no
 /// converged point at all is a numerical failure (exit 1).
 pub fn run(a: &SweepArgs, g: &GlobalArgs) -> Result<(), CliError> {
-    let out_file = match &g.out {
-        Some(p) => Some((p, OutFormat::of(p)?)),
-        None => None,
-    };
-    if let Some(p) = &g.plot {
-        PlotFormat::of(p)?;
-    }
+    let out_file = check_files(g)?;
     let shard = a.shard.unwrap_or((0, 1));
     let loaded = load(&a.spec, &overrides(g), Purpose::Sweep)?;
     warn(&loaded.warnings);

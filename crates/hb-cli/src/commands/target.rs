@@ -10,23 +10,17 @@ use hb_core::{FrequencyKind, HbError, HbProblem};
 
 use crate::cli::{GlobalArgs, TargetArgs};
 use crate::commands::solve::stability_of;
-use crate::commands::{overrides, warn};
+use crate::commands::{check_files, not_converged, overrides, warn};
 use crate::error::CliError;
 use crate::load::{load, Overrides, Purpose, Target};
 use crate::output::report::SolveReport;
 use crate::output::target::{self, ClosestReport, TargetReport};
-use crate::output::{plots, print_stdout, write_file, OutFormat, PlotFormat};
+use crate::output::{plots, print_stdout, write_file, OutFormat};
 
 /// Runs `hb target`. A goal not met prints and writes the last iterate (with the closest
 /// reachable value for a single goal), then exits 1.
 pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
-    let out = match &g.out {
-        Some(p) => Some((p, OutFormat::of(p)?)),
-        None => None,
-    };
-    if let Some(p) = &g.plot {
-        PlotFormat::of(p)?;
-    }
+    let out = check_files(g)?;
     let o = Overrides {
         free: a.free.clone(),
         output: a.output.clone(),
@@ -98,19 +92,14 @@ pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
         write_file(path, &contents)?;
     }
     if let Some(path) = &g.plot {
-        let figures = plots::solve_figures(&found.solution.orbit, &found.solution.state_names);
-        plots::render(&figures, (1, 2), path, (1400, 600))?;
+        plots::render_solution(&found.solution, path)?;
     }
     if converged {
         return Ok(());
     }
     match &report.closest {
         Some(c) => Err(CliError::Numerical(HbError::NoConvergence(c.sentence()))),
-        None => Err(CliError::NotConverged {
-            iterations: report.solve.iterations,
-            residual_norm: report.solve.residual_norm,
-            reason: report.solve.stop_reason,
-        }),
+        None => Err(not_converged(&report.solve)),
     }
 }
 

@@ -9,13 +9,12 @@ use hb_core::Orbit;
 
 use crate::cli::{GlobalArgs, SimulateArgs};
 use crate::commands::simulate::{check_until_steady, simulate_overrides, simulate_spec};
-use crate::commands::solve::stability_of;
-use crate::commands::warn;
+use crate::commands::solve::solve_problem;
+use crate::commands::{check_files, not_converged, warn};
 use crate::error::CliError;
 use crate::load::{load, Purpose};
-use crate::output::report::SolveReport;
 use crate::output::simulation::{validate_csv, validate_json, validate_table, ValidationReport};
-use crate::output::{plots, print_stdout, write_file, OutFormat, PlotFormat};
+use crate::output::{plots, print_stdout, write_file, OutFormat};
 
 /// The most simulated points drawn in the phase plane (longer runs are thinned evenly).
 const MAX_TRANSIENT_POINTS: usize = 40_000;
@@ -23,32 +22,12 @@ const MAX_TRANSIENT_POINTS: usize = 40_000;
 /// Runs `hb validate`. An HB solve that does not converge is still compared, printed and
 /// written, then reported as [`CliError::NotConverged`] (exit 1).
 pub fn run(a: &SimulateArgs, g: &GlobalArgs) -> Result<(), CliError> {
-    let out = match &g.out {
-        Some(p) => Some((p, OutFormat::of(p)?)),
-        None => None,
-    };
-    if let Some(p) = &g.plot {
-        PlotFormat::of(p)?;
-    }
+    let out = check_files(g)?;
     let until_steady = check_until_steady(a)?;
     let loaded = load(&a.spec, &simulate_overrides(a, g), Purpose::Validate)?;
     warn(&loaded.warnings);
     let problem = loaded.problem()?;
-    let autonomous = problem.is_autonomous();
-    let solution = problem
-        .solve(loaded.guess.as_deref())
-        .map_err(|e| loaded.core_error(e))?;
-    let stability = if solution.converged() {
-        stability_of(&problem, &solution)
-    } else {
-        None
-    };
-    let hb = SolveReport::new(
-        loaded.system.name(),
-        &solution,
-        autonomous,
-        stability.as_ref(),
-    );
+    let (solution, hb) = solve_problem(&loaded, &problem)?;
     let sim = simulate_spec(&loaded, until_steady)?;
     let validation = compare(loaded.system.as_ref(), &solution, &sim.run);
     let report = ValidationReport {
@@ -79,11 +58,7 @@ pub fn run(a: &SimulateArgs, g: &GlobalArgs) -> Result<(), CliError> {
         plots::render(&[figure], (1, 1), path, (1000, 800))?;
     }
     if !hb.converged {
-        return Err(CliError::NotConverged {
-            iterations: hb.iterations,
-            residual_norm: hb.residual_norm,
-            reason: hb.stop_reason,
-        });
+        return Err(not_converged(&hb));
     }
     Ok(())
 }

@@ -28,12 +28,7 @@ pub enum OutFormat {
 impl OutFormat {
     /// The format of `path` by its extension, or a usage error.
     pub fn of(path: &Path) -> Result<Self, CliError> {
-        match path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .as_deref()
-        {
+        match extension(path).as_deref() {
             Some("json") => Ok(OutFormat::Json),
             Some("csv") => Ok(OutFormat::Csv),
             _ => Err(CliError::Usage(format!(
@@ -42,6 +37,13 @@ impl OutFormat {
             ))),
         }
     }
+}
+
+/// The extension of `path`, lower case.
+fn extension(path: &Path) -> Option<String> {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
 }
 
 /// Writes `contents` to `path`.
@@ -80,12 +82,7 @@ pub enum PlotFormat {
 impl PlotFormat {
     /// The format of `path` by its extension, or a usage error.
     pub fn of(path: &Path) -> Result<Self, CliError> {
-        match path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .as_deref()
-        {
+        match extension(path).as_deref() {
             Some("svg") => Ok(PlotFormat::Svg),
             Some("png") => Ok(PlotFormat::Png),
             _ => Err(CliError::Usage(format!(

@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use hb_cli::plot::{self, Figure, PlotError};
-use hb_core::Orbit;
+use hb_core::{HbSolution, Orbit};
 
 use crate::error::CliError;
 
@@ -21,10 +21,16 @@ pub fn render(
     path: &Path,
     size: (u32, u32),
 ) -> Result<(), CliError> {
-    plot::render(figures, layout, path, size).map_err(|e| match e {
+    plot::render(figures, layout, path, size).map_err(|e| plot_error(e, path))
+}
+
+/// A failure to draw into `path`: an unknown format is a usage error, anything else
+/// [`CliError::Plot`] naming the path.
+pub fn plot_error(e: PlotError, path: &Path) -> CliError {
+    match e {
         PlotError::UnknownFormat { .. } => CliError::Usage(format!("--plot: {e}")),
         other => CliError::Plot(format!("--plot {}: {other}", path.display())),
-    })
+    }
 }
 
 /// The orbit over one period at [`ORBIT_SAMPLES`] instants: the times and, per state, the
@@ -49,4 +55,10 @@ pub fn solve_figures(orbit: &Orbit, names: &[String]) -> Vec<Figure> {
     let (times, values) = sample_orbit(orbit);
     let states: Vec<(String, Vec<f64>)> = names.iter().cloned().zip(values).collect();
     plot::orbit_figures(&times, &states)
+}
+
+/// Renders [`solve_figures`] of `solution` into `path` (`hb solve --plot`, `hb target --plot`).
+pub fn render_solution(solution: &HbSolution, path: &Path) -> Result<(), CliError> {
+    let figures = solve_figures(&solution.orbit, &solution.state_names);
+    render(&figures, (1, 2), path, (1400, 600))
 }

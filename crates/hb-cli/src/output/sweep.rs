@@ -7,7 +7,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use hb_cli::plot::heatmap::{self, HeatMap};
-use hb_cli::plot::{Figure, PlotError, Series};
+use hb_cli::plot::{Figure, Series};
 use hb_core::sweep::{Axis, SweepPoint};
 use serde::Serialize;
 
@@ -274,7 +274,7 @@ pub fn plot(r: &SweepReport, path: &Path) -> Result<(), CliError> {
                 y: r.rows.values.clone(),
                 values,
             };
-            heatmap::render_heatmap(&map, path, (1000, 800)).map_err(|e| plot_error(e, path))
+            heatmap::render_heatmap(&map, path, (1000, 800)).map_err(|e| plots::plot_error(e, path))
         }
         None => {
             let figure = Figure {
@@ -291,14 +291,6 @@ pub fn plot(r: &SweepReport, path: &Path) -> Result<(), CliError> {
             };
             plots::render(&[figure], (1, 1), path, (1000, 700))
         }
-    }
-}
-
-/// As [`plots::render`] maps the errors of a figure.
-fn plot_error(e: PlotError, path: &Path) -> CliError {
-    match e {
-        PlotError::UnknownFormat { .. } => CliError::Usage(format!("--plot: {e}")),
-        other => CliError::Plot(format!("--plot {}: {other}", path.display())),
     }
 }
 

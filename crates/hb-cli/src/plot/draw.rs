@@ -158,6 +158,57 @@ pub(super) fn axis_range(values: impl Iterator<Item = f64>, margin: f64) -> (f64
     (lo - span * margin, hi + span * margin)
 }
 
+/// A chart filling `area` over `x0..x1` by `y0..y1`, laid out by `m`, with `title` as its
+/// caption (none if empty), its axes labelled `x_label` and `y_label`, and ticks spaced by the
+/// area's size; `grid` draws the light grey mesh, otherwise there is none.
+pub(super) fn axes<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    m: &Metrics,
+    title: &str,
+    (x_label, y_label): (&str, &str),
+    ((x0, x1), (y0, y1)): ((f64, f64), (f64, f64)),
+    grid: bool,
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, PlotError> {
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin(m.margin)
+        .margin_right(m.margin + m.tick as u32)
+        .x_label_area_size(m.x_area)
+        .y_label_area_size(m.y_area);
+    if !title.is_empty() {
+        builder.caption(title, (FAMILY, m.title));
+    }
+    let mut chart = builder
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(backend_err)?;
+
+    let (w, h) = area.dim_in_pixel();
+    let n_ticks_x = (w / 90).clamp(2, 10) as usize;
+    let n_ticks_y = (h / 60).clamp(2, 10) as usize;
+    let (step_x, mag_x) = ((x1 - x0) / n_ticks_x as f64, x0.abs().max(x1.abs()));
+    let (step_y, mag_y) = ((y1 - y0) / n_ticks_y as f64, y0.abs().max(y1.abs()));
+    let fmt_x = |v: &f64| tick_label(*v, step_x, mag_x);
+    let fmt_y = |v: &f64| tick_label(*v, step_y, mag_y);
+    let mut mesh = chart.configure_mesh();
+    if grid {
+        mesh.bold_line_style(RGBColor(215, 215, 215))
+            .light_line_style(RGBColor(240, 240, 240));
+    } else {
+        mesh.disable_mesh();
+    }
+    mesh.x_labels(n_ticks_x)
+        .y_labels(n_ticks_y)
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style((FAMILY, m.tick))
+        .axis_desc_style((FAMILY, m.desc))
+        .x_label_formatter(&fmt_x)
+        .y_label_formatter(&fmt_y)
+        .draw()
+        .map_err(backend_err)?;
+    Ok(chart)
+}
+
 fn draw_figure<DB: DrawingBackend>(
     cell: &DrawingArea<DB, Shift>,
     figure: &Figure,
@@ -205,39 +256,14 @@ fn draw_figure<DB: DrawingBackend>(
     let (x0, x1) = axis_range(xs, 0.02);
     let (y0, y1) = axis_range(ys, 0.06);
 
-    let mut builder = ChartBuilder::on(cell);
-    builder
-        .margin(m.margin)
-        .margin_right(m.margin + m.tick as u32)
-        .x_label_area_size(m.x_area)
-        .y_label_area_size(m.y_area);
-    if !figure.title.is_empty() {
-        builder.caption(&figure.title, (FAMILY, m.title));
-    }
-    let mut chart = builder
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(backend_err)?;
-
-    let n_ticks_x = (w / 90).clamp(2, 10) as usize;
-    let n_ticks_y = (h / 60).clamp(2, 10) as usize;
-    let (step_x, mag_x) = ((x1 - x0) / n_ticks_x as f64, x0.abs().max(x1.abs()));
-    let (step_y, mag_y) = ((y1 - y0) / n_ticks_y as f64, y0.abs().max(y1.abs()));
-    let fmt_x = |v: &f64| tick_label(*v, step_x, mag_x);
-    let fmt_y = |v: &f64| tick_label(*v, step_y, mag_y);
-    chart
-        .configure_mesh()
-        .x_labels(n_ticks_x)
-        .y_labels(n_ticks_y)
-        .x_desc(&figure.x_label)
-        .y_desc(&figure.y_label)
-        .label_style((FAMILY, m.tick))
-        .axis_desc_style((FAMILY, m.desc))
-        .bold_line_style(RGBColor(215, 215, 215))
-        .light_line_style(RGBColor(240, 240, 240))
-        .x_label_formatter(&fmt_x)
-        .y_label_formatter(&fmt_y)
-        .draw()
-        .map_err(backend_err)?;
+    let mut chart = axes(
+        cell,
+        &m,
+        &figure.title,
+        (&figure.x_label, &figure.y_label),
+        ((x0, x1), (y0, y1)),
+        true,
+    )?;
 
     let mut any_label = false;
     for series in &figure.series {

@@ -10,7 +10,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::draw::{axis_range, backend_err, drawable, tick_label, Metrics, FAMILY};
+use super::draw::{axes, axis_range, backend_err, drawable, tick_label, Metrics, FAMILY};
 use super::{write_image, Drawing, PlotError};
 
 /// A grid of values over two parameters.
@@ -125,38 +125,14 @@ fn draw_heatmap<DB: DrawingBackend>(
             .take(map.y.len())
             .any(|row| row.len() < map.x.len() || row.iter().any(|&v| !drawable(v)));
 
-    let mut builder = ChartBuilder::on(&main);
-    builder
-        .margin(m.margin)
-        .margin_right(m.margin + m.tick as u32)
-        .x_label_area_size(m.x_area)
-        .y_label_area_size(m.y_area);
-    if !map.title.is_empty() {
-        builder.caption(&map.title, (FAMILY, m.title));
-    }
-    let mut chart = builder
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(backend_err)?;
-    let (mw, mh) = main.dim_in_pixel();
-    let n_ticks_x = (mw / 90).clamp(2, 10) as usize;
-    let n_ticks_y = (mh / 60).clamp(2, 10) as usize;
-    let (step_x, mag_x) = ((x1 - x0) / n_ticks_x as f64, x0.abs().max(x1.abs()));
-    let (step_y, mag_y) = ((y1 - y0) / n_ticks_y as f64, y0.abs().max(y1.abs()));
-    let fmt_x = |v: &f64| tick_label(*v, step_x, mag_x);
-    let fmt_y = |v: &f64| tick_label(*v, step_y, mag_y);
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_labels(n_ticks_x)
-        .y_labels(n_ticks_y)
-        .x_desc(&map.x_label)
-        .y_desc(&map.y_label)
-        .label_style((FAMILY, m.tick))
-        .axis_desc_style((FAMILY, m.desc))
-        .x_label_formatter(&fmt_x)
-        .y_label_formatter(&fmt_y)
-        .draw()
-        .map_err(backend_err)?;
+    let mut chart = axes(
+        &main,
+        &m,
+        &map.title,
+        (&map.x_label, &map.y_label),
+        ((x0, x1), (y0, y1)),
+        false,
+    )?;
 
     let span = v1 - v0;
     let mut cells = Vec::with_capacity(map.x.len() * map.y.len());
