@@ -187,35 +187,21 @@ impl JacobianLayout {
 /// [`galerkin_entry`] from the two-sided spectrum `cs[m + h2]`, `m = -h2 ..= h2`, `h2 = 2H`.
 #[inline]
 fn entry_from_two_sided(cs: &[Complex64], h2: i64, row: Coefficient, col: Coefficient) -> f64 {
-    let at = |m: i64| cs[(m + h2) as usize];
-    match (row, col) {
-        (Coefficient::Mean, Coefficient::Mean) => cs[h2 as usize].re,
-        (Coefficient::Cos(l), Coefficient::Mean) => 2.0 * at(l as i64).re,
-        (Coefficient::Sin(l), Coefficient::Mean) => -2.0 * at(l as i64).im,
-        (Coefficient::Mean, Coefficient::Cos(k)) => at(k as i64).re,
-        (Coefficient::Mean, Coefficient::Sin(k)) => -at(k as i64).im,
-        (Coefficient::Cos(l), Coefficient::Cos(k)) => {
-            (at(l as i64 - k as i64) + at((l + k) as i64)).re
-        }
-        (Coefficient::Sin(l), Coefficient::Cos(k)) => {
-            -(at(l as i64 - k as i64) + at((l + k) as i64)).im
-        }
-        (Coefficient::Cos(l), Coefficient::Sin(k)) => {
-            (at(l as i64 - k as i64) - at((l + k) as i64)).im
-        }
-        (Coefficient::Sin(l), Coefficient::Sin(k)) => {
-            (at(l as i64 - k as i64) - at((l + k) as i64)).re
-        }
-    }
+    entry_with(|m| cs[(m + h2) as usize], row, col)
 }
 
 /// The entry of `P diag(g) E` at row coefficient `row` and column coefficient `col`, from the
 /// normalised half spectrum `c` of `g` sampled at `n` points (table in the module docs).
 #[inline]
 pub fn galerkin_entry(c: &[Complex64], n: usize, row: Coefficient, col: Coefficient) -> f64 {
-    let at = |m: i64| spectrum_at(c, n, m);
+    entry_with(|m| spectrum_at(c, n, m), row, col)
+}
+
+/// The product-to-sum table of the module docs, with `at(m)` giving `C_m` for any `m`.
+#[inline]
+fn entry_with(at: impl Fn(i64) -> Complex64, row: Coefficient, col: Coefficient) -> f64 {
     match (row, col) {
-        (Coefficient::Mean, Coefficient::Mean) => c[0].re,
+        (Coefficient::Mean, Coefficient::Mean) => at(0).re,
         (Coefficient::Cos(l), Coefficient::Mean) => 2.0 * at(l as i64).re,
         (Coefficient::Sin(l), Coefficient::Mean) => -2.0 * at(l as i64).im,
         (Coefficient::Mean, Coefficient::Cos(k)) => at(k as i64).re,
