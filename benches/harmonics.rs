@@ -7,10 +7,10 @@
 //! - `residual`: one [`Balance::residual`] (samples, `f` at every sample, projection).
 //! - `jacobian`: one [`Balance::jacobian`] (samples, `df/dx` at every sample, block assembly).
 //! - `newton_iteration`: Jacobian values + numeric LU refactorisation + solve + residual at the
-//!   new point, with [`hb::linear::LinearSolver`] directly (`LinearSolverKind::Auto`: dense
+//!   new point, with [`hb::solver::linear::LinearSolver`] directly (`LinearSolverKind::Auto`: dense
 //!   LU here up to about 400 unknowns or dense enough patterns). For Van der Pol this is the
 //!   bordered system in `(X, omega)` with the phase condition
-//!   ([`hb::autonomous::AutonomousBalance`]), the system its solve iterates on, since the HB
+//!   ([`hb::problem::autonomous::AutonomousBalance`]), the system its solve iterates on, since the HB
 //!   Jacobian at fixed `omega` of an autonomous system is singular.
 //! - `solve`: a full [`HbProblem::solve`], set-up included. Forced systems start from zero
 //!   (`solve(None)`). Van der Pol starts from a perturbed converged solution (coefficients
@@ -29,7 +29,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use hb::autonomous::AutonomousBalance;
+use hb::problem::autonomous::AutonomousBalance;
 use hb::systems::{Duffing, Sleigh, VanDerPol};
 use hb::{Balance, Dynamics, HbProblem, LinearSolverKind};
 

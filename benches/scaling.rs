@@ -26,7 +26,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use hb::linear::LinearSolver;
+use hb::solver::linear::LinearSolver;
 use hb::systems::DuffingChain;
 use hb::{Balance, HbProblem, LinearSolverKind, NewtonOptions};
 

@@ -3,7 +3,7 @@
 //! Not a criterion group: a plain `main` timing, with `Instant` and the best of several runs,
 //! alternatives that hb-core does not expose (so they cannot be benchmarked through it):
 //!
-//! 1. dense against sparse LU (`hb::linear::LinearSolver`, numeric refactorisation only) on the
+//! 1. dense against sparse LU (`hb::solver::linear::LinearSolver`, numeric refactorisation only) on the
 //!    HB Jacobians of Duffing at H = 32 .. 256 and of the chain at N = 10 (`Auto` picks dense
 //!    for all of them);
 //! 2. faer's sparse numeric LU with `Par::Seq` (what hb-core uses) against `Par::rayon(0)`
@@ -31,9 +31,9 @@ use faer::linalg::lu::partial_pivoting::factor as dense_factor;
 use faer::sparse::linalg::lu::{factorize_symbolic_lu, NumericLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Mat, Par};
-use hb::collocation::{spectrum_at, Collocation};
-use hb::jacobian::galerkin_entry;
-use hb::linear::LinearSolver;
+use hb::balance::jacobian::galerkin_entry;
+use hb::solver::linear::LinearSolver;
+use hb::spectral::collocation::{spectrum_at, Collocation};
 use hb::systems::{Duffing, DuffingChain};
 use hb::{Balance, Dynamics, HarmonicSelection, HbProblem, LinearSolverKind, SpectralBasis};
 use num_complex::Complex64;

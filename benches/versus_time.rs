@@ -12,7 +12,7 @@
 //! - `integrate_to_1e-8`: the same integration stopped at the first period after which every
 //!   period's `v_net` stays within `1e-8` of the reference (found at set-up), i.e. the least
 //!   integration from rest that gets the answer, knowing when to stop.
-//! - `shooting`: `hb_core::shooting::shoot_forced` from rest (Newton on the period map with
+//! - `shooting`: `hb_core::time::shooting::shoot_forced` from rest (Newton on the period map with
 //!   the monodromy matrix, `rtol = atol = 1e-12`), then one period with the kinematics for
 //!   `v_net`.
 //!
@@ -24,8 +24,8 @@ use std::f64::consts::PI;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use hb::shooting::{shoot_forced, ShootingOptions};
 use hb::systems::Sleigh;
+use hb::time::shooting::{shoot_forced, ShootingOptions};
 use hb::{simulate, HbProblem, SimulationOptions};
 
 use common::defaults;

@@ -16,7 +16,9 @@ use std::path::{Path, PathBuf};
 
 use hb::systems::sleigh::paper;
 use hb::systems::Sleigh;
-use hb::validation::{compare, period_outputs, run_simulation, SimulationRun, SimulationSetup};
+use hb::time::validation::{
+    compare, period_outputs, run_simulation, SimulationRun, SimulationSetup,
+};
 use hb::{Dynamics, HbError, HbProblem};
 use hb_cli::plot::{self, Figure, LineStyle, Series};
 
@@ -166,7 +168,7 @@ fn convergence_table() -> Result<(), HbError> {
     println!("| --- | --- | --- | --- | --- |");
     for h in [2, 4, 6, 8, 10, 12] {
         let sol = hb_at(2.0, h)?;
-        let v = compare(&Sleigh, &sol, &run);
+        let v = compare(&Sleigh, &sol.orbit, &sol.outputs, &run);
         let ev = v.outputs.first().map_or(f64::NAN, |o| o.3);
         println!(
             "| {h} | {:.3e} | {ev:.3e} | {:.3e} | {:.12} |",

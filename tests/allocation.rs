@@ -4,7 +4,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use hb::linear::LinearSolver;
+use hb::solver::linear::LinearSolver;
 use hb::systems::{Duffing, Sleigh};
 use hb::{Balance, Dynamics, HbProblem, LinearSolverKind};
 

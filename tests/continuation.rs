@@ -2,8 +2,8 @@
 //! frequency-response curve through its folds, Hill multipliers against monodromy matrices,
 //! and a period doubling of the two-well Duffing oscillator checked by simulation.
 
-use hb::shooting::{monodromy, shoot_forced, ShootingOptions};
 use hb::systems::{Duffing, VanDerPol};
+use hb::time::shooting::{monodromy, shoot_forced, ShootingOptions};
 use hb::{
     continuation, hill_stability, resume_continuation, simulate, Branch, BranchEnd,
     ContinuationOptions, Dynamics, EventKind, HbProblem, SimulationOptions,

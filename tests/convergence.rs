@@ -1,8 +1,8 @@
 //! As H grows, the HB solutions converge to the true periodic orbit, computed here by an
 //! accurate time integration (DOP853 at 1e-12) from rest until the transient has died.
 
-use hb::measure::last_period;
 use hb::systems::{Duffing, Sleigh};
+use hb::time::measure::last_period;
 use hb::{simulate, Dynamics, HbProblem, SimulationOptions, Trajectory};
 
 const SAMPLES: usize = 128;

@@ -4,7 +4,7 @@
 //! random user-defined expression systems.
 
 use hb::check::{check_balance_jacobian, check_dynamics, SplitMix};
-use hb::collocation::Collocation;
+use hb::spectral::collocation::Collocation;
 use hb::systems::{Duffing, Sleigh, VanDerPol};
 use hb::{
     Dynamics, FrequencyKind, HarmonicSelection, HbProblem, JacobianEntry, Parameter, SpectralBasis,

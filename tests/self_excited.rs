@@ -1,8 +1,8 @@
 //! Van der Pol limit cycles by HB against the literature (mu = 1) and against shooting
 //! computed here (mu = 2, 5), and the H each needs for 1e-6 relative accuracy.
 
-use hb::shooting::{shoot_autonomous, ShootingOptions};
 use hb::systems::van_der_pol::{VanDerPol, AMPLITUDE_MU1, PERIOD_MU1};
+use hb::time::shooting::{shoot_autonomous, ShootingOptions};
 use hb::{hill_stability, HbProblem};
 
 fn hb_period_amplitude(mu: f64, h: usize) -> (f64, f64) {

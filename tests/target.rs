@@ -1,9 +1,9 @@
 //! The paper's feedforward control (section 5.2): the torque amplitude A that gives a wanted
 //! net speed, checked against the paper and against simulation run here.
 
-use hb::measure::last_period;
 use hb::systems::sleigh::paper;
 use hb::systems::Sleigh;
+use hb::time::measure::last_period;
 use hb::{simulate, Dynamics, HbProblem, Output, SimulationOptions};
 
 const SAMPLES: usize = 128;
@@ -155,7 +155,7 @@ fn an_unreachable_goal_reports_the_closest_reachable_value() {
 
 #[test]
 fn a_control_map_over_a_and_omega() {
-    use hb::sweep::{sweep, Axis};
+    use hb::branch::sweep::{sweep, Axis};
     let problem = HbProblem::new(&Sleigh, 6).unwrap();
     let rows = Axis::linspace("A", 0.5, 2.5, 5);
     let cols = Axis::linspace("Omega", 0.5, 2.0, 4);

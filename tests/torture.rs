@@ -11,8 +11,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::mpsc::{channel, RecvTimeoutError};
 use std::time::Duration;
 
-use hb::shooting::{shoot_autonomous, shoot_forced, ShootingOptions, ShootingResult};
 use hb::systems::{Duffing, VanDerPol};
+use hb::time::shooting::{shoot_autonomous, shoot_forced, ShootingOptions, ShootingResult};
 use hb::{
     continuation, simulate, ContinuationOptions, Dynamics, EventKind, FrequencyKind, HbError,
     HbProblem, NewtonOptions, Orbit, Parameter, SimulationOptions, StopReason, Workload,
@@ -608,7 +608,7 @@ fn demanding_users() {
 
     // Sizes that cannot fit are refused from the sizes alone.
     let too_big = guarded("Duffing at the largest harmonic count", || {
-        let problem = HbProblem::new(&Duffing, hb::basis::MAX_HARMONICS)?;
+        let problem = HbProblem::new(&Duffing, hb::spectral::basis::MAX_HARMONICS)?;
         problem.memory_estimate(&Workload::solve())?.check(8 << 30)
     });
     assert!(

@@ -3,7 +3,7 @@
 
 use hb::systems::sleigh::paper;
 use hb::systems::{Duffing, Sleigh};
-use hb::validation::{compare, period_outputs, run_simulation, SimulationSetup};
+use hb::time::validation::{compare, period_outputs, run_simulation, SimulationSetup};
 use hb::{Dynamics, HbProblem};
 
 fn defaults(s: &dyn Dynamics) -> Vec<f64> {
@@ -14,7 +14,7 @@ fn defaults(s: &dyn Dynamics) -> Vec<f64> {
 fn the_papers_error_at_its_ansatz_and_at_a_converged_h() {
     let run = run_simulation(&Sleigh, &defaults(&Sleigh), &SimulationSetup::default()).unwrap();
     let at2 = HbProblem::new(&Sleigh, 2).unwrap().solve(None).unwrap();
-    let v2 = compare(&Sleigh, &at2, &run);
+    let v2 = compare(&Sleigh, &at2.orbit, &at2.outputs, &run);
     // The paper: e = 8.6e-3 (eq. 14).
     assert!(
         (v2.error - paper::ERROR_A2).abs() < 5e-4,
@@ -22,7 +22,7 @@ fn the_papers_error_at_its_ansatz_and_at_a_converged_h() {
         v2.error
     );
     let at12 = HbProblem::new(&Sleigh, 12).unwrap().solve(None).unwrap();
-    let v12 = compare(&Sleigh, &at12, &run);
+    let v12 = compare(&Sleigh, &at12.orbit, &at12.outputs, &run);
     assert!(v12.error < 1e-7, "e = {}", v12.error);
     let (name, _, _, ev) = &v12.outputs[0];
     assert_eq!(name, "v_net");
@@ -72,6 +72,6 @@ fn until_steady_stops_early() {
 fn the_same_validation_works_on_duffing() {
     let run = run_simulation(&Duffing, &defaults(&Duffing), &SimulationSetup::default()).unwrap();
     let sol = HbProblem::new(&Duffing, 15).unwrap().solve(None).unwrap();
-    let v = compare(&Duffing, &sol, &run);
+    let v = compare(&Duffing, &sol.orbit, &sol.outputs, &run);
     assert!(v.error < 1e-7 && v.max_pointwise < 1e-6, "{v:?}");
 }

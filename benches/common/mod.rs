@@ -6,7 +6,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use criterion::Criterion;
-use hb::linear::LinearSolver;
+use hb::solver::linear::LinearSolver;
 use hb::{Balance, Dynamics, LinearSolverKind, NewtonSystem, SpectralBasis};
 use num_complex::Complex64;
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};

@@ -9,10 +9,10 @@ use std::collections::BTreeMap;
 use std::ops::Range;
 use std::path::Path;
 
-use hb_core::basis::{Coefficient, MAX_HARMONICS, MAX_SAMPLES};
 use hb_core::resources::{
     estimate, format_bytes, machine_memory, parse_size, ComponentKind, Workload, GIB,
 };
+use hb_core::spectral::basis::{Coefficient, MAX_HARMONICS, MAX_SAMPLES};
 use hb_core::{
     ContinuationOptions, Dynamics, FrequencyKind, HarmonicSelection, HbError, HbProblem,
     NewtonOptions, Output, SpectralBasis,

@@ -6,12 +6,12 @@
 //! [`check_balance_jacobian`] compares the assembled HB Jacobian against central differences of
 //! the HB residual.
 
-use crate::balance::Balance;
-use crate::basis::SpectralBasis;
-use crate::collocation::Collocation;
-use crate::dynamics::Dynamics;
+use crate::balance::residual::Balance;
+use crate::model::dynamics::Dynamics;
 use crate::problem::HbProblem;
-use crate::selection::HarmonicSelection;
+use crate::spectral::basis::SpectralBasis;
+use crate::spectral::collocation::Collocation;
+use crate::spectral::selection::HarmonicSelection;
 
 /// A small deterministic generator (SplitMix64) for reproducible random tests.
 #[derive(Clone, Debug)]
@@ -123,8 +123,8 @@ fn check_selection(system: &dyn Dynamics, p: &[f64], scale: f64) -> Result<(), S
     let h = 3;
     let basis = SpectralBasis::new(h, &sels, Some(3), Some(64)).map_err(|e| e.to_string())?;
     let omega = match system.frequency() {
-        crate::dynamics::FrequencyKind::Parameter(i) => p[i],
-        crate::dynamics::FrequencyKind::Autonomous => 1.0,
+        crate::model::dynamics::FrequencyKind::Parameter(i) => p[i],
+        crate::model::dynamics::FrequencyKind::Autonomous => 1.0,
     };
     let mut rng = SplitMix::new(7);
     let coeffs: Vec<f64> = (0..basis.len())

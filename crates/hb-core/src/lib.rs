@@ -4,61 +4,54 @@
 //! its parameters and a [`SpectralBasis`] (harmonics `k <= H` per state, FFT sample count).
 //! The residual of the Galerkin projection `R(X) = omega D X - P f(E X, t)` is evaluated by
 //! FFT collocation ([`Balance`]), its exact Jacobian is assembled block by block into a sparse
-//! pattern ([`jacobian`]), and damped [`Newton`] solves `R(X) = 0` with dense or sparse LU.
+//! pattern ([`balance::jacobian`]), and damped [`Newton`] solves `R(X) = 0` with dense or sparse LU.
 //! [`simulate()`] integrates any system in time for validation.
 //!
-//! Layers follow dependencies: [`newton`] and [`linear`] know nothing of harmonics; [`basis`]
-//! and [`collocation`] know nothing of Newton; [`solve`] joins them.
+//! The modules are the method's layers; each imports only from the layers below it:
 //!
-//! See docs/method.md in the repository for the mathematics in the notation of the code.
+//! | layer | modules | holds |
+//! | --- | --- | --- |
+//! | 0 | [`error`] | [`HbError`], self-contained |
+//! | 1 | [`spectral`], [`solver`] | the basis, collocation and orbits; patterns, LU and Newton (no harmonics) |
+//! | 2 | [`model`] | the [`Dynamics`] trait and output functionals |
+//! | 3 | [`balance`], [`time`] | the AFT residual and exact Jacobian; simulation, shooting, measures |
+//! | 4 | [`problem`] | [`HbProblem`], its Newton systems (forced, autonomous, bordered, extended), solving |
+//! | 5 | [`branch`] | continuation, Hill stability, sweeps, inverse problems |
+//! | 6 | [`resources`], [`check`] | memory estimates before building; the conformance harness |
+//!
+//! See docs/method.md and docs/architecture.md in the repository for the mathematics in the
+//! notation of the code and for where each concept lives.
 #![warn(missing_docs)]
 
-pub mod autonomous;
 pub mod balance;
-pub mod basis;
-pub mod bordered;
+pub mod branch;
 pub mod check;
-pub mod collocation;
-pub mod continuation;
-pub mod dynamics;
 pub mod error;
-pub mod extended;
-pub mod jacobian;
-pub mod linear;
-pub mod measure;
-pub mod newton;
-pub mod orbit;
-pub mod output;
-pub mod pattern;
+pub mod model;
 pub mod problem;
 pub mod resources;
-pub mod selection;
-pub mod shooting;
-pub mod simulate;
-pub mod solve;
-pub mod stability;
-pub mod sweep;
-pub mod target;
-pub mod validation;
-pub mod warmstart;
+pub mod solver;
+pub mod spectral;
+pub mod time;
 
-pub use balance::Balance;
-pub use basis::{Coefficient, SpectralBasis, StateBasis};
-pub use continuation::{
+pub use balance::residual::Balance;
+pub use branch::continuation::{
     continuation, resume_continuation, Branch, BranchEnd, BranchPoint, ContinuationOptions, Event,
     EventKind, OnPoint,
 };
-pub use dynamics::{Dynamics, FrequencyKind, JacobianEntry, Parameter};
+pub use branch::stability::{hill_stability, Stability};
+pub use branch::target::TargetSolution;
 pub use error::HbError;
-pub use linear::LinearSolverKind;
-pub use newton::{Newton, NewtonOptions, NewtonReport, NewtonSystem, StopReason};
-pub use orbit::Orbit;
-pub use output::Output;
-pub use pattern::SparsityPattern;
+pub use model::dynamics::{Dynamics, FrequencyKind, JacobianEntry, Parameter};
+pub use model::output::Output;
+pub use problem::forced::ForcedBalance;
+pub use problem::solution::HbSolution;
 pub use problem::HbProblem;
 pub use resources::{MemoryEstimate, Workload};
-pub use selection::HarmonicSelection;
-pub use simulate::{simulate, SimulationOptions, Trajectory};
-pub use solve::{ForcedBalance, HbSolution};
-pub use stability::{hill_stability, Stability};
-pub use target::TargetSolution;
+pub use solver::linear::LinearSolverKind;
+pub use solver::newton::{Newton, NewtonOptions, NewtonReport, NewtonSystem, StopReason};
+pub use solver::pattern::SparsityPattern;
+pub use spectral::basis::{Coefficient, SpectralBasis, StateBasis};
+pub use spectral::orbit::Orbit;
+pub use spectral::selection::HarmonicSelection;
+pub use time::simulate::{simulate, SimulationOptions, Trajectory};

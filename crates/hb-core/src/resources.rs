@@ -18,7 +18,7 @@
 //! | dense LU ([`LinearSolverKind::Dense`]) | `8 M^2` for the matrix, `8` per non-zero for the solver's copy of the pattern |
 //! | sparse LU | `14` per factor entry (`L + U`: values, indices, numeric workspace), `16` per non-zero of the pattern |
 //! | Hill stability ([`crate::hill_stability`]) | `48 M_f^2`, six dense `M_f x M_f` real matrices (the dense Jacobian, the Hill matrix, the Schur form and its vectors, the complex eigenvectors), and `64` per non-zero of the full basis' Jacobian; `M_f = n (2H + 1)` |
-//! | warm start of an autonomous system | `16 (n + aux) + 100` per time sample, up to [`WARM_START_SAMPLES`] ([`crate::warmstart`]) |
+//! | warm start of an autonomous system | `16 (n + aux) + 100` per time sample, up to [`WARM_START_SAMPLES`] ([`crate::time::warmstart`]) |
 //! | a continuation branch | `16 M + 128 n + 256` per point (coefficients, tangent, stability and the report) |
 //! | a sweep's results | `2 (96 + 8 k)` per grid point with `k` outputs (the rows, then the sorted whole) |
 //!
@@ -41,12 +41,12 @@
 
 use std::collections::BTreeMap;
 
-use crate::basis::default_samples;
-use crate::dynamics::{Dynamics, FrequencyKind};
 use crate::error::HbError;
-use crate::linear::LinearSolverKind;
+use crate::model::dynamics::{Dynamics, FrequencyKind};
 use crate::problem::HbProblem;
-use crate::selection::HarmonicSelection;
+use crate::solver::linear::LinearSolverKind;
+use crate::spectral::basis::default_samples;
+use crate::spectral::selection::HarmonicSelection;
 
 /// One kibibyte.
 pub const KIB: u64 = 1 << 10;
@@ -55,7 +55,7 @@ pub const MIB: u64 = 1 << 20;
 /// One gibibyte.
 pub const GIB: u64 = 1 << 30;
 
-/// The most samples a warm-start time integration keeps ([`crate::warmstart`]: 4800 time
+/// The most samples a warm-start time integration keeps ([`crate::time::warmstart`]: 4800 time
 /// units at a step of 0.02, plus the first sample).
 pub const WARM_START_SAMPLES: usize = 240_001;
 
@@ -435,7 +435,7 @@ fn sparse_fill(s: &Sizes) -> f64 {
 
 /// The estimated memory of `workload` on `system` with `h` harmonics, the per-state
 /// `selections` (one per state), `samples` time samples (`None`: the default of
-/// [`crate::basis`]) and the linear solver `solver` ([`LinearSolverKind::Auto`] is resolved by
+/// [`crate::spectral::basis`]) and the linear solver `solver` ([`LinearSolverKind::Auto`] is resolved by
 /// its rule), computed from the sizes alone.
 ///
 /// Errors: [`HbError::InvalidInput`] when the selections do not match the states or the
@@ -682,8 +682,8 @@ fn parse_meminfo(text: &str) -> Option<u64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::balance::Balance;
-    use crate::dynamics::{JacobianEntry, Parameter};
+    use crate::balance::residual::Balance;
+    use crate::model::dynamics::{JacobianEntry, Parameter};
 
     /// `n` states in a ring, `x_i' = -x_i + x_{i+1}^2 (1 + cos t)`: a varying off-diagonal
     /// entry and a constant diagonal one per state.

@@ -16,8 +16,8 @@
 
 use std::f64::consts::PI;
 
-use hb_core::basis::next_fast_size;
-use hb_core::collocation::Collocation;
+use hb_core::spectral::basis::next_fast_size;
+use hb_core::spectral::collocation::Collocation;
 use hb_core::{Dynamics, FrequencyKind, HarmonicSelection, JacobianEntry, Orbit, Parameter};
 
 /// Parameter indices, in the order of [`Sleigh::parameters`].

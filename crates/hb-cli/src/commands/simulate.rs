@@ -6,7 +6,7 @@
 //! shared with `hb validate`.
 
 use hb_cli::plot::{self, Figure, LineStyle, Series};
-use hb_core::validation::{run_simulation, SimulationRun, SimulationSetup};
+use hb_core::time::validation::{run_simulation, SimulationRun, SimulationSetup};
 use hb_core::{FrequencyKind, HbError};
 
 use crate::cli::{GlobalArgs, SimulateArgs};

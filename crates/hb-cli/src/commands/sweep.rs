@@ -1,11 +1,11 @@
 //! `hb sweep SPEC`: a control map, outputs of the periodic solution over a grid of one or two
-//! parameters (`[sweep]`), computed by [`hb_core::sweep::sweep`] with rows in parallel and
+//! parameters (`[sweep]`), computed by [`hb_core::branch::sweep::sweep`] with rows in parallel and
 //! each point warm-started from its neighbour; `--shard i/n` keeps every n-th row;
 //! `--resume` computes only the rows an interrupted run did not finish.
 
 use std::sync::Mutex;
 
-use hb_core::sweep::{sweep_with, Axis, SweepPoint, SweepRun};
+use hb_core::branch::sweep::{sweep_with, Axis, SweepPoint, SweepRun};
 
 use crate::cli::{GlobalArgs, SweepArgs};
 use crate::commands::{check_files, overrides, warn};

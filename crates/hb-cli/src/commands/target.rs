@@ -5,7 +5,7 @@
 //! parameter is followed by continuation across a range and the closest reachable value is
 //! reported ([`hb_core::HbProblem::closest_reachable`]).
 
-use hb_core::target::Closest;
+use hb_core::branch::target::Closest;
 use hb_core::{FrequencyKind, HbError, HbProblem};
 
 use crate::cli::{GlobalArgs, TargetArgs};

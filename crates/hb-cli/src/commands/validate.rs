@@ -4,7 +4,7 @@
 //! transient converging onto the HB orbit in the plane of the first two states (Fig. 3).
 
 use hb_cli::plot::{self, Figure, LineStyle, Series};
-use hb_core::validation::{compare, SimulationRun};
+use hb_core::time::validation::{compare, SimulationRun};
 use hb_core::Orbit;
 
 use crate::cli::{GlobalArgs, SimulateArgs};
@@ -29,7 +29,12 @@ pub fn run(a: &SimulateArgs, g: &GlobalArgs) -> Result<(), CliError> {
     let problem = loaded.problem()?;
     let (solution, hb) = solve_problem(&loaded, &problem)?;
     let sim = simulate_spec(&loaded, until_steady)?;
-    let validation = compare(loaded.system.as_ref(), &solution, &sim.run);
+    let validation = compare(
+        loaded.system.as_ref(),
+        &solution.orbit,
+        &solution.outputs,
+        &sim.run,
+    );
     let report = ValidationReport {
         hb: &hb,
         simulation: &sim.report,

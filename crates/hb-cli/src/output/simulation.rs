@@ -8,8 +8,8 @@
 
 use std::fmt::Write;
 
-use hb_core::measure::PeriodMeasures;
-use hb_core::validation::{SimulationRun, Validation};
+use hb_core::time::measure::PeriodMeasures;
+use hb_core::time::validation::{SimulationRun, Validation};
 use serde::ser::Serializer;
 use serde::Serialize;
 

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use hb_cli::plot::heatmap::{self, HeatMap};
 use hb_cli::plot::{Figure, Series};
-use hb_core::sweep::{Axis, SweepPoint};
+use hb_core::branch::sweep::{Axis, SweepPoint};
 use serde::Serialize;
 
 use crate::output::csv::field;

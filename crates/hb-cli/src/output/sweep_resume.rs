@@ -9,7 +9,7 @@
 use std::path::Path;
 
 use hb_cli::error::CliError;
-use hb_core::sweep::{Axis, SweepPoint};
+use hb_core::branch::sweep::{Axis, SweepPoint};
 
 /// The complete rows of an earlier run of the sweep `rows x columns` with `outputs`
 /// outputs in `path` (whose header must be `header`), for the shard `(i, n)`.

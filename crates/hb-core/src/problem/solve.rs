@@ -1,97 +1,18 @@
-//! Solving a forced harmonic-balance problem: Newton on `R(X) = 0` at fixed frequency.
+//! `HbProblem::solve`: Newton on the forced equations `R(X) = 0`, or on the autonomous ones
+//! with `omega` unknown, and the packing of the result into an [`HbSolution`].
 
-use crate::autonomous::AutonomousBalance;
-use crate::balance::Balance;
-use crate::basis::SpectralBasis;
 use crate::error::HbError;
-use crate::newton::{Newton, NewtonReport, NewtonSystem};
-use crate::orbit::Orbit;
-use crate::pattern::SparsityPattern;
+use crate::problem::autonomous::AutonomousBalance;
+use crate::problem::forced::ForcedBalance;
+use crate::problem::solution::HbSolution;
 use crate::problem::HbProblem;
-
-/// The HB equations of a forced system as a [`NewtonSystem`] in the coefficients `X`.
-pub struct ForcedBalance<'a> {
-    balance: Balance<'a>,
-    omega: f64,
-    parameters: Vec<f64>,
-}
-
-impl<'a> ForcedBalance<'a> {
-    /// Sets up the evaluator for `problem` (forced systems only).
-    pub fn new(problem: &HbProblem<'a>) -> Result<Self, HbError> {
-        let omega = problem.forcing_frequency()?;
-        Ok(Self {
-            balance: Balance::new(problem.system(), problem.basis().clone())?,
-            omega,
-            parameters: problem.parameters().to_vec(),
-        })
-    }
-
-    /// The AFT evaluator.
-    pub fn balance(&mut self) -> &mut Balance<'a> {
-        &mut self.balance
-    }
-}
-
-impl NewtonSystem for ForcedBalance<'_> {
-    fn len(&self) -> usize {
-        self.balance.len()
-    }
-
-    fn pattern(&self) -> &SparsityPattern {
-        self.balance.pattern()
-    }
-
-    fn residual(&mut self, x: &[f64], r: &mut [f64]) -> Result<(), HbError> {
-        self.balance.residual(x, self.omega, &self.parameters, r)
-    }
-
-    fn jacobian(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), HbError> {
-        self.balance
-            .jacobian(x, self.omega, &self.parameters, values)
-    }
-}
-
-/// A periodic solution with how it was found.
-#[derive(Clone, Debug)]
-pub struct HbSolution {
-    /// The periodic orbit (coefficients, basis, frequency).
-    pub orbit: Orbit,
-    /// The parameter values, in the system's order.
-    pub parameters: Vec<f64>,
-    /// The parameter names, in the system's order.
-    pub parameter_names: Vec<String>,
-    /// The state names.
-    pub state_names: Vec<String>,
-    /// The system's output functionals on this orbit, by name.
-    pub outputs: Vec<(String, f64)>,
-    /// What Newton's method did.
-    pub report: NewtonReport,
-}
-
-impl HbSolution {
-    /// Whether Newton converged.
-    pub fn converged(&self) -> bool {
-        self.report.converged
-    }
-
-    /// The value of output `name`, if the system has it.
-    pub fn output(&self, name: &str) -> Option<f64> {
-        self.outputs
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, v)| *v)
-    }
-
-    /// The index of state `name`.
-    pub fn state(&self, name: &str) -> Option<usize> {
-        self.state_names.iter().position(|n| n == name)
-    }
-}
+use crate::solver::newton::{Newton, NewtonReport, NewtonSystem};
+use crate::spectral::basis::SpectralBasis;
+use crate::spectral::orbit::Orbit;
 
 impl HbProblem<'_> {
     /// Solves for the periodic orbit from `guess` (coefficients in the layout of
-    /// [`crate::basis`]; `None`: zero).
+    /// [`crate::spectral::basis`]; `None`: zero).
     ///
     /// Not converging is not an error: the solution carries the last iterate and a report.
     ///
@@ -132,13 +53,13 @@ impl HbProblem<'_> {
         };
         let mut newton = Newton::new(sys.pattern(), self.newton.clone())?;
         let report = newton.solve(&mut sys, &mut x)?;
-        Ok(self.solution(x, sys.omega, report))
+        Ok(self.solution(x, sys.omega(), report))
     }
 
     /// The autonomous solve: unknowns `(X, omega)` with the phase condition of
-    /// [`crate::autonomous`]. From `guess` and [`HbProblem::frequency_guess`] when both are
+    /// [`crate::problem::autonomous`]. From `guess` and [`HbProblem::frequency_guess`] when both are
     /// given; otherwise, or when Newton fails from them, from
-    /// [`crate::warmstart::guess_from_simulation`].
+    /// [`crate::time::warmstart::guess_from_simulation`].
     fn solve_autonomous(&self, guess: Option<&[f64]>) -> Result<HbSolution, HbError> {
         let m = self.basis().len();
         let attempt = |x0: &[f64], omega0: f64| -> Result<HbSolution, HbError> {
@@ -168,7 +89,7 @@ impl HbProblem<'_> {
         let hint = self
             .frequency_guess()
             .map(|w| 2.0 * std::f64::consts::PI / w);
-        let (g, w) = crate::warmstart::guess_from_simulation(
+        let (g, w) = crate::time::warmstart::guess_from_simulation(
             self.system(),
             self.parameters(),
             &x0,

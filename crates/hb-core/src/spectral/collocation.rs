@@ -1,6 +1,6 @@
 //! FFT collocation (alternating frequency-time): coefficients to time samples and back.
 //!
-//! With `N` samples `tau_j = 2 pi j / N` and the real layout of [`crate::basis`], a state's
+//! With `N` samples `tau_j = 2 pi j / N` and the real layout of [`crate::spectral::basis`], a state's
 //! spectrum is `Z_0 = mean`, `Z_k = (cos_k - i sin_k) / 2`, and the samples are the inverse
 //! real DFT `x_j = sum_k Z_k e^{i k tau_j}` (realfft's unnormalised `c2r`). The projection back
 //! is the forward real DFT `F_k = sum_j x_j e^{-i k tau_j}`: `mean = F_0 / N`,
@@ -12,7 +12,7 @@ use std::sync::Arc;
 use num_complex::Complex64;
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 
-use crate::basis::StateBasis;
+use crate::spectral::basis::StateBasis;
 
 /// FFT plans and scratch buffers for one sample count.
 pub struct Collocation {
@@ -121,8 +121,8 @@ pub fn spectrum_at(c: &[Complex64], n: usize, m: i64) -> Complex64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::basis::SpectralBasis;
-    use crate::selection::HarmonicSelection;
+    use crate::spectral::basis::SpectralBasis;
+    use crate::spectral::selection::HarmonicSelection;
     use approx::assert_relative_eq;
 
     /// Against a naive evaluation of the Fourier series, many sizes, odd and even.

@@ -18,9 +18,9 @@ use faer::Mat;
 use num_complex::Complex64;
 use ode_solvers::{DVector, Dop853, OutputType, System};
 
-use crate::dynamics::{Dynamics, FrequencyKind, JacobianEntry};
 use crate::error::HbError;
-use crate::simulate::SimulationOptions;
+use crate::model::dynamics::{Dynamics, FrequencyKind, JacobianEntry};
+use crate::time::simulate::SimulationOptions;
 
 /// The monodromy matrix of a trajectory over one period, with its end state and eigenvalues.
 #[derive(Clone, Debug, PartialEq)]
@@ -495,8 +495,8 @@ mod tests {
     use std::f64::consts::PI;
 
     use super::*;
-    use crate::dynamics::Parameter;
-    use crate::simulate::simulate;
+    use crate::model::dynamics::Parameter;
+    use crate::time::simulate::simulate;
 
     /// `x'' + 2 zeta x' + x = cos(Omega t)`; parameters `zeta`, `Omega`.
     struct LinearOscillator;

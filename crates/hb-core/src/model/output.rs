@@ -8,10 +8,10 @@
 //! theorem: the derivative of an extremum is the basis evaluated at the extremal time) and by
 //! central differences for system outputs.
 
-use crate::basis::Coefficient;
-use crate::dynamics::Dynamics;
 use crate::error::HbError;
-use crate::orbit::Orbit;
+use crate::model::dynamics::Dynamics;
+use crate::spectral::basis::Coefficient;
+use crate::spectral::orbit::Orbit;
 
 /// A scalar functional of a periodic solution.
 #[derive(Clone, Debug, PartialEq)]

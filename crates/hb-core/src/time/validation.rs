@@ -11,11 +11,11 @@
 //! amplitude), the error of every output the simulation also measures (e.g. `v_net`, eq. 19),
 //! and the largest pointwise difference between the HB orbit and the simulated last period.
 
-use crate::dynamics::{Dynamics, FrequencyKind};
 use crate::error::HbError;
-use crate::measure::{last_period, PeriodMeasures};
-use crate::simulate::{simulate, SimulationOptions, Trajectory};
-use crate::solve::HbSolution;
+use crate::model::dynamics::{Dynamics, FrequencyKind};
+use crate::spectral::orbit::Orbit;
+use crate::time::measure::{last_period, PeriodMeasures};
+use crate::time::simulate::{simulate, SimulationOptions, Trajectory};
 
 /// How to simulate. Every default is documented on its field.
 #[derive(Clone, Debug, PartialEq)]
@@ -169,7 +169,7 @@ pub fn run_simulation(
             let dt_fine = (span / 200_000.0).min(0.01);
             let z0 = vec![0.0; n_aux];
             let rough = simulate(system, p, &x0, &z0, 0.0, span, dt_fine, &setup.integrator)?;
-            let period = crate::warmstart::estimate_period(&rough).ok_or_else(|| {
+            let period = crate::time::warmstart::estimate_period(&rough).ok_or_else(|| {
                 HbError::Integration("no periodic motion found in the span: lengthen it".into())
             })?;
             // Measure one more period from the end, sampled uniformly.
@@ -323,25 +323,31 @@ pub struct Validation {
     pub shift: f64,
 }
 
-/// Compares an HB solution with a simulation of the same system and parameters.
-pub fn compare(system: &dyn Dynamics, sol: &HbSolution, run: &SimulationRun) -> Validation {
-    let n = sol.orbit.dim();
+/// Compares an HB orbit and its outputs (name, value) with a simulation of the same system and
+/// parameters. With an [`HbSolution`](crate::HbSolution) `sol`:
+/// `compare(system, &sol.orbit, &sol.outputs, &run)`.
+pub fn compare(
+    system: &dyn Dynamics,
+    orbit: &Orbit,
+    outputs: &[(String, f64)],
+    run: &SimulationRun,
+) -> Validation {
+    let n = orbit.dim();
     let mut states = Vec::with_capacity(n);
     let mut sum = 0.0;
-    for i in 0..n {
-        let (lo, hi) = sol.orbit.extremes(i);
-        let hb = (sol.orbit.mean(i), 0.5 * (hi - lo));
+    for (i, name) in system.state_names().into_iter().enumerate().take(n) {
+        let (lo, hi) = orbit.extremes(i);
+        let hb = (orbit.mean(i), 0.5 * (hi - lo));
         let m = &run.last_period[i];
         let sim = (m.mean, m.amplitude);
         sum += (hb.0 - sim.0).powi(2) + (hb.1 - sim.1).powi(2);
         states.push(StateComparison {
-            name: sol.state_names[i].clone(),
+            name,
             mean: (hb.0, sim.0),
             amplitude: (hb.1, sim.1),
         });
     }
-    let outputs = sol
-        .outputs
+    let outputs = outputs
         .iter()
         .filter_map(|(name, v)| {
             run.outputs
@@ -357,14 +363,14 @@ pub fn compare(system: &dyn Dynamics, sol: &HbSolution, run: &SimulationRun) -> 
             .zip(values)
             .map(|(t, v)| {
                 (0..n)
-                    .map(|i| (sol.orbit.eval(i, t + shift, 0) - v[i]).abs())
+                    .map(|i| (orbit.eval(i, t + shift, 0) - v[i]).abs())
                     .fold(0.0, f64::max)
             })
             .fold(0.0, f64::max)
     };
     let shift = match system.frequency() {
         FrequencyKind::Parameter(_) => 0.0,
-        FrequencyKind::Autonomous => best_shift(&diff, sol.orbit.period()),
+        FrequencyKind::Autonomous => best_shift(&diff, orbit.period()),
     };
     Validation {
         error: sum.sqrt(),

@@ -8,11 +8,11 @@
 //! (e.g. `sin_1 = 0` of one state) because it never degenerates while the reference moves, and
 //! it is the condition AUTO and MANLAB use.
 
-use crate::bordered::Bordered;
 use crate::error::HbError;
-use crate::newton::NewtonSystem;
-use crate::pattern::SparsityPattern;
+use crate::problem::bordered::Bordered;
 use crate::problem::HbProblem;
+use crate::solver::newton::NewtonSystem;
+use crate::solver::pattern::SparsityPattern;
 
 /// The HB equations of an autonomous system with the phase condition, as a [`NewtonSystem`]
 /// in `(X, omega)`.

@@ -10,8 +10,8 @@
 
 use ode_solvers::{DVector, Dop853, OutputType, System};
 
-use crate::dynamics::Dynamics;
 use crate::error::HbError;
+use crate::model::dynamics::Dynamics;
 
 /// Options of the integrator. Every default is documented on its field.
 #[derive(Clone, Debug, PartialEq)]

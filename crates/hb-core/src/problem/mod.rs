@@ -1,11 +1,23 @@
-//! [`HbProblem`]: a system, its parameter values, the spectral basis and the solver options.
-//! The solvers take `&HbProblem`; nothing here runs an iteration.
+//! Layer 4, the harmonic-balance problem and its Newton systems.
+//!
+//! [`HbProblem`] holds a system, its parameter values, the spectral basis and the solver
+//! options; nothing in this file runs an iteration. The Newton systems built from it are the
+//! forced equations ([`forced`]), the autonomous ones with `omega` unknown ([`autonomous`]),
+//! and the bordered ([`bordered`]) and extended ([`extended`]) systems of inverse problems and
+//! continuation. [`solve`] runs Newton and packs an [`HbSolution`](solution::HbSolution).
 
-use crate::basis::SpectralBasis;
-use crate::dynamics::{Dynamics, FrequencyKind};
+pub mod autonomous;
+pub mod bordered;
+pub mod extended;
+pub mod forced;
+pub mod solution;
+pub mod solve;
+
 use crate::error::HbError;
-use crate::newton::NewtonOptions;
-use crate::selection::HarmonicSelection;
+use crate::model::dynamics::{Dynamics, FrequencyKind};
+use crate::solver::newton::NewtonOptions;
+use crate::spectral::basis::SpectralBasis;
+use crate::spectral::selection::HarmonicSelection;
 
 /// A harmonic-balance problem: what to solve, not how far a solver has got.
 ///

@@ -9,8 +9,8 @@
 //!
 //! All evaluation methods write into caller-provided buffers and must not allocate.
 
-use crate::orbit::Orbit;
-use crate::selection::HarmonicSelection;
+use crate::spectral::orbit::Orbit;
+use crate::spectral::selection::HarmonicSelection;
 
 /// A named parameter with its default value.
 #[derive(Clone, Debug, PartialEq)]

@@ -13,7 +13,7 @@ use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuRef, NumericLu, Symbolic
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, Mat, MatMut, Par};
 
-use crate::pattern::SparsityPattern;
+use crate::solver::pattern::SparsityPattern;
 
 /// Which factorisation to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]

@@ -2,16 +2,16 @@
 //! the corrector system of pseudo-arclength continuation, also used to pin `lambda`.
 //!
 //! Unknowns `y = (X, [omega], lambda)` (`omega` only for autonomous systems, with the phase
-//! condition of [`crate::autonomous`]); the last equation is either the arclength condition
+//! condition of [`crate::problem::autonomous`]); the last equation is either the arclength condition
 //! `t . (y - y_pred) = 0` or `lambda - value = 0`. The column `dR/dlambda` is a central
 //! difference of the residual (`h = 1e-7 (1 + |lambda|)`); when `lambda` is the forcing
 //! frequency, `omega` moves with it. Every other entry is exact.
 
-use crate::bordered::{Bordered, DifferenceColumns};
 use crate::error::HbError;
-use crate::newton::NewtonSystem;
-use crate::pattern::SparsityPattern;
+use crate::problem::bordered::{Bordered, DifferenceColumns};
 use crate::problem::HbProblem;
+use crate::solver::newton::NewtonSystem;
+use crate::solver::pattern::SparsityPattern;
 
 /// What the last equation says.
 #[derive(Clone, Debug, PartialEq)]

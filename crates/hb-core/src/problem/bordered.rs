@@ -5,17 +5,17 @@
 //! condition, fills their exact Jacobian block (`dR/dX`, `dR/domega = D X`, the phase row)
 //! into the bordered pattern, and leaves the rows for whatever closes the system (an
 //! arclength condition, goals on outputs) and the parameter columns to its users:
-//! [`crate::autonomous`], [`crate::extended`] and [`crate::target`].
+//! [`crate::problem::autonomous`], [`crate::problem::extended`] and [`crate::branch::target`].
 //!
 //! The phase condition is the integral condition `(D X_ref) . X = 0` (see
-//! [`crate::autonomous`]), with `D X_ref` normalised.
+//! [`crate::problem::autonomous`]), with `D X_ref` normalised.
 
-use crate::balance::Balance;
-use crate::dynamics::FrequencyKind;
+use crate::balance::residual::Balance;
 use crate::error::HbError;
-use crate::newton::NewtonSystem;
-use crate::pattern::SparsityPattern;
+use crate::model::dynamics::FrequencyKind;
 use crate::problem::HbProblem;
+use crate::solver::newton::NewtonSystem;
+use crate::solver::pattern::SparsityPattern;
 
 /// The bordered HB system's shared part.
 pub struct Bordered<'a> {

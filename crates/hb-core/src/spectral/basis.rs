@@ -16,7 +16,7 @@
 //! samples), rounded up to the next `2^a 3^b 5^c`, a size the FFT handles fastest.
 
 use crate::error::HbError;
-use crate::selection::HarmonicSelection;
+use crate::spectral::selection::HarmonicSelection;
 
 /// The largest harmonic count accepted.
 pub const MAX_HARMONICS: usize = 100_000;

@@ -21,12 +21,12 @@ use faer::linalg::solvers::Eigen;
 use faer::Mat;
 use num_complex::Complex64;
 
-use crate::balance::Balance;
-use crate::basis::{Coefficient, SpectralBasis};
-use crate::dynamics::{Dynamics, FrequencyKind};
+use crate::balance::residual::Balance;
 use crate::error::HbError;
-use crate::orbit::Orbit;
-use crate::selection::HarmonicSelection;
+use crate::model::dynamics::{Dynamics, FrequencyKind};
+use crate::spectral::basis::{Coefficient, SpectralBasis};
+use crate::spectral::orbit::Orbit;
+use crate::spectral::selection::HarmonicSelection;
 
 /// The stability verdict of one periodic solution.
 #[derive(Clone, Debug, PartialEq)]
@@ -60,7 +60,10 @@ pub fn hill_stability(
     let samples = orbit
         .basis()
         .samples()
-        .max(crate::basis::default_samples(h, system.polynomial_degree()));
+        .max(crate::spectral::basis::default_samples(
+            h,
+            system.polynomial_degree(),
+        ));
     let full = SpectralBasis::new(h, &full_sel, system.polynomial_degree(), Some(samples))?;
     let x = embed(orbit, &full);
     let mut bal = Balance::new(system, full.clone())?;

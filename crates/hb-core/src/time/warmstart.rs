@@ -6,11 +6,11 @@
 
 use std::f64::consts::PI;
 
-use crate::basis::SpectralBasis;
-use crate::collocation::Collocation;
-use crate::dynamics::Dynamics;
 use crate::error::HbError;
-use crate::simulate::{simulate, SimulationOptions, Trajectory};
+use crate::model::dynamics::Dynamics;
+use crate::spectral::basis::SpectralBasis;
+use crate::spectral::collocation::Collocation;
+use crate::time::simulate::{simulate, SimulationOptions, Trajectory};
 
 /// The step budget of each time integration of [`guess_from_simulation`].
 pub const WARM_START_MAX_STEPS: u32 = 5_000_000;

@@ -4,18 +4,18 @@
 //! Unknowns `y = (X, [omega], p_free)`; equations `R(X) = 0`, the phase condition for
 //! autonomous systems, and `output_j(X, p) - value_j = 0`. Newton runs on the joint system with
 //! the bordered Jacobian: the HB block is exact, the output rows use
-//! [`crate::output::Output::gradient`] (exact for generic outputs), the parameter columns are
+//! [`crate::model::output::Output::gradient`] (exact for generic outputs), the parameter columns are
 //! central differences of the residual and outputs (exact up to rounding for parameters that
 //! enter linearly, like the sleigh's torque `A`).
 
-use crate::bordered::{Bordered, DifferenceColumns};
 use crate::error::HbError;
-use crate::newton::{Newton, NewtonReport, NewtonSystem};
-use crate::orbit::Orbit;
-use crate::output::Output;
-use crate::pattern::SparsityPattern;
+use crate::model::output::Output;
+use crate::problem::bordered::{Bordered, DifferenceColumns};
+use crate::problem::solution::HbSolution;
 use crate::problem::HbProblem;
-use crate::solve::HbSolution;
+use crate::solver::newton::{Newton, NewtonReport, NewtonSystem};
+use crate::solver::pattern::SparsityPattern;
+use crate::spectral::orbit::Orbit;
 
 /// The joint system of an inverse problem.
 struct TargetBalance<'a> {
@@ -241,9 +241,11 @@ impl HbProblem<'_> {
     ) -> Result<Closest, HbError> {
         let out = Output::parse(output, self.system())?;
         let k = self.parameter_index(free)?;
-        let mut opts = crate::continuation::ContinuationOptions::new(free, range.0, range.1);
+        let mut opts =
+            crate::branch::continuation::ContinuationOptions::new(free, range.0, range.1);
         opts.stability = false;
-        let branch = crate::continuation::continuation(self, &opts, None, &mut |_, _| true)?;
+        let branch =
+            crate::branch::continuation::continuation(self, &opts, None, &mut |_, _| true)?;
         let mut best: Option<Closest> = None;
         let mut seen = (f64::INFINITY, f64::NEG_INFINITY);
         for pt in &branch.points {

@@ -6,12 +6,12 @@
 //! real FFT). `D` differentiates with respect to `tau = omega t`. All buffers are made in
 //! [`Balance::new`]; [`Balance::residual`] and [`Balance::jacobian`] do not allocate.
 
-use crate::basis::SpectralBasis;
-use crate::collocation::Collocation;
-use crate::dynamics::{Dynamics, JacobianEntry};
+use crate::balance::jacobian::JacobianLayout;
 use crate::error::HbError;
-use crate::jacobian::JacobianLayout;
-use crate::pattern::SparsityPattern;
+use crate::model::dynamics::{Dynamics, JacobianEntry};
+use crate::solver::pattern::SparsityPattern;
+use crate::spectral::basis::SpectralBasis;
+use crate::spectral::collocation::Collocation;
 
 /// The AFT evaluator of one system on one basis, with all its buffers.
 pub struct Balance<'a> {

@@ -1,12 +1,12 @@
 //! Measures of one period of a sampled trajectory: mean, extremes, half peak-to-peak amplitude
 //! and Fourier coefficients, as the paper reads them off its simulations.
 
-use crate::basis::SpectralBasis;
-use crate::collocation::Collocation;
 use crate::error::HbError;
-use crate::orbit::Orbit;
-use crate::selection::HarmonicSelection;
-use crate::simulate::Trajectory;
+use crate::spectral::basis::SpectralBasis;
+use crate::spectral::collocation::Collocation;
+use crate::spectral::orbit::Orbit;
+use crate::spectral::selection::HarmonicSelection;
+use crate::time::simulate::Trajectory;
 
 /// What one period of one component looks like.
 #[derive(Clone, Debug, PartialEq)]

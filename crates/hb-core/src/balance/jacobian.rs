@@ -18,10 +18,10 @@
 
 use num_complex::Complex64;
 
-use crate::basis::{Coefficient, SpectralBasis};
-use crate::collocation::{spectrum_at, Collocation};
-use crate::dynamics::JacobianEntry;
-use crate::pattern::SparsityPattern;
+use crate::model::dynamics::JacobianEntry;
+use crate::solver::pattern::SparsityPattern;
+use crate::spectral::basis::{Coefficient, SpectralBasis};
+use crate::spectral::collocation::{spectrum_at, Collocation};
 
 /// A block of `dR/dX` coming from one entry of `df/dx`.
 #[derive(Clone, Debug)]

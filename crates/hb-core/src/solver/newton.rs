@@ -2,14 +2,14 @@
 //!
 //! Knows nothing of harmonics: a [`NewtonSystem`] supplies the residual, the Jacobian values
 //! in its pattern's order, and the pattern. Each iteration factors the Jacobian (dense or
-//! sparse LU, see [`crate::linear`]), takes the Newton step and backtracks by halving until the
+//! sparse LU, see [`crate::solver::linear`]), takes the Newton step and backtracks by halving until the
 //! residual norm decreases sufficiently (Armijo: `|R(x + l dx)| <= (1 - 1e-4 l) |R(x)|`).
 //! At the smallest damping factor any decrease is accepted; no decrease at all stops the
 //! iteration with [`StopReason::LineSearchFailed`].
 
 use crate::error::HbError;
-use crate::linear::{LinearSolver, LinearSolverKind};
-use crate::pattern::SparsityPattern;
+use crate::solver::linear::{LinearSolver, LinearSolverKind};
+use crate::solver::pattern::SparsityPattern;
 
 /// A square nonlinear system `R(x) = 0` for Newton's method.
 pub trait NewtonSystem {

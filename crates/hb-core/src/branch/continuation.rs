@@ -3,7 +3,7 @@
 //!
 //! # Predictor and corrector
 //! From a point `y_k = (X, [omega], lambda)` with unit tangent `t_k`, the predictor is
-//! `y_k + ds t_k`; the corrector is Newton on the extended system of [`crate::extended`] with
+//! `y_k + ds t_k`; the corrector is Newton on the extended system of [`crate::problem::extended`] with
 //! the arclength condition `t_k . (y - y_pred) = 0`, whose Jacobian is the HB Jacobian
 //! bordered by `dR/dlambda` (and `dR/domega`, phase row) and `t_k`, factored by the same
 //! sparse/dense LU (analysed once per branch). The new tangent solves `[F_y; t_k] t = e_last`,
@@ -24,12 +24,12 @@
 
 use num_complex::Complex64;
 
+use crate::branch::stability::{hill_stability, Stability};
 use crate::error::HbError;
-use crate::extended::{Closure, ExtendedBalance};
-use crate::newton::{Newton, NewtonOptions, NewtonSystem};
-use crate::orbit::Orbit;
+use crate::problem::extended::{Closure, ExtendedBalance};
 use crate::problem::HbProblem;
-use crate::stability::{hill_stability, Stability};
+use crate::solver::newton::{Newton, NewtonOptions, NewtonSystem};
+use crate::spectral::orbit::Orbit;
 
 /// Options of a continuation run. Every default is documented on its field.
 #[derive(Clone, Debug, PartialEq)]

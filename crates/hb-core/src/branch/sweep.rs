@@ -12,7 +12,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rayon::prelude::*;
 
 use crate::error::HbError;
-use crate::output::Output;
+use crate::model::output::Output;
 use crate::problem::HbProblem;
 
 /// One axis of the grid.

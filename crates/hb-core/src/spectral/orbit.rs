@@ -1,6 +1,6 @@
 //! A periodic solution as a truncated Fourier series: evaluation, derivatives, extremes.
 
-use crate::basis::SpectralBasis;
+use crate::spectral::basis::SpectralBasis;
 
 /// A periodic orbit `x_i(t) = mean_i + sum_k (cos_ik cos(k omega t) + sin_ik sin(k omega t))`.
 ///
@@ -13,7 +13,7 @@ pub struct Orbit {
 }
 
 impl Orbit {
-    /// An orbit from a basis, its coefficient vector (layout of [`crate::basis`]) and the base
+    /// An orbit from a basis, its coefficient vector (layout of [`crate::spectral::basis`]) and the base
     /// angular frequency.
     pub fn new(basis: SpectralBasis, coefficients: Vec<f64>, omega: f64) -> Self {
         Self {
@@ -148,7 +148,7 @@ impl Orbit {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::selection::HarmonicSelection;
+    use crate::spectral::selection::HarmonicSelection;
     use approx::assert_relative_eq;
 
     #[test]

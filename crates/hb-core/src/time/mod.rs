@@ -1,0 +1,10 @@
+//! Layer 3, the time domain: integration of any system ([`simulate`]), first guesses from a
+//! simulation ([`warmstart`]), measures of one period ([`measure`]), independent references by
+//! shooting and monodromy matrices ([`shooting`]), and harmonic balance checked against a
+//! simulation ([`validation`]). Uses the model and the spectral basis, never the HB solvers.
+
+pub mod measure;
+pub mod shooting;
+pub mod simulate;
+pub mod validation;
+pub mod warmstart;
