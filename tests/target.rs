@@ -178,3 +178,32 @@ fn a_control_map_over_a_and_omega() {
     let b = sweep(&problem, &rows, Some(&cols), &["v_net"], (1, 2), &|_| {}).unwrap();
     assert_eq!(a.len() + b.len(), 20);
 }
+
+#[test]
+fn a_frequency_pushed_off_the_positive_axis_is_a_numerical_failure_in_newton() {
+    // The forward problem solves at Omega = 1e-300 (almost static), but the difference
+    // column of Omega steps below zero in the first Newton iteration: the input was fine,
+    // the iteration failed.
+    let problem = HbProblem::new(&hb::systems::Duffing, 7)
+        .unwrap()
+        .with_parameter("Omega", 1e-300)
+        .unwrap();
+    let e = problem
+        .solve_target(&["Omega"], &[("amplitude(x)", 1.5)], None)
+        .unwrap_err();
+    let hb::HbError::Numerical { stage, detail } = &e else {
+        panic!("expected a numerical failure, got {e:?}");
+    };
+    assert_eq!(stage.what, "the bordered system");
+    assert_eq!(stage.newton_iteration, Some(1));
+    assert!(
+        detail.starts_with("the base frequency left the positive axis"),
+        "{detail}"
+    );
+    assert!(!e.is_input());
+    assert!(
+        e.to_string()
+            .starts_with("Newton on the bordered system, iteration 1: the base frequency"),
+        "{e}"
+    );
+}

@@ -87,7 +87,10 @@ fn van_der_pol_shooting(mu: f64) -> Result<ShootingResult, HbError> {
     let maxima = maxima_of_x(&traj.times, &traj.values);
     let n = maxima.len();
     if n < 2 {
-        return Err(HbError::Integration("fewer than two maxima".into()));
+        return Err(HbError::integration(
+            hb::Stage::new("the period estimate"),
+            "fewer than two maxima",
+        ));
     }
     let period = maxima[n - 1].0 - maxima[n - 2].0;
     // The phase condition of state 0: x' = v = 0 at t = 0, a maximum of x.
@@ -602,7 +605,7 @@ fn demanding_users() {
             .map(|s| s.converged())
     });
     assert!(
-        matches!(no_cycle, Err(HbError::Integration(_))),
+        matches!(no_cycle, Err(HbError::Integration { .. })),
         "{no_cycle:?}"
     );
 

@@ -66,7 +66,8 @@ pub enum CliError {
         /// Why.
         reason: String,
     },
-    /// A numerical failure reported by hb-core (non-finite values, singular Jacobian, ...).
+    /// A numerical failure reported by hb-core (singular Jacobian, no convergence, an iterate
+    /// that left the domain, ...): its message names the stage that failed.
     #[error("numerical failure: {0}")]
     Numerical(HbError),
     /// A plot could not be drawn or written (the numeric output has been printed first).
@@ -96,15 +97,20 @@ impl CliError {
     }
 
     /// Maps an hb-core error: invalid input and a problem too large for the memory limit are
-    /// bad input (prefixed by `context`, e.g. the file name), anything else a numerical
-    /// failure.
+    /// bad input (prefixed by `context`, e.g. the file name; exit 2), anything else
+    /// ([`HbError::Numerical`], [`HbError::NoConvergence`], [`HbError::Integration`], a
+    /// singular Jacobian, ...) a numerical failure on acceptable input (exit 1), whose message
+    /// names the stage that failed (see docs/cli.md).
     pub fn from_core(context: &str, e: HbError) -> Self {
         match e {
             HbError::InvalidInput(msg) => CliError::Usage(format!("{context}: {msg}")),
             e @ HbError::TooLarge { .. } => {
                 CliError::Usage(format!("{context}: {e}; pass --force to run anyway"))
             }
-            other => CliError::Numerical(other),
+            other => {
+                debug_assert!(!other.is_input());
+                CliError::Numerical(other)
+            }
         }
     }
 
@@ -121,5 +127,36 @@ impl CliError {
             | CliError::Read { .. }
             | CliError::Write { .. } => EXIT_BAD_INPUT,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hb_core::Stage;
+
+    #[test]
+    fn numerical_failures_of_hb_core_exit_1_naming_the_stage_bad_input_exits_2() {
+        let e = CliError::from_core(
+            "spec.toml",
+            HbError::numerical(Stage::newton("the bordered system", 3), "omega left"),
+        );
+        assert_eq!(e.exit_code(), EXIT_NUMERICAL);
+        assert_eq!(
+            e.to_string(),
+            "numerical failure: Newton on the bordered system, iteration 3: omega left"
+        );
+        let e = CliError::from_core(
+            "spec.toml",
+            HbError::no_convergence(Stage::new("shooting"), "it stalled"),
+        );
+        assert_eq!(e.exit_code(), EXIT_NUMERICAL);
+        assert_eq!(
+            e.to_string(),
+            "numerical failure: no convergence: it stalled"
+        );
+        let e = CliError::from_core("spec.toml", HbError::InvalidInput("H = 0".into()));
+        assert_eq!(e.exit_code(), EXIT_BAD_INPUT);
+        assert_eq!(e.to_string(), "spec.toml: H = 0");
     }
 }

@@ -201,6 +201,52 @@ fn an_unreachable_goal_reports_the_closest_value() {
     assert!(seen[0] <= value && value == seen[1], "{c}");
 }
 
+#[test]
+fn a_frequency_that_newton_pushes_off_the_axis_is_a_numerical_failure_not_bad_input() {
+    // The guess 1e-300 is acceptable (positive; the forward problem solves there), but the
+    // first Newton iteration on the bordered system steps below zero: exit 1, naming the
+    // stage, where it used to be exit 2 as if the spec were wrong.
+    let dir = scratch("off-axis");
+    let spec = |guess: &str| {
+        format!(
+            "[system]\nbuiltin = \"duffing\"\n\n[harmonics]\nmax = 3\n\n[target]\n\
+             free = \"Omega\"\noutput = \"amplitude(x)\"\nvalue = 1.5\nguess = {guess}\n"
+        )
+    };
+    let tiny = write_spec(&dir, "tiny.toml", &spec("1e-300"));
+    let o = hb(&["target", &tiny]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains(
+            "numerical failure: Newton on the bordered system, iteration 1: the base \
+             frequency left the positive axis"
+        ),
+        "{err}"
+    );
+    assert!(!err.contains("invalid input"), "{err}");
+    // The same flags through --set on an example.
+    let o = hb(&[
+        "target",
+        "examples/duffing.toml",
+        "--free",
+        "Omega",
+        "--output",
+        "amplitude(x)",
+        "--value",
+        "1.5",
+        "--set",
+        "Omega=1e-300",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("Newton on the bordered system, iteration 1"));
+    // A guess that is not a frequency at all stays bad input.
+    let negative = write_spec(&dir, "negative.toml", &spec("-1"));
+    let o = hb(&["target", &negative]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("the base frequency `Omega` must be positive and finite, got -1"));
+}
+
 fn write_spec(dir: &Path, name: &str, text: &str) -> String {
     let p = dir.join(name);
     std::fs::write(&p, text).expect("the spec is written");

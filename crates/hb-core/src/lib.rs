@@ -41,7 +41,7 @@ pub use branch::continuation::{
 };
 pub use branch::stability::{hill_stability, Stability};
 pub use branch::target::TargetSolution;
-pub use error::HbError;
+pub use error::{HbError, Stage};
 pub use model::dynamics::{Dynamics, FrequencyKind, JacobianEntry, Parameter};
 pub use model::output::Output;
 pub use problem::forced::ForcedBalance;
@@ -49,7 +49,9 @@ pub use problem::solution::HbSolution;
 pub use problem::HbProblem;
 pub use resources::{MemoryEstimate, Workload};
 pub use solver::linear::LinearSolverKind;
-pub use solver::newton::{Newton, NewtonOptions, NewtonReport, NewtonSystem, StopReason};
+pub use solver::newton::{
+    Newton, NewtonOptions, NewtonReport, NewtonSystem, StepOutcome, StepReport, StopReason,
+};
 pub use solver::pattern::SparsityPattern;
 pub use spectral::basis::{Coefficient, SpectralBasis, StateBasis};
 pub use spectral::orbit::Orbit;

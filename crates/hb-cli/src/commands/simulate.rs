@@ -98,12 +98,15 @@ pub fn simulate_spec(loaded: &Loaded, until_steady: Option<f64>) -> Result<Simul
     let from_rest = initial.iter().all(|&x| x == 0.0);
     let run = run_simulation(system, &p, &setup).map_err(|e| match e {
         HbError::InvalidInput(_) => CliError::from_core(file, e),
-        HbError::Integration(msg) if autonomous && from_rest => {
-            CliError::Numerical(HbError::Integration(format!(
-                "{msg}; a self-excited system started at rest may stay at its equilibrium: \
-                 give `[simulate] initial` (e.g. initial = {{ {} = 0.1 }})",
-                system.state_names().first().map_or("x", String::as_str)
-            )))
+        HbError::Integration { stage, message } if autonomous && from_rest => {
+            CliError::Numerical(HbError::integration(
+                stage,
+                format!(
+                    "{message}; a self-excited system started at rest may stay at its \
+                     equilibrium: give `[simulate] initial` (e.g. initial = {{ {} = 0.1 }})",
+                    system.state_names().first().map_or("x", String::as_str)
+                ),
+            ))
         }
         other => CliError::Numerical(other),
     })?;
@@ -146,13 +149,16 @@ pub fn run(a: &SimulateArgs, g: &GlobalArgs) -> Result<(), CliError> {
         plots::render(&figures, (rows, cols), path, (1400, height))?;
     }
     if sim.report.steady == Some(false) {
-        return Err(CliError::Numerical(HbError::Integration(format!(
-            "not steady after {} periods: the period-to-period change {:.3e} is not below \
-             --until-steady {:e}",
-            sim.report.periods,
-            sim.report.change,
-            until_steady.unwrap_or(f64::NAN)
-        ))));
+        return Err(CliError::Numerical(HbError::integration(
+            hb_core::Stage::new("the simulation until steady"),
+            format!(
+                "not steady after {} periods: the period-to-period change {:.3e} is not below \
+                 --until-steady {:e}",
+                sim.report.periods,
+                sim.report.change,
+                until_steady.unwrap_or(f64::NAN)
+            ),
+        )));
     }
     Ok(())
 }

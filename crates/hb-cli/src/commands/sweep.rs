@@ -169,9 +169,10 @@ pub fn run(a: &SweepArgs, g: &GlobalArgs) -> Result<(), Ended> {
     }
     let failed = report.points.iter().filter(|p| !p.converged).count();
     if failed > 0 && failed == report.points.len() {
-        return Err(CliError::Numerical(hb_core::HbError::NoConvergence(format!(
-            "none of the {failed} points of the map converged"
-        )))
+        return Err(CliError::Numerical(hb_core::HbError::no_convergence(
+            hb_core::Stage::new("the map"),
+            format!("none of the {failed} points of the map converged"),
+        ))
         .into());
     }
     if failed > 0 {

@@ -52,7 +52,7 @@ pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
         .solve_target(&free, &goals, loaded.guess.as_deref())
         .map_err(|e| match e {
             // The forward solve at the starting parameters failed: a numerical failure.
-            HbError::NoConvergence(_) => CliError::Numerical(e),
+            HbError::NoConvergence { .. } => CliError::Numerical(e),
             other => core(other),
         })?;
     let converged = found.converged();
@@ -98,7 +98,10 @@ pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
         return Ok(());
     }
     match &report.closest {
-        Some(c) => Err(CliError::Numerical(HbError::NoConvergence(c.sentence()))),
+        Some(c) => Err(CliError::Numerical(HbError::no_convergence(
+            hb_core::Stage::newton("the inverse problem", report.solve.iterations),
+            c.sentence(),
+        ))),
         None => Err(not_converged(&report.solve)),
     }
 }

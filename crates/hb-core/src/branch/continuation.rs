@@ -498,12 +498,15 @@ pub fn continuation(
         .with_parameter(&options.parameter, options.from)?;
     let first = start_problem.solve(start)?;
     if !first.converged() {
-        return Err(HbError::NoConvergence(format!(
-            "no periodic solution found at {} = {} to start the branch from ({})",
-            options.parameter,
-            options.from,
-            first.report.reason.describe()
-        )));
+        return Err(HbError::no_convergence(
+            crate::error::Stage::newton("the first point of the branch", first.report.iterations),
+            format!(
+                "no periodic solution found at {} = {} to start the branch from ({})",
+                options.parameter,
+                options.from,
+                first.report.reason.describe()
+            ),
+        ));
     }
     let mut tr = Tracer::new(&start_problem, options)?;
     let mut y: Vec<f64> = first.orbit.coefficients().to_vec();

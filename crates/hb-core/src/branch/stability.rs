@@ -22,7 +22,7 @@ use faer::Mat;
 use num_complex::Complex64;
 
 use crate::balance::residual::Balance;
-use crate::error::HbError;
+use crate::error::{HbError, Stage};
 use crate::model::dynamics::{Dynamics, FrequencyKind};
 use crate::spectral::basis::{Coefficient, SpectralBasis};
 use crate::spectral::orbit::Orbit;
@@ -72,8 +72,12 @@ pub fn hill_stability(
     let m = full.len();
     let dense = bal.pattern().to_dense(&values);
     let hill = Mat::<f64>::from_fn(m, m, |i, j| -dense[i * m + j]);
-    let eig = Eigen::new_from_real(hill.as_ref())
-        .map_err(|e| HbError::InvalidInput(format!("Hill eigenproblem failed: {e:?}")))?;
+    let eig = Eigen::new_from_real(hill.as_ref()).map_err(|e| {
+        HbError::numerical(
+            Stage::new("the Hill eigenproblem"),
+            format!("Hill eigenproblem failed: {e:?}"),
+        )
+    })?;
     let (vals, vecs) = (eig.S(), eig.U());
     let period = orbit.period();
     // Rank by the modulus of the signed spectral centroid of each eigenvector.

@@ -8,7 +8,7 @@
 //! central differences of the residual and outputs (exact up to rounding for parameters that
 //! enter linearly, like the sleigh's torque `A`).
 
-use crate::error::HbError;
+use crate::error::{HbError, Stage};
 use crate::model::output::Output;
 use crate::problem::bordered::{Bordered, DifferenceColumns};
 use crate::problem::solution::HbSolution;
@@ -16,6 +16,9 @@ use crate::problem::HbProblem;
 use crate::solver::newton::{Newton, NewtonReport, NewtonSystem};
 use crate::solver::pattern::SparsityPattern;
 use crate::spectral::orbit::Orbit;
+
+/// The stage named by the numerical failures of the joint system.
+const TARGET: &str = "the inverse problem's joint system";
 
 /// The joint system of an inverse problem.
 struct TargetBalance<'a> {
@@ -59,7 +62,10 @@ impl NewtonSystem for TargetBalance<'_> {
             r[s + j] = out.eval(system, &orbit, self.core.parameters()) - self.values[j];
         }
         if r.iter().any(|v| !v.is_finite()) {
-            return Err(HbError::InvalidInput("an output is not finite".into()));
+            return Err(HbError::numerical(
+                Stage::new(TARGET),
+                "an output is not finite",
+            ));
         }
         Ok(())
     }
@@ -139,16 +145,34 @@ impl HbProblem<'_> {
             .collect::<Result<_, _>>()?;
         let first = self.solve(start)?;
         if !first.converged() {
-            return Err(HbError::NoConvergence(format!(
-                "no periodic solution at the starting parameters ({}): give a better guess",
-                first.report.reason.describe()
-            )));
+            return Err(HbError::no_convergence(
+                Stage::newton(
+                    "the HB equations at the starting parameters",
+                    first.report.iterations,
+                ),
+                format!(
+                    "no periodic solution at the starting parameters ({}): give a better guess",
+                    first.report.reason.describe()
+                ),
+            ));
         }
         let mut core = Bordered::new(self, &free_idx)?;
         let m = core.coefficients();
         let autonomous = core.autonomous();
         if autonomous {
-            core.set_phase_reference(first.orbit.coefficients())?;
+            // The forward solution was accepted: one that does not oscillate is a numerical
+            // failure of that solve (it fell onto an equilibrium), not bad input.
+            core.set_phase_reference(first.orbit.coefficients())
+                .map_err(|e| match e {
+                    HbError::InvalidInput(detail) => HbError::numerical(
+                        Stage::newton(
+                            "the HB equations at the starting parameters",
+                            first.report.iterations,
+                        ),
+                        detail,
+                    ),
+                    other => other,
+                })?;
         }
         let n = core.pattern().dim();
         let s = core.free_start();
@@ -269,10 +293,13 @@ impl HbProblem<'_> {
             }
         }
         best.map(|b| Closest { seen, ..b }).ok_or_else(|| {
-            HbError::InvalidInput(format!(
-                "no periodic solution along {free} in [{}, {}]",
-                range.0, range.1
-            ))
+            HbError::numerical(
+                Stage::new("the search for the closest reachable value"),
+                format!(
+                    "no periodic solution along {free} in [{}, {}]",
+                    range.0, range.1
+                ),
+            )
         })
     }
 }

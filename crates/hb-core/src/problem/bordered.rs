@@ -11,11 +11,15 @@
 //! [`crate::problem::autonomous`]), with `D X_ref` normalised.
 
 use crate::balance::residual::Balance;
-use crate::error::HbError;
+use crate::error::{HbError, Stage};
 use crate::model::dynamics::FrequencyKind;
 use crate::problem::HbProblem;
 use crate::solver::newton::NewtonSystem;
 use crate::solver::pattern::SparsityPattern;
+
+/// The stage named by the numerical failures of a bordered system (an iterate that leaves
+/// its domain).
+const BORDERED: &str = "the bordered system";
 
 /// The bordered HB system's shared part.
 pub struct Bordered<'a> {
@@ -130,14 +134,17 @@ impl<'a> Bordered<'a> {
         }
     }
 
-    /// Takes the free parameters from `y`; returns the base frequency, checked positive.
+    /// Takes the free parameters from `y`; returns the base frequency, checked positive. An
+    /// iterate outside that domain is a [`HbError::Numerical`] failure: the input was
+    /// checked before the iteration started.
     fn set(&mut self, y: &[f64]) -> Result<f64, HbError> {
         let s = self.free_start();
         for (j, &k) in self.free.iter().enumerate() {
             let v = y[s + j];
             if !v.is_finite() {
-                return Err(HbError::InvalidInput(
-                    "a free parameter became non-finite".into(),
+                return Err(HbError::numerical(
+                    Stage::new(BORDERED),
+                    "a free parameter became non-finite",
                 ));
             }
             self.parameters[k] = v;
@@ -146,9 +153,10 @@ impl<'a> Bordered<'a> {
         if omega > 0.0 && omega.is_finite() {
             Ok(omega)
         } else {
-            Err(HbError::InvalidInput(format!(
-                "the base frequency left the positive axis ({omega})"
-            )))
+            Err(HbError::numerical(
+                Stage::new(BORDERED),
+                format!("the base frequency left the positive axis ({omega})"),
+            ))
         }
     }
 

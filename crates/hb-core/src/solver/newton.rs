@@ -111,6 +111,34 @@ pub struct NewtonReport {
     pub linear_solver: LinearSolverKind,
 }
 
+/// How one [`Newton::step`] ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StepOutcome {
+    /// A damped step was accepted: the iterate moved.
+    Accepted,
+    /// The Jacobian was singular or nearly so: no step.
+    SingularJacobian,
+    /// No damping factor decreased the residual (a stall): no step.
+    LineSearchFailed,
+}
+
+/// What one [`Newton::step`] did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepReport {
+    /// How it ended.
+    pub outcome: StepOutcome,
+    /// The residual 2-norm at the iterate it started from.
+    pub residual_before: f64,
+    /// The residual 2-norm at the iterate it left (`residual_before` unless accepted).
+    pub residual_after: f64,
+    /// The 2-norm of the full Newton step `dx` (0 when the Jacobian was singular).
+    pub full_step_norm: f64,
+    /// The damping factor `l` of the step taken (0 when none was).
+    pub damping: f64,
+    /// The 2-norm of the step taken, `l |dx|` (0 when none was).
+    pub step_norm: f64,
+}
+
 /// Newton's method with its buffers and linear solver, reusable across solves with the same
 /// pattern (continuation, sweeps).
 pub struct Newton {
@@ -177,8 +205,14 @@ impl Newton {
 
     /// Solves `R(x) = 0` from the guess in `x`, leaving the last iterate in `x`.
     ///
+    /// A loop over [`Newton::step`]: the residual at the guess, then steps until the residual
+    /// norm is at most `tolerance`, a full step is at most `step_tolerance (1 + |x|)`, a step
+    /// fails or `max_iterations` is reached.
+    ///
     /// A non-finite residual at the starting point is an error; elsewhere it makes the line
-    /// search shorten the step. Not converging is not an error: see the report.
+    /// search shorten the step. Not converging is not an error: see the report. A
+    /// [`HbError::Numerical`] failure of the system is returned with the Newton iteration it
+    /// happened in (see [`HbError::in_newton_iteration`]).
     pub fn solve(
         &mut self,
         system: &mut dyn NewtonSystem,
@@ -191,77 +225,180 @@ impl Newton {
                 x.len()
             )));
         }
-        let opts = self.options.clone();
-        system.residual(x, &mut self.r)?;
-        let mut rnorm = norm(&self.r);
+        let mut r = std::mem::take(&mut self.r);
+        let report = self.iterate(system, x, &mut r);
+        self.r = r;
+        report
+    }
+
+    /// The iteration of [`Newton::solve`], with the residual in `r`.
+    fn iterate(
+        &mut self,
+        system: &mut dyn NewtonSystem,
+        x: &mut [f64],
+        r: &mut [f64],
+    ) -> Result<NewtonReport, HbError> {
+        let (tolerance, step_tolerance) = (self.options.tolerance, self.options.step_tolerance);
+        system
+            .residual(x, r)
+            .map_err(|e| e.in_newton_iteration(0))?;
         let mut report = NewtonReport {
             converged: false,
             iterations: 0,
-            residual_norm: rnorm,
+            residual_norm: norm(r),
             step_norm: 0.0,
             reason: StopReason::MaxIterations,
             linear_solver: self.solver.kind(),
         };
-        if rnorm <= opts.tolerance {
+        if report.residual_norm <= tolerance {
             report.converged = true;
             report.reason = StopReason::ResidualTolerance;
             return Ok(report);
         }
-        while report.iterations < opts.max_iterations {
+        while report.iterations < self.options.max_iterations {
             report.iterations += 1;
-            system.jacobian(x, &mut self.values)?;
-            self.dx.copy_from_slice(&self.r);
-            let solved = self
-                .solver
-                .factor(&self.values)
-                .and_then(|_| self.solver.solve_in_place(&mut self.dx));
-            if solved.is_err() {
-                report.reason = StopReason::SingularJacobian;
-                return Ok(report);
-            }
-            // dx = -J^-1 R
-            self.dx.iter_mut().for_each(|d| *d = -*d);
-            let dnorm = norm(&self.dx);
             let xnorm = norm(x);
-            let mut lambda = 1.0;
-            let accepted = loop {
-                for ((t, xi), d) in self.trial.iter_mut().zip(x.iter()).zip(&self.dx) {
-                    *t = xi + lambda * d;
+            let step = self
+                .step(system, x, r)
+                .map_err(|e| e.in_newton_iteration(report.iterations))?;
+            match step.outcome {
+                StepOutcome::Accepted => {}
+                StepOutcome::SingularJacobian => {
+                    report.reason = StopReason::SingularJacobian;
+                    return Ok(report);
                 }
-                let ok = system.residual(&self.trial, &mut self.r_trial).is_ok();
-                let tnorm = if ok {
-                    norm(&self.r_trial)
-                } else {
-                    f64::INFINITY
-                };
-                if tnorm.is_finite() && tnorm <= (1.0 - 1e-4 * lambda) * rnorm {
-                    break Some(tnorm);
+                StepOutcome::LineSearchFailed => {
+                    report.reason = StopReason::LineSearchFailed;
+                    return Ok(report);
                 }
-                if lambda * 0.5 < opts.min_damping {
-                    break if tnorm < rnorm { Some(tnorm) } else { None };
-                }
-                lambda *= 0.5;
-            };
-            let Some(tnorm) = accepted else {
-                report.reason = StopReason::LineSearchFailed;
-                return Ok(report);
-            };
-            x.copy_from_slice(&self.trial);
-            std::mem::swap(&mut self.r, &mut self.r_trial);
-            rnorm = tnorm;
-            report.residual_norm = rnorm;
-            report.step_norm = lambda * dnorm;
-            if rnorm <= opts.tolerance {
+            }
+            report.residual_norm = step.residual_after;
+            report.step_norm = step.step_norm;
+            if step.residual_after <= tolerance {
                 report.converged = true;
                 report.reason = StopReason::ResidualTolerance;
                 return Ok(report);
             }
-            if lambda == 1.0 && dnorm <= opts.step_tolerance * (1.0 + xnorm) {
+            if step.damping == 1.0 && step.full_step_norm <= step_tolerance * (1.0 + xnorm) {
                 report.converged = true;
                 report.reason = StopReason::StepTolerance;
                 return Ok(report);
             }
         }
+        Ok(report)
+    }
+
+    /// One damped Newton iteration from `x`, whose residual `R(x)` the caller passes in `r`
+    /// (from [`NewtonSystem::residual`], or left there by the previous step): the Jacobian
+    /// values at `x`, their factorisation, the solve for the full step `dx = -J^-1 R` and the
+    /// line search, which evaluates the residual at `x + l dx` for `l = 1, 1/2, ...` down to
+    /// `min_damping` and accepts the first that decreases its norm sufficiently (see the
+    /// module docs).
+    ///
+    /// On [`StepOutcome::Accepted`], `x` holds the new iterate and `r` its residual; on any
+    /// other outcome both are unchanged. A singular Jacobian or a failed line search is an
+    /// outcome, not an error; an error of the system's Jacobian is returned as it is.
+    /// [`Newton::solve`] is a loop over this; a caller may drive the iteration itself
+    /// (benches time one step; a continuation may look at each iterate).
+    ///
+    /// ```
+    /// use hb_core::solver::newton::{Newton, NewtonOptions, NewtonSystem, StepOutcome};
+    /// use hb_core::solver::pattern::SparsityPattern;
+    /// use hb_core::HbError;
+    ///
+    /// /// `x^2 - 2 = 0`.
+    /// struct Sqrt2(SparsityPattern);
+    /// impl NewtonSystem for Sqrt2 {
+    ///     fn len(&self) -> usize { 1 }
+    ///     fn pattern(&self) -> &SparsityPattern { &self.0 }
+    ///     fn residual(&mut self, x: &[f64], r: &mut [f64]) -> Result<(), HbError> {
+    ///         r[0] = x[0] * x[0] - 2.0;
+    ///         Ok(())
+    ///     }
+    ///     fn jacobian(&mut self, x: &[f64], v: &mut [f64]) -> Result<(), HbError> {
+    ///         v[0] = 2.0 * x[0];
+    ///         Ok(())
+    ///     }
+    /// }
+    ///
+    /// let mut system = Sqrt2(SparsityPattern::from_positions(1, vec![(0, 0)]));
+    /// let mut newton = Newton::new(system.pattern(), NewtonOptions::default())?;
+    /// let (mut x, mut r) = ([1.0], [0.0]);
+    /// system.residual(&x, &mut r)?;
+    /// let step = newton.step(&mut system, &mut x, &mut r)?;
+    /// assert_eq!(step.outcome, StepOutcome::Accepted);
+    /// assert_eq!((step.residual_before, step.damping), (1.0, 1.0));
+    /// assert_eq!(x[0], 1.5); // 1 - (1 - 2) / 2
+    /// assert_eq!(step.residual_after, 0.25);
+    /// # Ok::<(), HbError>(())
+    /// ```
+    pub fn step(
+        &mut self,
+        system: &mut dyn NewtonSystem,
+        x: &mut [f64],
+        r: &mut [f64],
+    ) -> Result<StepReport, HbError> {
+        let n = system.len();
+        if x.len() != n || r.len() != n || self.dx.len() != n {
+            return Err(HbError::InvalidInput(format!(
+                "a Newton step of a system of {n} unknowns from {} entries and a residual of {} \
+                 (Newton was set up for {})",
+                x.len(),
+                r.len(),
+                self.dx.len()
+            )));
+        }
+        let rnorm = norm(r);
+        let mut report = StepReport {
+            outcome: StepOutcome::SingularJacobian,
+            residual_before: rnorm,
+            residual_after: rnorm,
+            full_step_norm: 0.0,
+            damping: 0.0,
+            step_norm: 0.0,
+        };
+        system.jacobian(x, &mut self.values)?;
+        self.dx.copy_from_slice(r);
+        let solved = self
+            .solver
+            .factor(&self.values)
+            .and_then(|_| self.solver.solve_in_place(&mut self.dx));
+        if solved.is_err() {
+            return Ok(report);
+        }
+        // dx = -J^-1 R
+        self.dx.iter_mut().for_each(|d| *d = -*d);
+        let dnorm = norm(&self.dx);
+        report.full_step_norm = dnorm;
+        let mut lambda = 1.0;
+        let accepted = loop {
+            for ((t, xi), d) in self.trial.iter_mut().zip(x.iter()).zip(&self.dx) {
+                *t = xi + lambda * d;
+            }
+            let ok = system.residual(&self.trial, &mut self.r_trial).is_ok();
+            let tnorm = if ok {
+                norm(&self.r_trial)
+            } else {
+                f64::INFINITY
+            };
+            if tnorm.is_finite() && tnorm <= (1.0 - 1e-4 * lambda) * rnorm {
+                break Some(tnorm);
+            }
+            if lambda * 0.5 < self.options.min_damping {
+                break if tnorm < rnorm { Some(tnorm) } else { None };
+            }
+            lambda *= 0.5;
+        };
+        let Some(tnorm) = accepted else {
+            report.outcome = StepOutcome::LineSearchFailed;
+            return Ok(report);
+        };
+        x.copy_from_slice(&self.trial);
+        r.copy_from_slice(&self.r_trial);
+        report.outcome = StepOutcome::Accepted;
+        report.residual_after = tnorm;
+        report.damping = lambda;
+        report.step_norm = lambda * dnorm;
         Ok(report)
     }
 }
@@ -331,6 +468,98 @@ mod tests {
             ..NewtonOptions::default()
         };
         assert!(Newton::new(&pattern, opts).is_err());
+    }
+
+    #[test]
+    fn steps_driven_by_hand_reach_the_iterates_of_solve_bit_for_bit() {
+        let pattern = SparsityPattern::from_positions(2, vec![(0, 0), (1, 0), (1, 1)]);
+        let mut sys = Sqrt2 { pattern };
+        let opts = NewtonOptions {
+            tolerance: 1e-14,
+            ..NewtonOptions::default()
+        };
+        let mut newton = Newton::new(sys.pattern(), opts.clone()).unwrap();
+        let mut solved = [1.0, 0.0];
+        let rep = newton.solve(&mut sys, &mut solved).unwrap();
+        assert!(rep.converged);
+
+        let mut newton = Newton::new(sys.pattern(), opts).unwrap();
+        let (mut x, mut r) = ([1.0, 0.0], [0.0; 2]);
+        sys.residual(&x, &mut r).unwrap();
+        let mut last = None;
+        for _ in 0..rep.iterations {
+            let before = norm(&r);
+            let step = newton.step(&mut sys, &mut x, &mut r).unwrap();
+            assert_eq!(step.outcome, StepOutcome::Accepted);
+            assert_eq!(step.residual_before, before);
+            assert_eq!(step.residual_after, norm(&r));
+            assert_eq!(step.step_norm, step.damping * step.full_step_norm);
+            last = Some(step);
+        }
+        assert_eq!(x.map(f64::to_bits), solved.map(f64::to_bits));
+        let last = last.unwrap();
+        assert_eq!(last.residual_after, rep.residual_norm);
+        assert_eq!(last.step_norm, rep.step_norm);
+    }
+
+    #[test]
+    fn a_step_at_a_singular_jacobian_leaves_the_iterate() {
+        let pattern = SparsityPattern::from_positions(2, vec![(0, 0), (1, 0), (1, 1)]);
+        let mut sys = Sqrt2 { pattern };
+        let mut newton = Newton::new(sys.pattern(), NewtonOptions::default()).unwrap();
+        let (mut x, mut r) = ([0.0, 0.0], [0.0; 2]);
+        sys.residual(&x, &mut r).unwrap();
+        let step = newton.step(&mut sys, &mut x, &mut r).unwrap();
+        assert_eq!(step.outcome, StepOutcome::SingularJacobian);
+        assert_eq!((x, r), ([0.0, 0.0], [-2.0, 0.0]));
+        assert_eq!(step.residual_after, step.residual_before);
+        let mut short = [0.0];
+        assert!(matches!(
+            newton.step(&mut sys, &mut short, &mut r),
+            Err(HbError::InvalidInput(_))
+        ));
+    }
+
+    /// `x^2 - 2 = 0` whose residual fails as a numerical failure below `x = 1.2`.
+    struct Fragile(SparsityPattern);
+
+    impl NewtonSystem for Fragile {
+        fn len(&self) -> usize {
+            1
+        }
+        fn pattern(&self) -> &SparsityPattern {
+            &self.0
+        }
+        fn residual(&mut self, x: &[f64], r: &mut [f64]) -> Result<(), HbError> {
+            r[0] = x[0] * x[0] - 2.0;
+            Ok(())
+        }
+        fn jacobian(&mut self, x: &[f64], v: &mut [f64]) -> Result<(), HbError> {
+            if x[0] < 1.45 {
+                return Err(HbError::numerical(
+                    crate::error::Stage::new("the fragile system"),
+                    format!("x = {} is below 1.45", x[0]),
+                ));
+            }
+            v[0] = 2.0 * x[0];
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_numerical_failure_of_the_system_names_the_newton_iteration() {
+        let mut sys = Fragile(SparsityPattern::from_positions(1, vec![(0, 0)]));
+        let mut newton = Newton::new(sys.pattern(), NewtonOptions::default()).unwrap();
+        // From 2: 1.5, then 1.41666..., where the Jacobian fails (iteration 3).
+        let mut x = [2.0];
+        let e = newton.solve(&mut sys, &mut x).unwrap_err();
+        let HbError::Numerical { stage, .. } = &e else {
+            panic!("{e:?}");
+        };
+        assert_eq!(stage.newton_iteration, Some(3));
+        assert!(e
+            .to_string()
+            .starts_with("Newton on the fragile system, iteration 3: x = 1.41"));
     }
 
     #[test]

@@ -18,7 +18,7 @@ use faer::Mat;
 use num_complex::Complex64;
 use ode_solvers::{DVector, Dop853, OutputType, System};
 
-use crate::error::HbError;
+use crate::error::{HbError, Stage};
 use crate::model::dynamics::{Dynamics, FrequencyKind, JacobianEntry};
 use crate::time::simulate::SimulationOptions;
 
@@ -187,9 +187,10 @@ fn dense_jacobian(
 fn sorted_eigenvalues(n: usize, matrix: &[f64]) -> Result<Vec<Complex64>, HbError> {
     let a = Mat::<f64>::from_fn(n, n, |i, j| matrix[i * n + j]);
     let mut eig = a.eigenvalues().map_err(|e| {
-        HbError::Integration(format!(
-            "the eigenvalues of the monodromy matrix could not be computed: {e:?}"
-        ))
+        HbError::integration(
+            Stage::new(MONODROMY),
+            format!("the eigenvalues of the monodromy matrix could not be computed: {e:?}"),
+        )
     })?;
     eig.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
     Ok(eig)
@@ -267,18 +268,23 @@ pub fn monodromy(
         OutputType::Sparse,
     );
     stepper.integrate().map_err(|e| {
-        HbError::Integration(format!("monodromy over [{t0}, {}]: {e}", t0 + period))
+        HbError::integration(
+            Stage::new(MONODROMY),
+            format!("monodromy over [{t0}, {}]: {e}", t0 + period),
+        )
     })?;
-    let last = stepper
-        .y_out()
-        .last()
-        .ok_or_else(|| HbError::Integration("the integrator returned no output".to_string()))?;
+    let last = stepper.y_out().last().ok_or_else(|| {
+        HbError::integration(Stage::new(MONODROMY), "the integrator returned no output")
+    })?;
     let last = last.as_slice();
     if last.iter().any(|v| !v.is_finite()) {
-        return Err(HbError::Integration(format!(
-            "the state or its variational matrix became non-finite before t = {}",
-            t0 + period
-        )));
+        return Err(HbError::integration(
+            Stage::new(MONODROMY),
+            format!(
+                "the state or its variational matrix became non-finite before t = {}",
+                t0 + period
+            ),
+        ));
     }
     let end_state = last[..n].to_vec();
     let matrix = last[n..m].to_vec();
@@ -316,11 +322,23 @@ fn dense_solve(size: usize, a: &[f64], b: &[f64], iteration: usize) -> Result<Ve
     Ok(x)
 }
 
-fn not_converged(max_iterations: usize, residual: f64, tolerance: f64) -> HbError {
-    HbError::InvalidInput(format!(
-        "shooting did not converge in {max_iterations} Newton steps (residual {residual:e} > \
-         tolerance {tolerance:e}); the guess is too far from a periodic orbit"
-    ))
+/// The stage of the monodromy matrix's integration and eigenvalues.
+const MONODROMY: &str = "the monodromy matrix";
+/// The stage of [`shoot_forced`]'s Newton iteration.
+const FORCED: &str = "the shooting equations";
+/// The stage of [`shoot_autonomous`]'s Newton iteration.
+const AUTONOMOUS: &str = "the autonomous shooting equations";
+
+/// Shooting at `stage` that ran out of Newton steps: a numerical failure, the inputs were
+/// acceptable.
+fn not_converged(stage: &str, max_iterations: usize, residual: f64, tolerance: f64) -> HbError {
+    HbError::no_convergence(
+        Stage::newton(stage, max_iterations),
+        format!(
+            "shooting did not converge in {max_iterations} Newton steps (residual {residual:e} > \
+             tolerance {tolerance:e}); the guess is too far from a periodic orbit"
+        ),
+    )
 }
 
 /// Finds the periodic orbit of period `period` of a forced system by shooting from `t = 0`:
@@ -331,8 +349,9 @@ fn not_converged(max_iterations: usize, residual: f64, tolerance: f64) -> HbErro
 /// steps are taken (no damping): the guess should be near the orbit, e.g. the end of a
 /// transient simulation.
 ///
-/// Errors: [`HbError::InvalidInput`] for wrong inputs, an autonomous system (use
-/// [`shoot_autonomous`]) or no convergence within `options.max_iterations` steps;
+/// Errors: [`HbError::InvalidInput`] for wrong inputs or an autonomous system (use
+/// [`shoot_autonomous`]); [`HbError::NoConvergence`] without convergence within
+/// `options.max_iterations` steps;
 /// [`HbError::SingularJacobian`] when `M - I` is singular (a multiplier equal to 1);
 /// [`HbError::Integration`] when an integration fails.
 pub fn shoot_forced(
@@ -367,6 +386,7 @@ pub fn shoot_forced(
         }
         if iterations >= options.max_iterations {
             return Err(not_converged(
+                FORCED,
                 options.max_iterations,
                 residual,
                 options.tolerance,
@@ -399,9 +419,10 @@ pub fn shoot_forced(
 /// taken (no damping): the guess should be near the orbit; for a family of orbits, continue
 /// in small parameter steps (a secant predictor helps).
 ///
-/// Errors: [`HbError::InvalidInput`] for wrong inputs, a forced system (use [`shoot_forced`]),
-/// `phase_state >= dim`, a period that becomes non-positive, or no convergence within
-/// `options.max_iterations` steps; [`HbError::SingularJacobian`] when the bordered Jacobian is
+/// Errors: [`HbError::InvalidInput`] for wrong inputs, a forced system (use [`shoot_forced`])
+/// or `phase_state >= dim`; [`HbError::Numerical`] when the period becomes non-positive;
+/// [`HbError::NoConvergence`] without convergence within `options.max_iterations` steps;
+/// [`HbError::SingularJacobian`] when the bordered Jacobian is
 /// singular (e.g. when `f_s` does not vary transversally to the orbit);
 /// [`HbError::Integration`] when an integration fails.
 pub fn shoot_autonomous(
@@ -445,8 +466,9 @@ pub fn shoot_autonomous(
         residual_vec.push(f_start[phase_state]);
         let residual = max_norm(&residual_vec);
         if !residual.is_finite() {
-            return Err(HbError::Integration(
-                "the shooting residual is not finite".to_string(),
+            return Err(HbError::integration(
+                Stage::newton(AUTONOMOUS, iterations),
+                "the shooting residual is not finite",
             ));
         }
         if residual <= options.tolerance {
@@ -460,6 +482,7 @@ pub fn shoot_autonomous(
         }
         if iterations >= options.max_iterations {
             return Err(not_converged(
+                AUTONOMOUS,
                 options.max_iterations,
                 residual,
                 options.tolerance,
@@ -480,11 +503,14 @@ pub fn shoot_autonomous(
         x.iter_mut().zip(&step[..n]).for_each(|(x, d)| *x += d);
         period += step[n];
         if !(period.is_finite() && period > 0.0) {
-            return Err(HbError::InvalidInput(format!(
-                "the period became {period} at Newton step {}; the guess is too far from a \
-                 periodic orbit",
-                iterations + 1
-            )));
+            return Err(HbError::numerical(
+                Stage::newton(AUTONOMOUS, iterations + 1),
+                format!(
+                    "the period became {period} at Newton step {}; the guess is too far from a \
+                     periodic orbit",
+                    iterations + 1
+                ),
+            ));
         }
         iterations += 1;
     }
@@ -806,6 +832,21 @@ mod tests {
     }
 
     #[test]
+    fn running_out_of_newton_steps_is_no_convergence_not_bad_input() {
+        let opts = ShootingOptions {
+            max_iterations: 1,
+            ..ShootingOptions::default()
+        };
+        let e = shoot_autonomous(&VanDerPol, &[1.0], &[2.0, 0.0], 6.6, 0, &opts).unwrap_err();
+        let HbError::NoConvergence { stage, message } = &e else {
+            panic!("expected no convergence, got {e:?}");
+        };
+        assert_eq!(stage, &Stage::newton(AUTONOMOUS, 1));
+        assert!(message.starts_with("shooting did not converge in 1 Newton steps"));
+        assert!(!e.is_input());
+    }
+
+    #[test]
     fn bad_inputs_are_errors() {
         let opts = SimulationOptions::default();
         let p = [0.1, 1.0];
@@ -840,7 +881,7 @@ mod tests {
         };
         assert!(matches!(
             monodromy(&LinearOscillator, &p, &[0.0, 0.0], 0.0, 100.0, &few_steps),
-            Err(HbError::Integration(_))
+            Err(HbError::Integration { .. })
         ));
     }
 }

@@ -10,7 +10,7 @@
 
 use ode_solvers::{DVector, Dop853, OutputType, System};
 
-use crate::error::HbError;
+use crate::error::{HbError, Stage};
 use crate::model::dynamics::Dynamics;
 
 /// Options of the integrator. Every default is documented on its field.
@@ -85,6 +85,9 @@ impl System<f64, DVector<f64>> for Rhs<'_> {
         }
     }
 }
+
+/// The stage of a failed [`simulate`].
+const SIMULATION: &str = "the time integration";
 
 /// Integrates `system` at parameters `p` from the states `x0` and auxiliary values `z0` at
 /// time `t0` to `t_end`, returning samples at `t0 + k dt` up to `t_end`.
@@ -163,7 +166,7 @@ pub fn simulate(
     );
     stepper
         .integrate()
-        .map_err(|e| HbError::Integration(e.to_string()))?;
+        .map_err(|e| HbError::integration(Stage::new(SIMULATION), e.to_string()))?;
     // The dense output advances its grid by repeated addition of `dt`; the grid is relabelled
     // `t0 + k dt` (the drift is a few ulps) and cut after the sample at `t_end`.
     let wanted = ((t_end - t0) / dt + 1e-9).floor() as usize + 1;
@@ -178,10 +181,10 @@ pub fn simulate(
         .enumerate()
         .find(|(_, v)| v.iter().any(|x| !x.is_finite()))
     {
-        return Err(HbError::Integration(format!(
-            "the solution became non-finite at t = {}",
-            times[s]
-        )));
+        return Err(HbError::integration(
+            Stage::new(SIMULATION),
+            format!("the solution became non-finite at t = {}", times[s]),
+        ));
     }
     Ok(Trajectory {
         times,

@@ -11,7 +11,7 @@
 //! amplitude), the error of every output the simulation also measures (e.g. `v_net`, eq. 19),
 //! and the largest pointwise difference between the HB orbit and the simulated last period.
 
-use crate::error::HbError;
+use crate::error::{HbError, Stage};
 use crate::model::dynamics::{Dynamics, FrequencyKind};
 use crate::spectral::orbit::Orbit;
 use crate::time::measure::{last_period, PeriodMeasures};
@@ -170,7 +170,10 @@ pub fn run_simulation(
             let z0 = vec![0.0; n_aux];
             let rough = simulate(system, p, &x0, &z0, 0.0, span, dt_fine, &setup.integrator)?;
             let period = crate::time::warmstart::estimate_period(&rough).ok_or_else(|| {
-                HbError::Integration("no periodic motion found in the span: lengthen it".into())
+                HbError::integration(
+                    Stage::new("the validation's period estimate"),
+                    "no periodic motion found in the span: lengthen it",
+                )
             })?;
             // Measure one more period from the end, sampled uniformly.
             let last = rough.last().map(|v| v.to_vec()).unwrap_or_default();

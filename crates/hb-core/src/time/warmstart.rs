@@ -6,7 +6,7 @@
 
 use std::f64::consts::PI;
 
-use crate::error::HbError;
+use crate::error::{HbError, Stage};
 use crate::model::dynamics::Dynamics;
 use crate::spectral::basis::SpectralBasis;
 use crate::spectral::collocation::Collocation;
@@ -14,6 +14,9 @@ use crate::time::simulate::{simulate, SimulationOptions, Trajectory};
 
 /// The step budget of each time integration of [`guess_from_simulation`].
 pub const WARM_START_MAX_STEPS: u32 = 5_000_000;
+
+/// The stage of a failed warm start.
+const WARM_START: &str = "the warm start by time integration";
 
 /// Upward crossings of component 0 through `level` in `samples`, as interpolated times.
 fn crossings(times: &[f64], values: &[Vec<f64>], level: f64) -> Vec<f64> {
@@ -84,7 +87,7 @@ pub fn guess_from_simulation(
             // One more period from the final state, sampled on the basis' grid.
             let last = traj
                 .last()
-                .ok_or_else(|| HbError::Integration("empty trajectory".into()))?;
+                .ok_or_else(|| HbError::integration(Stage::new(WARM_START), "empty trajectory"))?;
             let ns = basis.samples();
             let one = simulate(
                 system,
@@ -97,8 +100,9 @@ pub fn guess_from_simulation(
                 &opts,
             )?;
             if one.values.len() < ns {
-                return Err(HbError::Integration(
-                    "too few samples over one period".into(),
+                return Err(HbError::integration(
+                    Stage::new(WARM_START),
+                    "too few samples over one period",
                 ));
             }
             let mut col = Collocation::new(ns);
@@ -114,8 +118,8 @@ pub fn guess_from_simulation(
         }
         span *= 2.0;
     }
-    Err(HbError::Integration(
-        "the time integration did not settle on a periodic motion: give [frequency] guess"
-            .to_string(),
+    Err(HbError::integration(
+        Stage::new(WARM_START),
+        "the time integration did not settle on a periodic motion: give [frequency] guess",
     ))
 }
