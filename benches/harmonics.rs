@@ -7,8 +7,8 @@
 //! - `residual`: one [`Balance::residual`] (samples, `f` at every sample, projection).
 //! - `jacobian`: one [`Balance::jacobian`] (samples, `df/dx` at every sample, block assembly).
 //! - `newton_iteration`: Jacobian values + numeric LU refactorisation + solve + residual at the
-//!   new point, with [`hb::solver::linear::LinearSolver`] directly (`LinearSolverKind::Auto`: dense
-//!   LU here up to about 400 unknowns or dense enough patterns). For Van der Pol this is the
+//!   new point, one [`hb::Newton::step`] from the converged solution (`LinearSolverKind::Auto`:
+//!   dense LU here up to about 400 unknowns or dense enough patterns). For Van der Pol this is the
 //!   bordered system in `(X, omega)` with the phase condition
 //!   ([`hb::problem::autonomous::AutonomousBalance`]), the system its solve iterates on, since the HB
 //!   Jacobian at fixed `omega` of an autonomous system is singular.
@@ -122,14 +122,7 @@ fn bench_system(c: &mut Criterion, system: &dyn Dynamics) {
                 });
             }
         } else {
-            let mut it = NewtonIteration::new(
-                system,
-                basis.clone(),
-                omega,
-                p.clone(),
-                x.clone(),
-                LinearSolverKind::Auto,
-            );
+            let mut it = NewtonIteration::forced(&prob, x.clone(), LinearSolverKind::Auto);
             group.bench_with_input(BenchmarkId::new("newton_iteration", h), &h, |b, _| {
                 b.iter(|| it.step())
             });

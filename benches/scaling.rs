@@ -28,7 +28,7 @@ use std::time::Duration;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use hb::solver::linear::LinearSolver;
 use hb::systems::DuffingChain;
-use hb::{Balance, HbProblem, LinearSolverKind, NewtonOptions};
+use hb::{Balance, HbProblem, LinearSolverKind, NewtonOptions, NewtonSystem};
 
 use common::{defaults, status_kb, NewtonIteration};
 
@@ -55,17 +55,10 @@ fn scaling(c: &mut Criterion) {
         let basis = problem.basis().clone();
 
         let rss0 = status_kb("VmRSS").unwrap_or(0);
-        let mut it = NewtonIteration::new(
-            &chain,
-            basis.clone(),
-            omega,
-            p.clone(),
-            x.clone(),
-            LinearSolverKind::Sparse,
-        );
+        let mut it = NewtonIteration::forced(&problem, x.clone(), LinearSolverKind::Sparse);
         it.step();
         let rss1 = status_kb("VmRSS").unwrap_or(0);
-        let nnz = it.balance.pattern().nnz();
+        let nnz = it.system.pattern().nnz();
         eprintln!(
             "scaling N = {n}: {} unknowns, pattern nnz {nnz} ({:.1} per row), values {:.2} MB, \
              sparse set-up + factor RSS growth {:.1} MB, VmHWM {:.1} MB; full sparse solve from \
@@ -112,14 +105,7 @@ fn scaling(c: &mut Criterion) {
 
         if n <= 100 {
             let rss0 = status_kb("VmRSS").unwrap_or(0);
-            let mut dense = NewtonIteration::new(
-                &chain,
-                basis.clone(),
-                omega,
-                p.clone(),
-                x.clone(),
-                LinearSolverKind::Dense,
-            );
+            let mut dense = NewtonIteration::forced(&problem, x.clone(), LinearSolverKind::Dense);
             dense.step();
             let rss1 = status_kb("VmRSS").unwrap_or(0);
             eprintln!(

@@ -6,8 +6,9 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use criterion::Criterion;
-use hb::solver::linear::LinearSolver;
-use hb::{Balance, Dynamics, LinearSolverKind, NewtonSystem, SpectralBasis};
+use hb::{
+    Dynamics, ForcedBalance, HbProblem, LinearSolverKind, Newton, NewtonOptions, NewtonSystem,
+};
 use num_complex::Complex64;
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 
@@ -26,120 +27,63 @@ pub fn defaults(system: &dyn Dynamics) -> Vec<f64> {
     system.parameters().iter().map(|p| p.default).collect()
 }
 
-/// One Newton iteration of the HB equations `R(X) = 0` at a fixed base frequency, done by hand
-/// with [`Balance`] and [`LinearSolver`] exactly as [`hb::Newton`] does it (Jacobian values,
-/// numeric refactorisation, solve, residual at the full step), from the same iterate every
-/// time so that every call does identical work.
-pub struct NewtonIteration<'a> {
-    /// The AFT evaluator.
-    pub balance: Balance<'a>,
-    /// The factor-and-solve, analysed once.
-    pub solver: LinearSolver,
-    omega: f64,
-    p: Vec<f64>,
-    x: Vec<f64>,
-    r: Vec<f64>,
-    dx: Vec<f64>,
-    trial: Vec<f64>,
-    values: Vec<f64>,
-}
+/// One Newton iteration of the forced HB equations `R(X) = 0` ([`ForcedBalance`], the system
+/// [`HbProblem::solve`] iterates on), from a fixed iterate.
+pub type NewtonIteration<'a> = SystemIteration<ForcedBalance<'a>>;
 
 impl<'a> NewtonIteration<'a> {
-    /// Set-up (FFT plans, Jacobian layout, symbolic analysis) at the iterate `x`.
-    pub fn new(
-        system: &'a dyn Dynamics,
-        basis: SpectralBasis,
-        omega: f64,
-        p: Vec<f64>,
-        x: Vec<f64>,
-        kind: LinearSolverKind,
-    ) -> Self {
-        let balance = Balance::new(system, basis).expect("balance");
-        let solver = LinearSolver::new(balance.pattern(), kind).expect("analysis");
-        let m = balance.len();
-        let nnz = balance.pattern().nnz();
-        let mut it = Self {
-            balance,
-            solver,
-            omega,
-            p,
-            x,
-            r: vec![0.0; m],
-            dx: vec![0.0; m],
-            trial: vec![0.0; m],
-            values: vec![0.0; nnz],
-        };
-        it.balance
-            .residual(&it.x, it.omega, &it.p, &mut it.r)
-            .expect("residual");
-        it
-    }
-
-    /// The Jacobian values, factor, solve for the step and the residual at `x + dx`.
-    pub fn step(&mut self) -> f64 {
-        self.balance
-            .jacobian(&self.x, self.omega, &self.p, &mut self.values)
-            .expect("jacobian");
-        self.solver.factor(&self.values).expect("factor");
-        self.dx.copy_from_slice(&self.r);
-        self.solver.solve_in_place(&mut self.dx).expect("solve");
-        for ((t, x), d) in self.trial.iter_mut().zip(&self.x).zip(&self.dx) {
-            *t = x - d;
-        }
-        self.balance
-            .residual(&self.trial, self.omega, &self.p, &mut self.dx)
-            .expect("residual");
-        self.dx[0]
+    /// Set-up (FFT plans, Jacobian layout, symbolic analysis) of `problem`'s forced HB
+    /// equations at the iterate `x`, with the linear solver `kind`.
+    pub fn forced(problem: &HbProblem<'a>, x: Vec<f64>, kind: LinearSolverKind) -> Self {
+        SystemIteration::new(ForcedBalance::new(problem).expect("balance"), x, kind)
     }
 }
 
-/// One Newton iteration of any [`NewtonSystem`] (e.g. the bordered autonomous system), from
-/// a fixed iterate.
+/// One Newton iteration of any [`NewtonSystem`] (e.g. the bordered autonomous system) from a
+/// fixed iterate, by [`Newton::step`]: Jacobian values, numeric LU refactorisation, solve and
+/// the residual at the full step. Every call starts again from the same iterate and its
+/// residual (two copies), so that every call does identical work; full steps only
+/// (`min_damping = 1`), since at a converged iterate the line search would halve the step a
+/// dozen times.
 pub struct SystemIteration<S: NewtonSystem> {
     /// The system.
     pub system: S,
-    solver: LinearSolver,
+    newton: Newton,
+    x0: Vec<f64>,
+    r0: Vec<f64>,
     x: Vec<f64>,
     r: Vec<f64>,
-    dx: Vec<f64>,
-    trial: Vec<f64>,
-    values: Vec<f64>,
 }
 
 impl<S: NewtonSystem> SystemIteration<S> {
-    /// Set-up at the iterate `x`.
+    /// Set-up (symbolic analysis, the residual) at the iterate `x`.
     pub fn new(mut system: S, x: Vec<f64>, kind: LinearSolverKind) -> Self {
-        let solver = LinearSolver::new(system.pattern(), kind).expect("analysis");
-        let m = system.len();
-        let nnz = system.pattern().nnz();
-        let mut r = vec![0.0; m];
-        system.residual(&x, &mut r).expect("residual");
+        let options = NewtonOptions {
+            linear_solver: kind,
+            min_damping: 1.0,
+            ..NewtonOptions::default()
+        };
+        let newton = Newton::new(system.pattern(), options).expect("analysis");
+        let mut r0 = vec![0.0; system.len()];
+        system.residual(&x, &mut r0).expect("residual");
         Self {
             system,
-            solver,
-            x,
-            r,
-            dx: vec![0.0; m],
-            trial: vec![0.0; m],
-            values: vec![0.0; nnz],
+            newton,
+            r: r0.clone(),
+            x: x.clone(),
+            x0: x,
+            r0,
         }
     }
 
-    /// The Jacobian values, factor, solve for the step and the residual at `x + dx`.
+    /// One [`Newton::step`] from the fixed iterate; returns the residual norm it reached.
     pub fn step(&mut self) -> f64 {
-        self.system
-            .jacobian(&self.x, &mut self.values)
-            .expect("jacobian");
-        self.solver.factor(&self.values).expect("factor");
-        self.dx.copy_from_slice(&self.r);
-        self.solver.solve_in_place(&mut self.dx).expect("solve");
-        for ((t, x), d) in self.trial.iter_mut().zip(&self.x).zip(&self.dx) {
-            *t = x - d;
-        }
-        self.system
-            .residual(&self.trial, &mut self.dx)
-            .expect("residual");
-        self.dx[0]
+        self.x.copy_from_slice(&self.x0);
+        self.r.copy_from_slice(&self.r0);
+        self.newton
+            .step(&mut self.system, &mut self.x, &mut self.r)
+            .expect("step")
+            .residual_after
     }
 }
 
