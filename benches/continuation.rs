@@ -27,7 +27,8 @@ fn frc(c: &mut Criterion) {
         ("duffing_frc/stability", true),
         ("duffing_frc/no_stability", false),
     ] {
-        let mut options = ContinuationOptions::new("Omega", 0.5, 2.5);
+        let mut options =
+            ContinuationOptions::new(problem.parameter_index("Omega").expect("Omega"), 0.5, 2.5);
         options.stability = stability;
         let branch = continuation(&problem, &options, None, &mut |_, _| true).expect("branch");
         eprintln!(

@@ -77,7 +77,7 @@ fn main() -> Result<(), HbError> {
 
     let branch = continuation(
         &problem,
-        &ContinuationOptions::new("mu", 1.0, 4.0),
+        &ContinuationOptions::new(problem.parameter_index("mu")?, 1.0, 4.0),
         None,
         &mut |_, _| true,
     )?;
@@ -85,7 +85,7 @@ fn main() -> Result<(), HbError> {
         println!(
             "mu = {:.4}  period = {:.6}  stable = {}",
             p.parameter,
-            2.0 * std::f64::consts::PI / p.omega,
+            p.orbit.period(),
             p.stability.as_ref().is_some_and(|s| s.stable)
         );
     }

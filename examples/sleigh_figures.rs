@@ -19,7 +19,7 @@ use hb::systems::Sleigh;
 use hb::time::validation::{
     compare, period_outputs, run_simulation, SimulationRun, SimulationSetup,
 };
-use hb::{Dynamics, HbError, HbProblem};
+use hb::{Dynamics, HbError, HbProblem, Output};
 use hb_cli::plot::{self, Figure, LineStyle, Series};
 
 /// Samples per forcing period of every simulation here.
@@ -186,9 +186,12 @@ fn feedforward_table() -> Result<(), HbError> {
     println!("| H | A | u_c | A_u | B_u | A_w | B_w | simulated v_net | e_v | heading theta_c |");
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for h in [2, 12] {
-        let t = HbProblem::new(&Sleigh, h)?
-            .with_parameter("A", -1.0)?
-            .solve_target(&["A"], &[("v_net", 0.2)], None)?;
+        let problem = HbProblem::new(&Sleigh, h)?.with_parameter("A", -1.0)?;
+        let t = problem.solve_target(
+            &[problem.parameter_index("A")?],
+            &[(Output::parse("v_net", &Sleigh)?, 0.2)],
+            None,
+        )?;
         let a = t.free[0].1;
         let o = &t.solution.orbit;
         let (b_u, a_u) = o.harmonic(0, 2).unwrap_or_default();

@@ -70,7 +70,7 @@ fn duffing_response_curve_passes_both_folds() {
         .unwrap();
     let branch = continuation(
         &problem,
-        &ContinuationOptions::new("Omega", 0.5, 2.5),
+        &ContinuationOptions::new(problem.parameter_index("Omega").unwrap(), 0.5, 2.5),
         None,
         &mut |_, _| true,
     )
@@ -88,7 +88,8 @@ fn duffing_response_curve_passes_both_folds() {
     for w in branch.points.windows(2) {
         if (w[0].parameter - omega) * (w[1].parameter - omega) <= 0.0 {
             let amp = |p: &hb::BranchPoint| {
-                (p.coefficients[1].powi(2) + p.coefficients[2].powi(2)).sqrt()
+                let x = p.orbit.coefficients();
+                (x[1].powi(2) + x[2].powi(2)).sqrt()
             };
             crossings.push((
                 amp(&w[0]),
@@ -102,11 +103,7 @@ fn duffing_response_curve_passes_both_folds() {
     assert!(by_amp[0].1 && !by_amp[1].1 && by_amp[2].1, "{by_amp:?}");
     // Fold frequencies against shooting with det(M - I) = 0.
     for fold in folds {
-        let b = hb::Orbit::new(
-            problem.basis().clone(),
-            fold.coefficients.clone(),
-            fold.omega,
-        );
+        let b = &fold.orbit;
         let x0 = [b.eval(0, 0.0, 0), b.eval(1, 0.0, 0)];
         // A fold is where a Floquet multiplier passes +1: Hill's at the located fold.
         let mu = fold.multiplier.expect("stability is on");
@@ -190,7 +187,7 @@ fn two_well_duffing_period_doubles_as_simulation_shows() {
     guess[0] = 1.0; // in the right well
     let opts = ContinuationOptions {
         step: Some(0.005),
-        ..ContinuationOptions::new("F", 0.05, 0.45)
+        ..ContinuationOptions::new(problem.parameter_index("F").unwrap(), 0.05, 0.45)
     };
     let branch = continuation(&problem, &opts, Some(&guess), &mut |_, _| true).unwrap();
     let pd: Vec<_> = branch
@@ -210,7 +207,7 @@ fn two_well_duffing_period_doubles_as_simulation_shows() {
         let sol = two_well(15)
             .with_parameter("F", f)
             .unwrap()
-            .solve(Some(&pd[0].coefficients))
+            .solve(Some(pd[0].orbit.coefficients()))
             .unwrap();
         let x0: Vec<f64> = (0..2).map(|i| sol.orbit.eval(i, 0.0, 0)).collect();
         let r = shoot_forced(&Duffing, &p, &x0, period, &ShootingOptions::default()).unwrap();
@@ -237,7 +234,7 @@ fn two_well_duffing_period_doubles_as_simulation_shows() {
     let sol = two_well(15)
         .with_parameter("F", f)
         .unwrap()
-        .solve(Some(&pd[0].coefficients))
+        .solve(Some(pd[0].orbit.coefficients()))
         .unwrap();
     let x0 = [sol.orbit.eval(0, 0.0, 0) + 1e-3, sol.orbit.eval(1, 0.0, 0)];
     let _ = x_above;
@@ -298,7 +295,7 @@ fn a_resumed_branch_is_the_uninterrupted_branch() {
     // Forced: through both folds and their stability changes, stopped before, between and
     // after them.
     let problem = HbProblem::new(&Duffing, 5).unwrap();
-    let options = ContinuationOptions::new("Omega", 0.5, 2.5);
+    let options = ContinuationOptions::new(problem.parameter_index("Omega").unwrap(), 0.5, 2.5);
     let whole = continuation(&problem, &options, None, &mut |_, _| true).unwrap();
     assert!(whole.events.len() >= 2, "{:?}", whole.events);
     let resumed = interrupted_run(&problem, &options, &[1, 20, 45, 70]);
@@ -309,7 +306,7 @@ fn a_resumed_branch_is_the_uninterrupted_branch() {
     // Autonomous: the phase reference and the frequency unknown carry over.
     let vdp = VanDerPol;
     let problem = HbProblem::new(&vdp, 15).unwrap();
-    let options = ContinuationOptions::new("mu", 1.0, 2.0);
+    let options = ContinuationOptions::new(problem.parameter_index("mu").unwrap(), 1.0, 2.0);
     let whole = continuation(&problem, &options, None, &mut |_, _| true).unwrap();
     let resumed = interrupted_run(&problem, &options, &[3, 9]);
     assert_eq!(resumed.points, whole.points);

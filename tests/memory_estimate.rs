@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use hb::resources::{format_bytes, ComponentKind, Workload};
 use hb::systems::{Duffing, DuffingChain};
-use hb::{hill_stability, Dynamics, HbProblem, LinearSolverKind, NewtonOptions};
+use hb::{hill_stability, Dynamics, HbProblem, LinearSolverKind, NewtonOptions, Output};
 
 /// Counts the bytes held and their peak.
 struct Peak;
@@ -126,7 +126,11 @@ fn estimates_bound_the_measured_peaks() {
     let e = problem.memory_estimate(&workload).unwrap();
     let (_, measured) = peak(|| {
         problem
-            .solve_target(&["F"], &[("amplitude(x)", 1.0)], None)
+            .solve_target(
+                &[problem.parameter_index("F").unwrap()],
+                &[(Output::parse("amplitude(x)", &Duffing).unwrap(), 1.0)],
+                None,
+            )
             .unwrap()
     });
     within("Duffing inverse problem, H = 100", e.total, measured);

@@ -8,6 +8,23 @@ use hb::{simulate, Dynamics, HbProblem, Output, SimulationOptions};
 
 const SAMPLES: usize = 128;
 
+/// The typed arguments of [`HbProblem::solve_target`] from parameter and output names.
+fn by_name(
+    problem: &HbProblem,
+    free: &[&str],
+    goals: &[(&str, f64)],
+) -> (Vec<usize>, Vec<(Output, f64)>) {
+    let free = free
+        .iter()
+        .map(|f| problem.parameter_index(f).unwrap())
+        .collect();
+    let goals = goals
+        .iter()
+        .map(|&(g, v)| (Output::parse(g, problem.system()).unwrap(), v))
+        .collect();
+    (free, goals)
+}
+
 /// v_net and the first harmonic of w of the settled simulation at parameters `p`.
 fn simulated(p: &[f64], omega: f64) -> (f64, f64) {
     let period = 2.0 * std::f64::consts::PI / omega;
@@ -37,9 +54,8 @@ fn the_paper_feedforward_is_reproduced() {
         .unwrap()
         .with_parameter("A", -1.0)
         .unwrap();
-    let t = problem
-        .solve_target(&["A"], &[("v_net", 0.2)], None)
-        .unwrap();
+    let (free, goals) = by_name(&problem, &["A"], &[("v_net", 0.2)]);
+    let t = problem.solve_target(&free, &goals, None).unwrap();
     assert!(t.converged());
     assert!(
         t.solution.report.iterations <= 6,
@@ -61,9 +77,7 @@ fn the_paper_feedforward_is_reproduced() {
         .unwrap()
         .with_parameter("A", 1.0)
         .unwrap();
-    let m = mirror
-        .solve_target(&["A"], &[("v_net", 0.2)], None)
-        .unwrap();
+    let m = mirror.solve_target(&free, &goals, None).unwrap();
     assert!((m.free[0].1 + a).abs() < 1e-10);
     assert!((m.solution.orbit.harmonic(1, 1).unwrap().0 + b_w).abs() < 1e-10);
 }
@@ -74,9 +88,8 @@ fn at_a_converged_h_the_chosen_torque_gives_the_wanted_speed_in_simulation() {
         .unwrap()
         .with_parameter("A", -1.0)
         .unwrap();
-    let t = problem
-        .solve_target(&["A"], &[("v_net", 0.2)], None)
-        .unwrap();
+    let (free, goals) = by_name(&problem, &["A"], &[("v_net", 0.2)]);
+    let t = problem.solve_target(&free, &goals, None).unwrap();
     assert!(t.converged());
     let (v, _) = simulated(&t.solution.parameters, 1.0);
     assert!(
@@ -97,13 +110,12 @@ fn two_goals_at_once() {
         .unwrap()
         .with_parameter("Omega", 1.0)
         .unwrap();
-    let t = problem
-        .solve_target(
-            &["A", "Omega"],
-            &[("v_net", 0.33), ("amplitude(w)", 0.6)],
-            None,
-        )
-        .unwrap();
+    let (free, goals) = by_name(
+        &problem,
+        &["A", "Omega"],
+        &[("v_net", 0.33), ("amplitude(w)", 0.6)],
+    );
+    let t = problem.solve_target(&free, &goals, None).unwrap();
     assert!(t.converged(), "{:?}", t.solution.report);
     for (_, want, got) in &t.goals {
         assert!((want - got).abs() < 1e-9);
@@ -125,7 +137,12 @@ fn an_unreachable_goal_reports_the_closest_reachable_value() {
         .with_parameter("A", 0.1)
         .unwrap();
     let closest = problem
-        .closest_reachable("A", "v_net", 5.0, (0.1, 10.0))
+        .closest_reachable(
+            problem.parameter_index("A").unwrap(),
+            &Output::parse("v_net", &Sleigh).unwrap(),
+            5.0,
+            (0.1, 10.0),
+        )
         .unwrap();
     assert!(
         closest.value < 5.0 && closest.seen.1 == closest.value,
@@ -144,12 +161,12 @@ fn an_unreachable_goal_reports_the_closest_reachable_value() {
         .unwrap();
     assert!((at.output("v_net").unwrap() - closest.value).abs() < 1e-9);
     // The inverse solve itself does not converge there.
-    let t = HbProblem::new(&Sleigh, 6)
+    let start = HbProblem::new(&Sleigh, 6)
         .unwrap()
         .with_parameter("A", 2.0)
-        .unwrap()
-        .solve_target(&["A"], &[("v_net", 5.0)], None)
         .unwrap();
+    let (free, goals) = by_name(&start, &["A"], &[("v_net", 5.0)]);
+    let t = start.solve_target(&free, &goals, None).unwrap();
     assert!(!t.converged() || (t.goals[0].2 - 5.0).abs() > 1e-3);
 }
 

@@ -15,7 +15,7 @@ use hb::systems::{Duffing, VanDerPol};
 use hb::time::shooting::{shoot_autonomous, shoot_forced, ShootingOptions, ShootingResult};
 use hb::{
     continuation, simulate, ContinuationOptions, Dynamics, EventKind, FrequencyKind, HbError,
-    HbProblem, NewtonOptions, Orbit, Parameter, SimulationOptions, StopReason, Workload,
+    HbProblem, NewtonOptions, Orbit, Output, Parameter, SimulationOptions, StopReason, Workload,
 };
 use hb_cli::user_system::UserSystem;
 
@@ -192,7 +192,7 @@ fn duffing_branch_through_six_folds() {
         // From Omega = 5.6, above the primary resonance where only one orbit exists, down
         // to 0.33, below the 5:1 resonance; steps of at most 0.1 in arclength do not step
         // over the 5:1 S, 0.004 wide in Omega.
-        let mut options = ContinuationOptions::new("Omega", 5.6, 0.33);
+        let mut options = ContinuationOptions::new(problem.parameter_index("Omega")?, 5.6, 0.33);
         options.stability = false;
         options.max_step = Some(0.1);
         let branch = continuation(&problem, &options, None, &mut |_, _| true)?;
@@ -200,7 +200,7 @@ fn duffing_branch_through_six_folds() {
         for e in branch.events.iter().filter(|e| e.kind == EventKind::Fold) {
             let mut sides = [(0.0, 0.0, 0.0); 2];
             for (side, pt) in sides.iter_mut().zip(&branch.points[e.point..=e.point + 1]) {
-                let orbit = Orbit::new(problem.basis().clone(), pt.coefficients.clone(), pt.omega);
+                let orbit = &pt.orbit;
                 let guess = [orbit.eval(0, 0.0, 0), orbit.eval(1, 0.0, 0)];
                 let at = problem.clone().with_parameter("Omega", pt.parameter)?;
                 let period = 2.0 * PI / pt.parameter;
@@ -335,8 +335,10 @@ fn an_unreachable_goal_reports_the_closest_value() {
     let found = guarded("Duffing: max(x) = 100", move || {
         // Weak forcing: the response curve has a single smooth peak of about 0.97.
         let problem = HbProblem::new(&Duffing, 9)?.with_parameter("F", 0.1)?;
-        let target = problem.solve_target(&["Omega"], &[("max(x)", goal)], None)?;
-        let closest = problem.closest_reachable("Omega", "max(x)", goal, (0.6, 1.6))?;
+        let omega = problem.parameter_index("Omega")?;
+        let max_x = Output::parse("max(x)", &Duffing)?;
+        let target = problem.solve_target(&[omega], &[(max_x.clone(), goal)], None)?;
+        let closest = problem.closest_reachable(omega, &max_x, goal, (0.6, 1.6))?;
         Ok::<_, HbError>((target, closest, problem.parameters().to_vec()))
     })
     .expect("the inverse problem and the search run");

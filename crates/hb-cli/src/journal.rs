@@ -14,7 +14,7 @@
 use std::path::{Path, PathBuf};
 
 use hb_cli::error::CliError;
-use hb_core::{Branch, BranchEnd, BranchPoint, Event, EventKind, Stability};
+use hb_core::{Branch, BranchEnd, BranchPoint, Event, EventKind, HbProblem, Orbit, Stability};
 use num_complex::Complex64;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
@@ -148,12 +148,37 @@ struct Line {
     end: Option<String>,
 }
 
+/// What turns a record back into a branch point or event: the problem's shared basis and its
+/// parameter vector, with the branch's parameter (by index) taken from each record.
+struct Rebuild<'p, 'a> {
+    problem: &'p HbProblem<'a>,
+    parameter: usize,
+}
+
+impl Rebuild<'_, '_> {
+    fn orbit(&self, coefficients: &[Num], omega: Num) -> Orbit {
+        Orbit::new(
+            self.problem.shared_basis().clone(),
+            floats(coefficients),
+            omega.0,
+        )
+    }
+
+    fn parameters(&self, value: Num) -> Vec<f64> {
+        let mut p = self.problem.parameters().to_vec();
+        if let Some(v) = p.get_mut(self.parameter) {
+            *v = value.0;
+        }
+        p
+    }
+}
+
 impl PointRecord {
     fn new(p: &BranchPoint) -> Self {
         Self {
             parameter: Num(p.parameter),
-            omega: Num(p.omega),
-            coefficients: nums(&p.coefficients),
+            omega: Num(p.orbit.omega()),
+            coefficients: nums(p.orbit.coefficients()),
             stability: p.stability.as_ref().map(|s| StabilityRecord {
                 stable: s.stable,
                 multipliers: complexes(&s.multipliers),
@@ -168,11 +193,11 @@ impl PointRecord {
         }
     }
 
-    fn point(&self) -> BranchPoint {
+    fn point(&self, at: &Rebuild<'_, '_>) -> BranchPoint {
         BranchPoint {
             parameter: self.parameter.0,
-            omega: self.omega.0,
-            coefficients: floats(&self.coefficients),
+            orbit: at.orbit(&self.coefficients, self.omega),
+            parameters: at.parameters(self.parameter),
             stability: self.stability.as_ref().map(|s| Stability {
                 stable: s.stable,
                 multipliers: from_pairs(&s.multipliers),
@@ -205,19 +230,19 @@ impl EventRecord {
             kind: e.kind.name().to_string(),
             parameter: Num(e.parameter),
             point: e.point,
-            omega: Num(e.omega),
-            coefficients: nums(&e.coefficients),
+            omega: Num(e.orbit.omega()),
+            coefficients: nums(e.orbit.coefficients()),
             multiplier: e.multiplier.map(|z| [Num(z.re), Num(z.im)]),
         }
     }
 
-    fn event(&self) -> Option<Event> {
+    fn event(&self, at: &Rebuild<'_, '_>) -> Option<Event> {
         Some(Event {
             kind: kind_of(&self.kind)?,
             parameter: self.parameter.0,
             point: self.point,
-            omega: self.omega.0,
-            coefficients: floats(&self.coefficients),
+            orbit: at.orbit(&self.coefficients, self.omega),
+            parameters: at.parameters(self.parameter),
             multiplier: self.multiplier.map(|[re, im]| Complex64::new(re.0, im.0)),
         })
     }
@@ -278,10 +303,24 @@ impl Journal {
         self.file.append(&line)
     }
 
-    /// Reads the journal at `path` written for `fingerprint` and `parameter`, drops a torn
-    /// last line (cutting the file back to its complete records) and opens it for appending.
-    pub fn resume(path: &Path, fingerprint: &str, parameter: &str) -> Result<Resumed, CliError> {
+    /// Reads the journal at `path` written for `fingerprint` and a branch of `problem` in its
+    /// parameter with index `index`, drops a torn last line (cutting the file back to its
+    /// complete records) and opens it for appending. The points and events read back carry
+    /// their orbits on `problem`'s shared basis.
+    pub fn resume(
+        path: &Path,
+        fingerprint: &str,
+        problem: &HbProblem<'_>,
+        index: usize,
+    ) -> Result<Resumed, CliError> {
+        let at = Rebuild {
+            problem,
+            parameter: index,
+        };
         let name = path.display().to_string();
+        let parameter = problem
+            .parameter_name(index)
+            .map_err(|e| CliError::from_core(&name, e))?;
         let text = std::fs::read_to_string(path).map_err(|source| match source.kind() {
             std::io::ErrorKind::NotFound => CliError::Usage(format!(
                 "--resume: there is no journal `{name}` to resume from (it is written next to \
@@ -323,7 +362,7 @@ impl Journal {
             )));
         }
         let mut branch = Branch {
-            parameter: parameter.to_string(),
+            parameter: index,
             points: Vec::new(),
             events: Vec::new(),
             end: BranchEnd::Stopped,
@@ -332,11 +371,11 @@ impl Journal {
             let line: Line = serde_json::from_str(l)
                 .map_err(|e| damaged(i + 1, format!("not a journal record ({e})")))?;
             if let Some(p) = line.point {
-                branch.points.push(p.point());
+                branch.points.push(p.point(&at));
             }
             for e in &line.events {
                 let ev = e
-                    .event()
+                    .event(&at)
                     .ok_or_else(|| damaged(i + 1, format!("unknown event kind `{}`", e.kind)))?;
                 branch.events.push(ev);
             }
@@ -391,10 +430,15 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("hb-journal-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("b.csv.journal");
+        let system = hb_systems::Duffing;
+        let problem = HbProblem::new(&system, 1).unwrap();
+        let omega = problem.parameter_index("Omega").unwrap();
+        let mut parameters = problem.parameters().to_vec();
+        parameters[omega] = 0.5;
         let point = BranchPoint {
             parameter: 0.5,
-            omega: 0.5,
-            coefficients: vec![0.25, -1.0 / 3.0],
+            orbit: Orbit::new(problem.shared_basis().clone(), vec![0.25, -1.0 / 3.0], 0.5),
+            parameters,
             stability: None,
             tangent_parameter: 0.9,
             iterations: 3,
@@ -409,15 +453,15 @@ mod tests {
         let full = std::fs::read_to_string(&path).unwrap();
         let torn_at = full.len() - 10;
         std::fs::write(&path, &full[..torn_at]).unwrap();
-        let r = Journal::resume(&path, "f", "Omega").unwrap();
+        let r = Journal::resume(&path, "f", &problem, omega).unwrap();
         assert!(r.torn);
         assert_eq!(r.branch.points, vec![point.clone()]);
         drop(r);
         let cut = std::fs::read_to_string(&path).unwrap();
         assert!(cut.ends_with('\n') && cut.lines().count() == 2);
-        assert!(Journal::resume(&path, "other", "Omega").is_err());
+        assert!(Journal::resume(&path, "other", &problem, omega).is_err());
         std::fs::write(&path, format!("{}garbage\n{}", cut, &full[cut.len()..])).unwrap();
-        let e = Journal::resume(&path, "f", "Omega")
+        let e = Journal::resume(&path, "f", &problem, omega)
             .err()
             .unwrap()
             .to_string();

@@ -537,7 +537,7 @@ impl Checker<'_> {
         sweep: Option<&Sweep>,
         system_span: &Range<usize>,
     ) -> Result<(), CliError> {
-        let default_points = ContinuationOptions::new("", 0.0, 1.0).max_points;
+        let default_points = ContinuationOptions::new(0, 0.0, 1.0).max_points;
         let workload = match purpose {
             Purpose::Continue => Workload::continuation(
                 continuation

@@ -36,10 +36,10 @@ pub mod time;
 
 pub use balance::residual::Balance;
 pub use branch::continuation::{
-    continuation, resume_continuation, Branch, BranchEnd, BranchPoint, ContinuationOptions, Event,
-    EventKind, OnPoint,
+    continuation, continuation_from, resume_continuation, Branch, BranchEnd, BranchPoint,
+    ContinuationOptions, Event, EventKind, OnPoint,
 };
-pub use branch::stability::{hill_stability, Stability};
+pub use branch::stability::{hill_stability, Hill, Stability};
 pub use branch::target::TargetSolution;
 pub use error::HbError;
 pub use model::dynamics::{Dynamics, FrequencyKind, JacobianEntry, Parameter};

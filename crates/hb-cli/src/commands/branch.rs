@@ -9,7 +9,8 @@
 
 use hb_cli::plot::{self, Figure};
 use hb_core::{
-    continuation, resume_continuation, BranchEnd, BranchPoint, ContinuationOptions, Event, HbError,
+    continuation_from, resume_continuation, BranchEnd, BranchPoint, ContinuationOptions, Event,
+    HbError,
 };
 
 use crate::cli::{ContinueArgs, GlobalArgs};
@@ -78,7 +79,7 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
     let fingerprint = journal::fingerprint(&loaded.source.text, &flags_text(g));
     let resumed = match out {
         Some((path, _)) if a.resume => {
-            let r = Journal::resume(&journal::path_for(path), &fingerprint, &c.parameter)?;
+            let r = Journal::resume(&journal::path_for(path), &fingerprint, &problem, index)?;
             if r.torn {
                 warn(&[format!(
                     "{}: dropped a torn last record (the run was killed while writing it)",
@@ -90,14 +91,14 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
         _ => None,
     };
 
-    // The first point of a new branch, solved here so that a failed start reads like a
-    // failed solve.
+    // The first point of a new branch, solved here (and only here: the branch starts from it)
+    // so that a failed start reads like a failed solve.
     let (problem, first, mut journal, history) = match resumed {
         Some(r) => (problem, None, Some(r.journal), Some(r.branch)),
         None => {
             let start_problem = problem
                 .clone()
-                .with_parameter(&c.parameter, c.from)
+                .with_parameter_index(index, c.from)
                 .map_err(core)?;
             let first = start_problem
                 .solve(loaded.guess.as_deref())
@@ -133,7 +134,7 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
         }
     };
 
-    let mut options = ContinuationOptions::new(&c.parameter, c.from, c.to);
+    let mut options = ContinuationOptions::new(index, c.from, c.to);
     options.step = c.step;
     options.min_step = c.min_step;
     options.max_step = c.max_step;
@@ -147,7 +148,7 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
     let mut points: Vec<PointReport> = history.as_ref().map_or_else(Vec::new, |h| {
         h.points
             .iter()
-            .map(|bp| PointReport::new(&problem, index, bp))
+            .map(|bp| PointReport::new(&problem, bp))
             .collect()
     });
     let mut csv = match out {
@@ -163,7 +164,7 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
     let mut write_error: Option<CliError> = None;
     let mut progress = Progress::new();
     let mut on_point = |bp: &BranchPoint, events: &[Event]| -> bool {
-        let p = PointReport::new(&problem, index, bp);
+        let p = PointReport::new(&problem, bp);
         let i = points.len();
         progress.show(&progress_text(&c.parameter, i, &p));
         // The journal first: a CSV row never exists without its journal record.
@@ -186,12 +187,7 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
         .is_some_and(|h| h.end == BranchEnd::ReachedEnd);
     let result = match (history, &first) {
         (Some(h), _) => resume_continuation(&problem, &options, h, &mut on_point),
-        (None, Some(first)) => continuation(
-            &problem,
-            &options,
-            Some(first.orbit.coefficients()),
-            &mut on_point,
-        ),
+        (None, Some(first)) => continuation_from(&problem, first, &options, &mut on_point),
         (None, None) => Err(HbError::InvalidInput(
             "a branch needs a first point or a journal".into(),
         )),

@@ -6,7 +6,7 @@
 //! reported ([`hb_core::HbProblem::closest_reachable`]).
 
 use hb_core::branch::target::Closest;
-use hb_core::{FrequencyKind, HbError, HbProblem};
+use hb_core::{FrequencyKind, HbError, HbProblem, Output};
 
 use crate::cli::{GlobalArgs, TargetArgs};
 use crate::commands::solve::stability_of;
@@ -41,13 +41,21 @@ pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
     for (f, v) in t.free.iter().zip(&t.guess) {
         problem = problem.with_parameter(f, *v).map_err(core)?;
     }
-    let free: Vec<&str> = t.free.iter().map(String::as_str).collect();
-    let goals: Vec<(&str, f64)> = t
+    // The names of [target] become hb-core's typed parameter indices and outputs here.
+    let free: Vec<usize> = t
+        .free
+        .iter()
+        .map(|f| problem.parameter_index(f))
+        .collect::<Result<_, _>>()
+        .map_err(core)?;
+    let goals: Vec<(Output, f64)> = t
         .output
         .iter()
-        .map(String::as_str)
+        .map(|o| Output::parse(o, problem.system()))
         .zip(t.value.iter().copied())
-        .collect();
+        .map(|(o, v)| o.map(|o| (o, v)))
+        .collect::<Result<_, _>>()
+        .map_err(core)?;
     let found = problem
         .solve_target(&free, &goals, loaded.guess.as_deref())
         .map_err(|e| match e {
@@ -73,8 +81,18 @@ pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
             problem.is_autonomous(),
             stability.as_ref(),
         ),
-        free: found.free.clone(),
-        goals: found.goals.clone(),
+        free: t
+            .free
+            .iter()
+            .zip(&found.free)
+            .map(|(name, &(_, v))| (name.clone(), v))
+            .collect(),
+        goals: t
+            .output
+            .iter()
+            .zip(&found.goals)
+            .map(|(name, (_, goal, reached))| (name.clone(), *goal, *reached))
+            .collect(),
         closest,
     };
 
@@ -133,6 +151,8 @@ fn closest(problem: &HbProblem<'_>, t: &Target) -> Option<ClosestReport> {
     let (free, output, goal) = (t.free.first()?, t.output.first()?, *t.value.first()?);
     let range = search_range(problem, t)?;
     let start = problem.parameter(free).ok()?;
+    let index = problem.parameter_index(free).ok()?;
+    let out = Output::parse(output, problem.system()).ok()?;
     let legs: Vec<(f64, f64)> = if start > range.0 && start < range.1 {
         vec![(start, range.1), (start, range.0)]
     } else {
@@ -141,7 +161,7 @@ fn closest(problem: &HbProblem<'_>, t: &Target) -> Option<ClosestReport> {
     let mut best: Option<Closest> = None;
     let mut errors = Vec::new();
     for leg in legs {
-        match problem.closest_reachable(free, output, goal, leg) {
+        match problem.closest_reachable(index, &out, goal, leg) {
             Ok(c) => {
                 best = Some(match best {
                     None => c,

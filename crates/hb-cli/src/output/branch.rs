@@ -4,7 +4,7 @@
 
 use std::fmt::Write;
 
-use hb_core::{BranchEnd, BranchPoint, Event, HbProblem, Orbit};
+use hb_core::{BranchEnd, BranchPoint, Event, HbProblem};
 use serde::Serialize;
 
 use crate::output::json::{Ordered, StabilityJson};
@@ -42,17 +42,9 @@ pub struct PointReport {
 }
 
 impl PointReport {
-    /// The report of `point` of a branch of `problem` in the parameter with index `parameter`.
-    pub fn new(problem: &HbProblem<'_>, parameter: usize, point: &BranchPoint) -> Self {
-        let orbit = Orbit::new(
-            problem.basis().clone(),
-            point.coefficients.clone(),
-            point.omega,
-        );
-        let mut p = problem.parameters().to_vec();
-        if let Some(v) = p.get_mut(parameter) {
-            *v = point.parameter;
-        }
+    /// The report of `point` of a branch of `problem`.
+    pub fn new(problem: &HbProblem<'_>, point: &BranchPoint) -> Self {
+        let (orbit, p) = (&point.orbit, &point.parameters);
         let system = problem.system();
         let states = (0..orbit.dim())
             .map(|i| {
@@ -69,11 +61,11 @@ impl PointReport {
             })
             .collect();
         let outputs = (0..system.output_names().len())
-            .map(|k| system.output(k, &orbit, &p))
+            .map(|k| system.output(k, orbit, p))
             .collect();
         Self {
             parameter: point.parameter,
-            frequency: point.omega,
+            frequency: orbit.omega(),
             stability: point.stability.as_ref().map(StabilityReport::new),
             states,
             outputs,
@@ -109,7 +101,7 @@ impl EventReport {
             kind: e.kind.name(),
             parameter: e.parameter,
             point: e.point,
-            frequency: e.omega,
+            frequency: e.orbit.omega(),
             multiplier: e.multiplier.map(|m| (m.re, m.im)),
         }
     }

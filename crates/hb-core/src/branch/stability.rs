@@ -47,132 +47,165 @@ pub struct Stability {
 /// Tolerance on `|mu| - 1` for calling a multiplier unstable.
 pub const UNIT_CIRCLE_TOLERANCE: f64 = 1e-6;
 
-/// Hill's method on `orbit` of `system` at parameters `p`.
+/// The Hill set-up of one system on one orbit basis, made once and reused for every orbit on
+/// that basis (every point of a branch, every bisection trial): the full basis, its
+/// [`Balance`] with the FFT plans, and the buffers.
+pub struct Hill<'a> {
+    balance: Balance<'a>,
+    x: Vec<f64>,
+    values: Vec<f64>,
+}
+
+impl<'a> Hill<'a> {
+    /// The set-up for orbits of `system` on `basis`: the full basis keeps every state and
+    /// every `k <= H` of `basis`, with at least `basis`' sample count and the alias-free
+    /// default.
+    pub fn new(system: &'a dyn Dynamics, basis: &SpectralBasis) -> Result<Self, HbError> {
+        let n = system.dim();
+        let h = basis.harmonics();
+        let full_sel = vec![HarmonicSelection::All; n];
+        let samples = basis.samples().max(crate::spectral::basis::default_samples(
+            h,
+            system.polynomial_degree(),
+        ));
+        let full = SpectralBasis::new(h, &full_sel, system.polynomial_degree(), Some(samples))?;
+        let balance = Balance::new(system, full)?;
+        Ok(Self {
+            x: vec![0.0; balance.len()],
+            values: vec![0.0; balance.pattern().nnz()],
+            balance,
+        })
+    }
+
+    /// Hill's method on `orbit` (on the basis this set-up was made for) at parameters `p`.
+    pub fn stability(&mut self, orbit: &Orbit, p: &[f64]) -> Result<Stability, HbError> {
+        let system = self.balance.system();
+        let n = system.dim();
+        let omega = orbit.omega();
+        embed_into(orbit, self.balance.basis(), &mut self.x);
+        self.balance.jacobian(&self.x, omega, p, &mut self.values)?;
+        let full = self.balance.basis();
+        let m = full.len();
+        let dense = self.balance.pattern().to_dense(&self.values);
+        let hill = Mat::<f64>::from_fn(m, m, |i, j| -dense[i * m + j]);
+        let eig = Eigen::new_from_real(hill.as_ref())
+            .map_err(|e| HbError::InvalidInput(format!("Hill eigenproblem failed: {e:?}")))?;
+        let (vals, vecs) = (eig.S(), eig.U());
+        let period = orbit.period();
+        // Rank by the modulus of the signed spectral centroid of each eigenvector.
+        let mut ranked: Vec<(f64, Complex64)> = (0..m)
+            .map(|c| {
+                let mut num = 0.0;
+                let mut den = 0.0;
+                for sb in full.states() {
+                    for a in 0..sb.len() {
+                        if let Coefficient::Mean = sb.describe(a) {
+                            den += vecs[(sb.offset + a, c)].norm_sqr();
+                        }
+                    }
+                    for (q, &k) in sb.harmonics.iter().enumerate() {
+                        let a = sb.offset + sb.cos_index(q);
+                        let (cc, ss) = (vecs[(a, c)], vecs[(a + 1, c)]);
+                        let i = Complex64::new(0.0, 1.0);
+                        let plus = (cc - i * ss).norm_sqr() / 4.0;
+                        let minus = (cc + i * ss).norm_sqr() / 4.0;
+                        num += k as f64 * (plus - minus);
+                        den += plus + minus;
+                    }
+                }
+                let centroid = if den > 0.0 { num / den } else { f64::INFINITY };
+                let lam = vals[c];
+                (centroid.abs(), Complex64::new(lam.re, lam.im))
+            })
+            .collect();
+        ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mu_of = |l: Complex64| (l * period).exp();
+        let mut chosen: Vec<Complex64> = Vec::with_capacity(n);
+        let mut used = vec![false; ranked.len()];
+        for (r, &(_, lam)) in ranked.iter().enumerate() {
+            if chosen.len() == n {
+                break;
+            }
+            let mu = mu_of(lam);
+            let dup = chosen
+                .iter()
+                .any(|&c| (mu_of(c) - mu).norm() <= 1e-6 * (1.0 + mu.norm()));
+            if !dup {
+                chosen.push(lam);
+                used[r] = true;
+            }
+        }
+        for (r, &(_, lam)) in ranked.iter().enumerate() {
+            if chosen.len() == n {
+                break;
+            }
+            if !used[r] {
+                chosen.push(lam);
+            }
+        }
+        // Principal exponents: imaginary parts folded into (-omega/2, omega/2].
+        let exponents: Vec<Complex64> = chosen
+            .iter()
+            .map(|l| {
+                let k = ((l.im / omega) + 0.5).ceil() - 1.0;
+                Complex64::new(l.re, l.im - k * omega)
+            })
+            .collect();
+        let mut pairs: Vec<(Complex64, Complex64)> =
+            exponents.iter().map(|&l| (mu_of(l), l)).collect();
+        pairs.sort_by(|a, b| b.0.norm().total_cmp(&a.0.norm()));
+        let multipliers: Vec<Complex64> = pairs.iter().map(|p| p.0).collect();
+        let exponents: Vec<Complex64> = pairs.iter().map(|p| p.1).collect();
+        let trivial = match system.frequency() {
+            FrequencyKind::Autonomous => multipliers
+                .iter()
+                .enumerate()
+                .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
+                .map(|(i, _)| i),
+            FrequencyKind::Parameter(_) => None,
+        };
+        let unstable = multipliers
+            .iter()
+            .enumerate()
+            .filter(|(i, mu)| Some(*i) != trivial && mu.norm() > 1.0 + UNIT_CIRCLE_TOLERANCE)
+            .count();
+        Ok(Stability {
+            stable: unstable == 0,
+            multipliers,
+            exponents,
+            trivial,
+            unstable,
+        })
+    }
+}
+
+/// Hill's method on `orbit` of `system` at parameters `p`: a [`Hill`] set-up made for this
+/// one orbit. Along a branch, make the set-up once and call [`Hill::stability`] instead.
 pub fn hill_stability(
     system: &dyn Dynamics,
     orbit: &Orbit,
     p: &[f64],
 ) -> Result<Stability, HbError> {
-    let n = system.dim();
-    let h = orbit.basis().harmonics();
-    let omega = orbit.omega();
-    let full_sel = vec![HarmonicSelection::All; n];
-    let samples = orbit
-        .basis()
-        .samples()
-        .max(crate::spectral::basis::default_samples(
-            h,
-            system.polynomial_degree(),
-        ));
-    let full = SpectralBasis::new(h, &full_sel, system.polynomial_degree(), Some(samples))?;
-    let x = embed(orbit, &full);
-    let mut bal = Balance::new(system, full.clone())?;
-    let mut values = vec![0.0; bal.pattern().nnz()];
-    bal.jacobian(&x, omega, p, &mut values)?;
-    let m = full.len();
-    let dense = bal.pattern().to_dense(&values);
-    let hill = Mat::<f64>::from_fn(m, m, |i, j| -dense[i * m + j]);
-    let eig = Eigen::new_from_real(hill.as_ref())
-        .map_err(|e| HbError::InvalidInput(format!("Hill eigenproblem failed: {e:?}")))?;
-    let (vals, vecs) = (eig.S(), eig.U());
-    let period = orbit.period();
-    // Rank by the modulus of the signed spectral centroid of each eigenvector.
-    let mut ranked: Vec<(f64, Complex64)> = (0..m)
-        .map(|c| {
-            let mut num = 0.0;
-            let mut den = 0.0;
-            for sb in full.states() {
-                for a in 0..sb.len() {
-                    if let Coefficient::Mean = sb.describe(a) {
-                        den += vecs[(sb.offset + a, c)].norm_sqr();
-                    }
-                }
-                for (q, &k) in sb.harmonics.iter().enumerate() {
-                    let a = sb.offset + sb.cos_index(q);
-                    let (cc, ss) = (vecs[(a, c)], vecs[(a + 1, c)]);
-                    let i = Complex64::new(0.0, 1.0);
-                    let plus = (cc - i * ss).norm_sqr() / 4.0;
-                    let minus = (cc + i * ss).norm_sqr() / 4.0;
-                    num += k as f64 * (plus - minus);
-                    den += plus + minus;
-                }
-            }
-            let centroid = if den > 0.0 { num / den } else { f64::INFINITY };
-            let lam = vals[c];
-            (centroid.abs(), Complex64::new(lam.re, lam.im))
-        })
-        .collect();
-    ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mu_of = |l: Complex64| (l * period).exp();
-    let mut chosen: Vec<Complex64> = Vec::with_capacity(n);
-    let mut used = vec![false; ranked.len()];
-    for (r, &(_, lam)) in ranked.iter().enumerate() {
-        if chosen.len() == n {
-            break;
-        }
-        let mu = mu_of(lam);
-        let dup = chosen
-            .iter()
-            .any(|&c| (mu_of(c) - mu).norm() <= 1e-6 * (1.0 + mu.norm()));
-        if !dup {
-            chosen.push(lam);
-            used[r] = true;
-        }
-    }
-    for (r, &(_, lam)) in ranked.iter().enumerate() {
-        if chosen.len() == n {
-            break;
-        }
-        if !used[r] {
-            chosen.push(lam);
-        }
-    }
-    // Principal exponents: imaginary parts folded into (-omega/2, omega/2].
-    let exponents: Vec<Complex64> = chosen
-        .iter()
-        .map(|l| {
-            let k = ((l.im / omega) + 0.5).ceil() - 1.0;
-            Complex64::new(l.re, l.im - k * omega)
-        })
-        .collect();
-    let mut pairs: Vec<(Complex64, Complex64)> = exponents.iter().map(|&l| (mu_of(l), l)).collect();
-    pairs.sort_by(|a, b| b.0.norm().total_cmp(&a.0.norm()));
-    let multipliers: Vec<Complex64> = pairs.iter().map(|p| p.0).collect();
-    let exponents: Vec<Complex64> = pairs.iter().map(|p| p.1).collect();
-    let trivial = match system.frequency() {
-        FrequencyKind::Autonomous => multipliers
-            .iter()
-            .enumerate()
-            .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
-            .map(|(i, _)| i),
-        FrequencyKind::Parameter(_) => None,
-    };
-    let unstable = multipliers
-        .iter()
-        .enumerate()
-        .filter(|(i, mu)| Some(*i) != trivial && mu.norm() > 1.0 + UNIT_CIRCLE_TOLERANCE)
-        .count();
-    Ok(Stability {
-        stable: unstable == 0,
-        multipliers,
-        exponents,
-        trivial,
-        unstable,
-    })
+    Hill::new(system, orbit.basis())?.stability(orbit, p)
 }
 
 /// The orbit's coefficients in `full` (a basis with the same `H` keeping at least the orbit's
 /// harmonics), zero where the orbit keeps nothing.
 pub fn embed(orbit: &Orbit, full: &SpectralBasis) -> Vec<f64> {
     let mut x = vec![0.0; full.len()];
+    embed_into(orbit, full, &mut x);
+    x
+}
+
+/// [`embed`] into `x` (of length `full.len()`).
+fn embed_into(orbit: &Orbit, full: &SpectralBasis, x: &mut [f64]) {
+    x.iter_mut().for_each(|v| *v = 0.0);
     let src = orbit.basis();
-    for (i, (sb, fb)) in src.states().iter().zip(full.states()).enumerate() {
-        let _ = i;
+    for (sb, fb) in src.states().iter().zip(full.states()) {
         for a in 0..sb.len() {
             if let Some(b) = fb.index(sb.describe(a)) {
                 x[fb.offset + b] = orbit.coefficients()[sb.offset + a];
             }
         }
     }
-    x
 }

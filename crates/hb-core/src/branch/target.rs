@@ -8,6 +8,9 @@
 //! central differences of the residual and outputs (exact up to rounding for parameters that
 //! enter linearly, like the sleigh's torque `A`).
 
+use std::sync::Arc;
+
+use crate::branch::continuation::{continuation, ContinuationOptions};
 use crate::error::HbError;
 use crate::model::output::Output;
 use crate::problem::bordered::{Bordered, DifferenceColumns};
@@ -15,11 +18,14 @@ use crate::problem::solution::HbSolution;
 use crate::problem::HbProblem;
 use crate::solver::newton::{Newton, NewtonReport, NewtonSystem};
 use crate::solver::pattern::SparsityPattern;
+use crate::spectral::basis::SpectralBasis;
 use crate::spectral::orbit::Orbit;
 
 /// The joint system of an inverse problem.
 struct TargetBalance<'a> {
     core: Bordered<'a>,
+    /// The problem's basis, shared by the orbits evaluated.
+    basis: Arc<SpectralBasis>,
     outputs: Vec<Output>,
     values: Vec<f64>,
     /// Rows of the goals, per output: the slots of its entries against X.
@@ -32,10 +38,9 @@ struct TargetBalance<'a> {
 
 impl TargetBalance<'_> {
     fn orbit(&self, y: &[f64]) -> Orbit {
-        let m = self.core.coefficients();
         Orbit::new(
-            self.core.balance().basis().clone(),
-            y[..m].to_vec(),
+            self.basis.clone(),
+            self.core.layout().coefficients(y).to_vec(),
             self.core.omega_at(y),
         )
     }
@@ -88,10 +93,10 @@ impl NewtonSystem for TargetBalance<'_> {
 pub struct TargetSolution {
     /// The periodic solution at the found parameters.
     pub solution: HbSolution,
-    /// The free parameters with their found values.
-    pub free: Vec<(String, f64)>,
-    /// Each goal: the output's name, the wanted value and the value reached.
-    pub goals: Vec<(String, f64, f64)>,
+    /// The free parameters (indices in the system's order) with their found values.
+    pub free: Vec<(usize, f64)>,
+    /// Each goal: the output, the wanted value and the value reached.
+    pub goals: Vec<(Output, f64, f64)>,
 }
 
 impl TargetSolution {
@@ -102,16 +107,18 @@ impl TargetSolution {
 }
 
 impl HbProblem<'_> {
-    /// Frees the parameters `free` (starting from their current values) and solves for the
-    /// periodic solution whose outputs `goals` (name, wanted value) are met. `start` is a guess
-    /// of the coefficients at the starting parameters (as for [`HbProblem::solve`]).
+    /// Frees the parameters `free` (indices in the system's order, from names by
+    /// [`HbProblem::parameter_index`]; starting from their current values) and solves for the
+    /// periodic solution whose outputs `goals` (output, wanted value; from names by
+    /// [`Output::parse`]) are met. `start` is a guess of the coefficients at the starting
+    /// parameters (as for [`HbProblem::solve`]).
     ///
     /// The forward problem is solved first at the starting parameters; then Newton runs on the
     /// joint unknowns. Not converging is not an error: see the solution's report.
     pub fn solve_target(
         &self,
-        free: &[&str],
-        goals: &[(&str, f64)],
+        free: &[usize],
+        goals: &[(Output, f64)],
         start: Option<&[f64]>,
     ) -> Result<TargetSolution, HbError> {
         if free.len() != goals.len() || free.is_empty() {
@@ -121,22 +128,15 @@ impl HbProblem<'_> {
                 goals.len()
             )));
         }
-        let free_idx: Vec<usize> = free
-            .iter()
-            .map(|f| self.parameter_index(f))
-            .collect::<Result<_, _>>()?;
-        for (a, &i) in free_idx.iter().enumerate() {
-            if free_idx[..a].contains(&i) {
+        for (a, &i) in free.iter().enumerate() {
+            let name = self.parameter_name(i)?;
+            if free[..a].contains(&i) {
                 return Err(HbError::InvalidInput(format!(
-                    "parameter `{}` is freed twice",
-                    free[a]
+                    "parameter `{name}` is freed twice"
                 )));
             }
         }
-        let outputs: Vec<Output> = goals
-            .iter()
-            .map(|(g, _)| Output::parse(g, self.system()))
-            .collect::<Result<_, _>>()?;
+        let outputs: Vec<Output> = goals.iter().map(|(g, _)| g.clone()).collect();
         let first = self.solve(start)?;
         if !first.converged() {
             return Err(HbError::NoConvergence(format!(
@@ -144,23 +144,28 @@ impl HbProblem<'_> {
                 first.report.reason.describe()
             )));
         }
-        let mut core = Bordered::new(self, &free_idx)?;
-        let m = core.coefficients();
-        let autonomous = core.autonomous();
+        let mut core = Bordered::new(self, free)?;
+        let layout = core.layout();
+        let m = layout.coefficient_count();
+        let autonomous = layout.autonomous();
         if autonomous {
             core.set_phase_reference(first.orbit.coefficients())?;
         }
         let n = core.pattern().dim();
-        let s = core.free_start();
         let goal_rows = (0..free.len())
-            .map(|j| (0..m).map(|i| core.slot(s + j, i)).collect())
+            .map(|j| {
+                (0..m)
+                    .map(|i| core.slot(layout.parameter_index(j), i))
+                    .collect()
+            })
             .collect();
         // omega's column is exact in the balance rows (D X) and the phase row (0).
-        let columns = (if autonomous { m } else { s }..n)
+        let omega = layout.omega_index();
+        let columns = (omega.unwrap_or(layout.free_start())..n)
             .map(|c| {
                 let rows = (0..n)
                     .map(|r| {
-                        if c == m && autonomous && r <= m {
+                        if omega.is_some_and(|w| c == w && r <= w) {
                             usize::MAX
                         } else {
                             core.slot(r, c)
@@ -172,6 +177,7 @@ impl HbProblem<'_> {
             .collect();
         let mut sys = TargetBalance {
             core,
+            basis: self.shared_basis().clone(),
             outputs,
             values: goals.iter().map(|g| g.1).collect(),
             goal_rows,
@@ -179,31 +185,23 @@ impl HbProblem<'_> {
             grad: vec![0.0; m],
             fd: DifferenceColumns::default(),
         };
-        let mut y = first.orbit.coefficients().to_vec();
-        if autonomous {
-            y.push(first.orbit.omega());
-        }
-        y.extend(free_idx.iter().map(|&i| self.parameters()[i]));
+        let start_free: Vec<f64> = free.iter().map(|&i| self.parameters()[i]).collect();
+        let mut y = layout.pack(first.orbit.coefficients(), first.orbit.omega(), &start_free);
         let mut newton = Newton::new(sys.pattern(), self.newton.clone())?;
         let report: NewtonReport = newton.solve(&mut sys, &mut y)?;
         let omega = sys.core.omega_at(&y);
         let at_y = sys.core.parameters_at(&y);
-        let found: Vec<(String, f64)> = free
-            .iter()
-            .zip(&free_idx)
-            .map(|(f, &i)| (f.to_string(), at_y[i]))
-            .collect();
+        let found: Vec<(usize, f64)> = free.iter().map(|&i| (i, at_y[i])).collect();
         let mut at = self.clone();
-        for (name, v) in &found {
-            at = at.with_parameter(name, *v)?;
+        for &(i, v) in &found {
+            at = at.with_parameter_index(i, v)?;
         }
-        let solution = at.solution(y[..m].to_vec(), omega, report);
-        let reached: Vec<(String, f64, f64)> = goals
+        let solution = at.solution(layout.coefficients(&y).to_vec(), omega, report);
+        let reached: Vec<(Output, f64, f64)> = goals
             .iter()
-            .zip(&sys.outputs)
-            .map(|((g, v), out)| {
+            .map(|(out, v)| {
                 (
-                    g.to_string(),
+                    out.clone(),
                     *v,
                     out.eval(self.system(), &solution.orbit, &solution.parameters),
                 )
@@ -229,30 +227,24 @@ pub struct Closest {
 }
 
 impl HbProblem<'_> {
-    /// Follows the forward problem in `free` across `range` (by continuation, which passes
-    /// folds) and returns where `output` comes closest to `goal`: what to report when
-    /// [`HbProblem::solve_target`] cannot reach the goal.
+    /// Follows the forward problem in the parameter `free` (its index) across `range` (by
+    /// continuation, which passes folds) and returns where `output` comes closest to `goal`:
+    /// what to report when [`HbProblem::solve_target`] cannot reach the goal.
     pub fn closest_reachable(
         &self,
-        free: &str,
-        output: &str,
+        free: usize,
+        output: &Output,
         goal: f64,
         range: (f64, f64),
     ) -> Result<Closest, HbError> {
-        let out = Output::parse(output, self.system())?;
-        let k = self.parameter_index(free)?;
-        let mut opts =
-            crate::branch::continuation::ContinuationOptions::new(free, range.0, range.1);
+        let name = self.parameter_name(free)?;
+        let mut opts = ContinuationOptions::new(free, range.0, range.1);
         opts.stability = false;
-        let branch =
-            crate::branch::continuation::continuation(self, &opts, None, &mut |_, _| true)?;
+        let branch = continuation(self, &opts, None, &mut |_, _| true)?;
         let mut best: Option<Closest> = None;
         let mut seen = (f64::INFINITY, f64::NEG_INFINITY);
         for pt in &branch.points {
-            let orbit = Orbit::new(self.basis().clone(), pt.coefficients.clone(), pt.omega);
-            let mut p = self.parameters().to_vec();
-            p[k] = pt.parameter;
-            let v = out.eval(self.system(), &orbit, &p);
+            let v = output.eval(self.system(), &pt.orbit, &pt.parameters);
             if !v.is_finite() {
                 continue;
             }
@@ -270,7 +262,7 @@ impl HbProblem<'_> {
         }
         best.map(|b| Closest { seen, ..b }).ok_or_else(|| {
             HbError::InvalidInput(format!(
-                "no periodic solution along {free} in [{}, {}]",
+                "no periodic solution along {name} in [{}, {}]",
                 range.0, range.1
             ))
         })

@@ -10,6 +10,7 @@
 
 use crate::error::HbError;
 use crate::problem::bordered::Bordered;
+use crate::problem::packed::PackedLayout;
 use crate::problem::HbProblem;
 use crate::solver::newton::NewtonSystem;
 use crate::solver::pattern::SparsityPattern;
@@ -33,6 +34,11 @@ impl<'a> AutonomousBalance<'a> {
         }
         core.set_phase_reference(reference)?;
         Ok(Self { core })
+    }
+
+    /// The layout of the unknowns `(X, omega)`.
+    pub fn layout(&self) -> PackedLayout {
+        self.core.layout()
     }
 
     /// Moves the phase condition's reference orbit to `reference`.

@@ -13,6 +13,7 @@
 use crate::balance::residual::Balance;
 use crate::error::HbError;
 use crate::model::dynamics::FrequencyKind;
+use crate::problem::packed::PackedLayout;
 use crate::problem::HbProblem;
 use crate::solver::newton::NewtonSystem;
 use crate::solver::pattern::SparsityPattern;
@@ -24,6 +25,7 @@ pub struct Bordered<'a> {
     free: Vec<usize>,
     /// `Some(i)`: forced with frequency parameter `i`; `None`: autonomous.
     frequency: Option<usize>,
+    layout: PackedLayout,
     pattern: SparsityPattern,
     inner_slots: Vec<usize>,
     omega_col: Vec<usize>,
@@ -41,29 +43,37 @@ impl<'a> Bordered<'a> {
             FrequencyKind::Parameter(i) => Some(i),
             FrequencyKind::Autonomous => None,
         };
+        let count = problem.parameters().len();
+        if let Some(&bad) = free.iter().find(|&&k| k >= count) {
+            return Err(HbError::InvalidInput(format!(
+                "system `{}` has no parameter with index {bad} (it has {count})",
+                problem.system().name()
+            )));
+        }
         let balance = Balance::new(problem.system(), problem.basis().clone())?;
         let m = balance.len();
-        let extra = free.len() + usize::from(frequency.is_none());
-        let pattern = balance.pattern().bordered(extra);
+        let layout = PackedLayout::new(m, frequency.is_none(), free.len());
+        let pattern = balance.pattern().bordered(layout.len() - m);
         let slot = |r: usize, c: usize| pattern.slot(r, c).unwrap_or(usize::MAX);
         let inner_slots = balance
             .pattern()
             .positions()
             .map(|(r, c)| slot(r, c))
             .collect();
-        let (omega_col, phase_row) = if frequency.is_none() {
-            (
-                (0..m).map(|i| slot(i, m)).collect(),
-                (0..m).map(|i| slot(m, i)).collect(),
-            )
-        } else {
-            (Vec::new(), Vec::new())
+        // The omega column and the phase row share omega's index.
+        let (omega_col, phase_row) = match layout.omega_index() {
+            Some(w) => (
+                (0..m).map(|i| slot(i, w)).collect(),
+                (0..m).map(|i| slot(w, i)).collect(),
+            ),
+            None => (Vec::new(), Vec::new()),
         };
         Ok(Self {
             inner_values: vec![0.0; balance.pattern().nnz()],
             balance,
             parameters: problem.parameters().to_vec(),
             free: free.to_vec(),
+            layout,
             frequency,
             pattern,
             inner_slots,
@@ -74,19 +84,24 @@ impl<'a> Bordered<'a> {
         })
     }
 
+    /// The layout of the unknowns `y`.
+    pub fn layout(&self) -> PackedLayout {
+        self.layout
+    }
+
     /// The number of HB coefficients `M`.
     pub fn coefficients(&self) -> usize {
-        self.balance.len()
+        self.layout.coefficient_count()
     }
 
     /// Whether `omega` is an unknown.
     pub fn autonomous(&self) -> bool {
-        self.frequency.is_none()
+        self.layout.autonomous()
     }
 
     /// The index in `y` of the first free parameter.
     pub fn free_start(&self) -> usize {
-        self.balance.len() + usize::from(self.frequency.is_none())
+        self.layout.free_start()
     }
 
     /// The bordered pattern.
@@ -112,9 +127,8 @@ impl<'a> Bordered<'a> {
     /// The parameter vector with the free parameters taken from `y`.
     pub fn parameters_at(&self, y: &[f64]) -> Vec<f64> {
         let mut p = self.parameters.clone();
-        let s = self.free_start();
-        for (j, &k) in self.free.iter().enumerate() {
-            p[k] = y[s + j];
+        for (&k, &v) in self.free.iter().zip(self.layout.parameters(y)) {
+            p[k] = v;
         }
         p
     }
@@ -122,9 +136,9 @@ impl<'a> Bordered<'a> {
     /// The base frequency at `y`.
     pub fn omega_at(&self, y: &[f64]) -> f64 {
         match self.frequency {
-            None => y[self.balance.len()],
+            None => self.layout.omega(y).unwrap_or(f64::NAN),
             Some(i) => match self.free.iter().position(|&k| k == i) {
-                Some(j) => y[self.free_start() + j],
+                Some(j) => self.layout.parameter(y, j),
                 None => self.parameters[i],
             },
         }
@@ -132,9 +146,7 @@ impl<'a> Bordered<'a> {
 
     /// Takes the free parameters from `y`; returns the base frequency, checked positive.
     fn set(&mut self, y: &[f64]) -> Result<f64, HbError> {
-        let s = self.free_start();
-        for (j, &k) in self.free.iter().enumerate() {
-            let v = y[s + j];
+        for (&k, &v) in self.free.iter().zip(self.layout.parameters(y)) {
             if !v.is_finite() {
                 return Err(HbError::InvalidInput(
                     "a free parameter became non-finite".into(),
@@ -168,12 +180,13 @@ impl<'a> Bordered<'a> {
 
     /// Writes `R` and the phase condition at `y` into `r[..free_start()]`; returns `omega`.
     pub fn equations(&mut self, y: &[f64], r: &mut [f64]) -> Result<f64, HbError> {
-        let m = self.balance.len();
         let omega = self.set(y)?;
+        let x = self.layout.coefficients(y);
         self.balance
-            .residual(&y[..m], omega, &self.parameters, &mut r[..m])?;
-        if self.frequency.is_none() {
-            r[m] = self.phase.iter().zip(&y[..m]).map(|(a, b)| a * b).sum();
+            .residual(x, omega, &self.parameters, self.layout.coefficients_mut(r))?;
+        // The phase row sits where omega sits among the unknowns.
+        if let Some(phase) = self.layout.omega_mut(r) {
+            *phase = self.phase.iter().zip(x).map(|(a, b)| a * b).sum();
         }
         Ok(omega)
     }
@@ -181,19 +194,19 @@ impl<'a> Bordered<'a> {
     /// Zeroes `values` and fills the exact block of `R` and the phase condition: `dR/dX`,
     /// `dR/domega = D X` and the phase row. Returns `omega`.
     pub fn jacobian_block(&mut self, y: &[f64], values: &mut [f64]) -> Result<f64, HbError> {
-        let m = self.balance.len();
         let omega = self.set(y)?;
+        let x = self.layout.coefficients(y);
         self.balance
-            .jacobian(&y[..m], omega, &self.parameters, &mut self.inner_values)?;
+            .jacobian(x, omega, &self.parameters, &mut self.inner_values)?;
         values.iter_mut().for_each(|v| *v = 0.0);
         for (&s, &v) in self.inner_slots.iter().zip(&self.inner_values) {
             values[s] = v;
         }
-        if self.frequency.is_none() {
-            self.balance.basis().differentiate(&y[..m], &mut self.dx);
-            for i in 0..m {
-                values[self.omega_col[i]] = self.dx[i];
-                values[self.phase_row[i]] = self.phase[i];
+        if self.layout.autonomous() {
+            self.balance.basis().differentiate(x, &mut self.dx);
+            for (i, (&dx, &phase)) in self.dx.iter().zip(&self.phase).enumerate() {
+                values[self.omega_col[i]] = dx;
+                values[self.phase_row[i]] = phase;
             }
         }
         Ok(omega)

@@ -9,6 +9,7 @@
 
 use crate::error::HbError;
 use crate::problem::bordered::{Bordered, DifferenceColumns};
+use crate::problem::packed::PackedLayout;
 use crate::problem::HbProblem;
 use crate::solver::newton::NewtonSystem;
 use crate::solver::pattern::SparsityPattern;
@@ -38,22 +39,28 @@ pub struct ExtendedBalance<'a> {
 }
 
 impl<'a> ExtendedBalance<'a> {
-    /// The extended system of `problem` with parameter `lambda_name` free.
-    pub fn new(problem: &HbProblem<'a>, lambda_name: &str) -> Result<Self, HbError> {
-        let lambda = problem.parameter_index(lambda_name)?;
+    /// The extended system of `problem` with the parameter of index `lambda` free.
+    pub fn new(problem: &HbProblem<'a>, lambda: usize) -> Result<Self, HbError> {
         let core = Bordered::new(problem, &[lambda])?;
         let n = core.pattern().dim();
+        // lambda's column, and the closing equation's row at the same index.
+        let l = core.layout().parameter_index(0);
         // The lambda column by differences for every row but the closing one (exact).
-        let mut col: Vec<usize> = (0..n).map(|r| core.slot(r, n - 1)).collect();
-        col[n - 1] = usize::MAX;
-        let last_row = (0..n).map(|c| core.slot(n - 1, c)).collect();
+        let mut col: Vec<usize> = (0..n).map(|r| core.slot(r, l)).collect();
+        col[l] = usize::MAX;
+        let last_row = (0..n).map(|c| core.slot(l, c)).collect();
         Ok(Self {
-            lambda_col: vec![(n - 1, col)],
+            lambda_col: vec![(l, col)],
             last_row,
             fd: DifferenceColumns::default(),
             closure: Closure::Fixed(problem.parameters()[lambda]),
             core,
         })
+    }
+
+    /// The layout of the unknowns `y = (X, [omega], lambda)`: `lambda` is free parameter 0.
+    pub fn layout(&self) -> PackedLayout {
+        self.core.layout()
     }
 
     /// The number of HB coefficients `M`.
@@ -93,20 +100,19 @@ impl NewtonSystem for ExtendedBalance<'_> {
 
     fn residual(&mut self, y: &[f64], r: &mut [f64]) -> Result<(), HbError> {
         self.core.equations(y, r)?;
-        let n = y.len();
-        r[n - 1] = match &self.closure {
+        let layout = self.core.layout();
+        *layout.parameter_mut(r, 0) = match &self.closure {
             Closure::Arclength { tangent, predicted } => tangent
                 .iter()
                 .zip(y.iter().zip(predicted))
                 .map(|(t, (a, b))| t * (a - b))
                 .sum(),
-            Closure::Fixed(v) => y[n - 1] - v,
+            Closure::Fixed(v) => layout.parameter(y, 0) - v,
         };
         Ok(())
     }
 
     fn jacobian(&mut self, y: &[f64], values: &mut [f64]) -> Result<(), HbError> {
-        let n = y.len();
         self.core.jacobian_block(y, values)?;
         match &self.closure {
             Closure::Arclength { tangent, .. } => {
@@ -114,7 +120,7 @@ impl NewtonSystem for ExtendedBalance<'_> {
                     values[s] = t;
                 }
             }
-            Closure::Fixed(_) => values[self.last_row[n - 1]] = 1.0,
+            Closure::Fixed(_) => values[self.last_row[self.core.layout().parameter_index(0)]] = 1.0,
         }
         let mut fd = std::mem::take(&mut self.fd);
         let cols = std::mem::take(&mut self.lambda_col);

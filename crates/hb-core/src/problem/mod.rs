@@ -4,14 +4,17 @@
 //! options; nothing in this file runs an iteration. The Newton systems built from it are the
 //! forced equations ([`forced`]), the autonomous ones with `omega` unknown ([`autonomous`]),
 //! and the bordered ([`bordered`]) and extended ([`extended`]) systems of inverse problems and
-//! continuation. [`solve`] runs Newton and packs an [`HbSolution`](solution::HbSolution).
+//! continuation, whose unknowns are packed as [`packed`] lays out. [`solve`] runs Newton and packs an [`HbSolution`](solution::HbSolution).
 
 pub mod autonomous;
 pub mod bordered;
 pub mod extended;
 pub mod forced;
+pub mod packed;
 pub mod solution;
 pub mod solve;
+
+use std::sync::Arc;
 
 use crate::error::HbError;
 use crate::model::dynamics::{Dynamics, FrequencyKind};
@@ -36,7 +39,7 @@ pub struct HbProblem<'a> {
     selections: Vec<HarmonicSelection>,
     harmonics: usize,
     samples: Option<usize>,
-    basis: SpectralBasis,
+    basis: Arc<SpectralBasis>,
     frequency_guess: Option<f64>,
     /// Options of Newton's method.
     pub newton: NewtonOptions,
@@ -49,7 +52,12 @@ impl<'a> HbProblem<'a> {
         let parameters = system.parameters();
         let selections: Vec<HarmonicSelection> =
             (0..system.dim()).map(|i| system.harmonics(i)).collect();
-        let basis = SpectralBasis::new(harmonics, &selections, system.polynomial_degree(), None)?;
+        let basis = Arc::new(SpectralBasis::new(
+            harmonics,
+            &selections,
+            system.polynomial_degree(),
+            None,
+        )?);
         Ok(Self {
             system,
             names: parameters.iter().map(|p| p.name.clone()).collect(),
@@ -64,12 +72,12 @@ impl<'a> HbProblem<'a> {
     }
 
     fn rebuild(mut self) -> Result<Self, HbError> {
-        self.basis = SpectralBasis::new(
+        self.basis = Arc::new(SpectralBasis::new(
             self.harmonics,
             &self.selections,
             self.system.polynomial_degree(),
             self.samples,
-        )?;
+        )?);
         Ok(self)
     }
 
@@ -83,6 +91,12 @@ impl<'a> HbProblem<'a> {
         }
         self.parameters[i] = value;
         Ok(self)
+    }
+
+    /// Sets the parameter with index `index` (in the system's order) to `value`.
+    pub fn with_parameter_index(self, index: usize, value: f64) -> Result<Self, HbError> {
+        let name = self.parameter_name(index)?.to_string();
+        self.with_parameter(&name, value)
     }
 
     /// Sets the number of time samples per period (at least `2H + 1`).
@@ -145,6 +159,11 @@ impl<'a> HbProblem<'a> {
         &self.basis
     }
 
+    /// The spectral basis as shared: the orbits of this problem's solutions hold this one.
+    pub fn shared_basis(&self) -> &Arc<SpectralBasis> {
+        &self.basis
+    }
+
     /// The parameter values, in the system's order.
     pub fn parameters(&self) -> &[f64] {
         &self.parameters
@@ -160,7 +179,20 @@ impl<'a> HbProblem<'a> {
         Ok(self.parameters[self.parameter_index(name)?])
     }
 
-    /// The index of parameter `name`.
+    /// The name of the parameter with index `index`.
+    pub fn parameter_name(&self, index: usize) -> Result<&str, HbError> {
+        self.names.get(index).map(String::as_str).ok_or_else(|| {
+            HbError::InvalidInput(format!(
+                "system `{}` has no parameter with index {index} (it has {})",
+                self.system.name(),
+                self.names.len()
+            ))
+        })
+    }
+
+    /// The index of parameter `name`: where parameter names become the typed indices that
+    /// continuation ([`crate::ContinuationOptions::parameter`]) and inverse problems
+    /// ([`HbProblem::solve_target`]) take.
     pub fn parameter_index(&self, name: &str) -> Result<usize, HbError> {
         self.names.iter().position(|n| n == name).ok_or_else(|| {
             HbError::InvalidInput(format!(

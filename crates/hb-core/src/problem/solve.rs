@@ -64,12 +64,12 @@ impl HbProblem<'_> {
         let m = self.basis().len();
         let attempt = |x0: &[f64], omega0: f64| -> Result<HbSolution, HbError> {
             let mut sys = AutonomousBalance::new(self, x0)?;
-            let mut y = x0.to_vec();
-            y.push(omega0);
+            let layout = sys.layout();
+            let mut y = layout.pack(x0, omega0, &[]);
             let mut newton = Newton::new(sys.pattern(), self.newton.clone())?;
             let report = newton.solve(&mut sys, &mut y)?;
-            let omega = y[m];
-            y.truncate(m);
+            let omega = layout.omega(&y).unwrap_or(omega0);
+            y.truncate(layout.coefficient_count());
             Ok(self.solution(y, omega, report))
         };
         if let (Some(g), Some(w)) = (guess, self.frequency_guess()) {
@@ -101,7 +101,7 @@ impl HbProblem<'_> {
 
     /// Packs coefficients, frequency and a report into an [`HbSolution`], evaluating outputs.
     pub fn solution(&self, x: Vec<f64>, omega: f64, report: NewtonReport) -> HbSolution {
-        let orbit = Orbit::new(self.basis().clone(), x, omega);
+        let orbit = Orbit::new(self.shared_basis().clone(), x, omega);
         let system = self.system();
         let outputs = system
             .output_names()

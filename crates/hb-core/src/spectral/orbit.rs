@@ -1,23 +1,27 @@
 //! A periodic solution as a truncated Fourier series: evaluation, derivatives, extremes.
 
+use std::sync::Arc;
+
 use crate::spectral::basis::SpectralBasis;
 
 /// A periodic orbit `x_i(t) = mean_i + sum_k (cos_ik cos(k omega t) + sin_ik sin(k omega t))`.
 ///
-/// Built by the solvers; output functionals ([`crate::Dynamics::output`]) read it.
+/// Built by the solvers; output functionals ([`crate::Dynamics::output`]) read it. The basis
+/// is shared (behind an [`Arc`]): the orbits of one problem, e.g. the points of a branch, hold
+/// one basis between them, and cloning an orbit copies only its coefficients.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Orbit {
-    basis: SpectralBasis,
+    basis: Arc<SpectralBasis>,
     coefficients: Vec<f64>,
     omega: f64,
 }
 
 impl Orbit {
-    /// An orbit from a basis, its coefficient vector (layout of [`crate::spectral::basis`]) and the base
-    /// angular frequency.
-    pub fn new(basis: SpectralBasis, coefficients: Vec<f64>, omega: f64) -> Self {
+    /// An orbit from a basis (owned, or shared as an `Arc`), its coefficient vector (layout of
+    /// [`crate::spectral::basis`]) and the base angular frequency.
+    pub fn new(basis: impl Into<Arc<SpectralBasis>>, coefficients: Vec<f64>, omega: f64) -> Self {
         Self {
-            basis,
+            basis: basis.into(),
             coefficients,
             omega,
         }
@@ -25,6 +29,11 @@ impl Orbit {
 
     /// The spectral basis.
     pub fn basis(&self) -> &SpectralBasis {
+        &self.basis
+    }
+
+    /// The spectral basis as shared: cloning it shares the basis with this orbit.
+    pub fn shared_basis(&self) -> &Arc<SpectralBasis> {
         &self.basis
     }
 

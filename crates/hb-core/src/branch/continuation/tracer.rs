@@ -1,0 +1,263 @@
+//! The predictor-corrector loop and the machinery it drives: the extended system, Newton with
+//! its LU analysed once per branch, the Hill set-up made once per branch, and the buffers.
+//!
+//! From a point `y_k = (X, [omega], lambda)` with unit tangent `t_k`, the predictor is
+//! `y_k + ds t_k`; the corrector is Newton on [`ExtendedBalance`] with the arclength condition
+//! `t_k . (y - y_pred) = 0`. The new tangent solves `[F_y; t_k] t = e_lambda`, normalised, its
+//! sign following `t_k`.
+
+use crate::branch::continuation::options::ContinuationOptions;
+use crate::branch::continuation::steps::Steps;
+use crate::branch::continuation::{Branch, BranchEnd, BranchPoint, OnPoint};
+use crate::branch::stability::{Hill, Stability};
+use crate::error::HbError;
+use crate::problem::extended::{Closure, ExtendedBalance};
+use crate::problem::packed::PackedLayout;
+use crate::problem::HbProblem;
+use crate::solver::newton::{Newton, NewtonOptions, NewtonSystem};
+use crate::spectral::orbit::Orbit;
+
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn normalise(v: &mut [f64]) {
+    let n = dot(v, v).sqrt();
+    if n > 0.0 {
+        v.iter_mut().for_each(|x| *x /= n);
+    }
+}
+
+/// The continuation machinery of one branch.
+pub(super) struct Tracer<'p, 'a> {
+    problem: &'p HbProblem<'a>,
+    pub(super) sys: ExtendedBalance<'a>,
+    /// Where `X`, `omega` and `lambda` (free parameter 0) lie in `y` and in tangents.
+    pub(super) layout: PackedLayout,
+    newton: Newton,
+    values: Vec<f64>,
+    /// The Hill set-up, when stability is computed.
+    hill: Option<Hill<'a>>,
+}
+
+impl<'p, 'a> Tracer<'p, 'a> {
+    /// The machinery for a branch of `start_problem` (the problem at `options.from`).
+    pub fn new(
+        start_problem: &'p HbProblem<'a>,
+        options: &ContinuationOptions,
+    ) -> Result<Self, HbError> {
+        let sys = ExtendedBalance::new(start_problem, options.parameter)?;
+        let newton_opts = NewtonOptions {
+            max_iterations: options.max_corrector_iterations,
+            ..start_problem.newton.clone()
+        };
+        let newton = Newton::new(sys.pattern(), newton_opts)?;
+        let values = vec![0.0; sys.pattern().nnz()];
+        let hill = if options.stability {
+            Some(Hill::new(start_problem.system(), start_problem.basis())?)
+        } else {
+            None
+        };
+        Ok(Self {
+            problem: start_problem,
+            layout: sys.layout(),
+            sys,
+            newton,
+            values,
+            hill,
+        })
+    }
+
+    /// `lambda`, the free parameter, in `y` (or its component in a tangent).
+    pub fn lambda(&self, y: &[f64]) -> f64 {
+        self.layout.parameter(y, 0)
+    }
+
+    /// The orbit at `y`, on the problem's shared basis.
+    pub fn orbit(&self, y: &[f64]) -> Orbit {
+        Orbit::new(
+            self.problem.shared_basis().clone(),
+            self.layout.coefficients(y).to_vec(),
+            self.sys.omega_at(y),
+        )
+    }
+
+    /// Hill stability of `orbit` at parameters `p`, when computed.
+    pub fn stability_of(&mut self, orbit: &Orbit, p: &[f64]) -> Result<Option<Stability>, HbError> {
+        match &mut self.hill {
+            Some(hill) => hill.stability(orbit, p).map(Some),
+            None => Ok(None),
+        }
+    }
+
+    /// Hill stability at `y`, when computed.
+    pub fn stability_at(&mut self, y: &[f64]) -> Result<Option<Stability>, HbError> {
+        if self.hill.is_none() {
+            return Ok(None);
+        }
+        let orbit = self.orbit(y);
+        let p = self.sys.parameters_at(y);
+        self.stability_of(&orbit, &p)
+    }
+
+    /// The branch point at the corrected `y` with unit tangent `t`.
+    pub fn point(
+        &mut self,
+        y: &[f64],
+        t: Vec<f64>,
+        iterations: usize,
+        next_step: f64,
+    ) -> Result<BranchPoint, HbError> {
+        let orbit = self.orbit(y);
+        let parameters = self.sys.parameters_at(y);
+        let stability = self.stability_of(&orbit, &parameters)?;
+        Ok(BranchPoint {
+            parameter: self.lambda(y),
+            orbit,
+            parameters,
+            stability,
+            tangent_parameter: self.lambda(&t),
+            iterations,
+            tangent: t,
+            next_step,
+        })
+    }
+
+    /// Corrects `y` (in place) with the current closure; returns iterations if converged.
+    pub fn correct(&mut self, y: &mut [f64]) -> Option<usize> {
+        match self.newton.solve(&mut self.sys, y) {
+            Ok(rep) if rep.converged => Some(rep.iterations),
+            _ => None,
+        }
+    }
+
+    /// The unit tangent at `y`, oriented along `previous`.
+    pub fn tangent(&mut self, y: &[f64], previous: &[f64]) -> Result<Vec<f64>, HbError> {
+        let saved = std::mem::replace(
+            &mut self.sys.closure,
+            Closure::Arclength {
+                tangent: previous.to_vec(),
+                predicted: y.to_vec(),
+            },
+        );
+        let res = self.sys.jacobian(y, &mut self.values);
+        self.sys.closure = saved;
+        res?;
+        let mut z = self.layout.parameter_direction(0, 1.0);
+        self.newton.solve_linear(&self.values, &mut z)?;
+        normalise(&mut z);
+        if dot(&z, previous) < 0.0 {
+            z.iter_mut().for_each(|v| *v = -*v);
+        }
+        Ok(z)
+    }
+
+    /// The point at arclength `sigma` from `(y0, t0)`, corrected, with its tangent.
+    pub fn point_at(&mut self, y0: &[f64], t0: &[f64], sigma: f64) -> Option<(Vec<f64>, Vec<f64>)> {
+        let predicted: Vec<f64> = y0.iter().zip(t0).map(|(a, t)| a + sigma * t).collect();
+        self.sys.closure = Closure::Arclength {
+            tangent: t0.to_vec(),
+            predicted: predicted.clone(),
+        };
+        let mut y = predicted;
+        self.correct(&mut y)?;
+        let t = self.tangent(&y, t0).ok()?;
+        Some((y, t))
+    }
+
+    /// Moves the phase condition's reference to the coefficients of `y` (autonomous only).
+    pub fn set_phase_reference(&mut self, y: &[f64]) -> Result<(), HbError> {
+        if self.layout.autonomous() {
+            self.sys.set_phase_reference(self.layout.coefficients(y))?;
+        }
+        Ok(())
+    }
+
+    /// The packed unknowns of branch point `p`.
+    pub fn unknowns(&self, p: &BranchPoint) -> Vec<f64> {
+        self.layout
+            .pack(p.orbit.coefficients(), p.orbit.omega(), &[p.parameter])
+    }
+
+    /// The predictor-corrector loop from the last point of `branch`, with its tangent and
+    /// next step.
+    pub fn follow(
+        &mut self,
+        options: &ContinuationOptions,
+        steps: Steps,
+        mut branch: Branch,
+        on_point: &mut OnPoint<'_>,
+    ) -> Result<Branch, HbError> {
+        let Some(last) = branch.points.last() else {
+            return Err(HbError::InvalidInput("a branch without points".into()));
+        };
+        let mut y = self.unknowns(last);
+        let mut t = last.tangent.clone();
+        let mut ds = last.next_step;
+        let span = options.to - options.from;
+        let dir = span.signum();
+        let (lo, hi) = if dir > 0.0 {
+            (options.from, options.to)
+        } else {
+            (options.to, options.from)
+        };
+        let margin = 1e-9 * (1.0 + span.abs());
+        while branch.points.len() < options.max_points {
+            // Predict and correct, shrinking the step on failure.
+            let (y_new, it) = loop {
+                let predicted: Vec<f64> = y.iter().zip(&t).map(|(a, b)| a + ds * b).collect();
+                self.sys.closure = Closure::Arclength {
+                    tangent: t.clone(),
+                    predicted: predicted.clone(),
+                };
+                let mut trial = predicted;
+                if let Some(it) = self.correct(&mut trial) {
+                    break (Some(trial), it);
+                }
+                ds *= 0.5;
+                if ds < steps.min {
+                    break (None, 0);
+                }
+            };
+            let Some(mut y_new) = y_new else {
+                branch.end = BranchEnd::StepTooSmall(self.lambda(&y));
+                return Ok(branch);
+            };
+            let mut it = it;
+            let (lam_old, lam) = (self.lambda(&y), self.lambda(&y_new));
+            let passed_end = (lam - options.to) * dir > 0.0;
+            let left = lam < lo - margin || lam > hi + margin;
+            if passed_end {
+                // Land exactly on the end of the interval.
+                let s = (options.to - lam_old) / (lam - lam_old);
+                let mut yy: Vec<f64> = y.iter().zip(&y_new).map(|(a, b)| a + s * (b - a)).collect();
+                self.sys.closure = Closure::Fixed(options.to);
+                if let Some(k) = self.correct(&mut yy) {
+                    y_new = yy;
+                    it = k;
+                }
+            }
+            let t_new = self.tangent(&y_new, &t)?;
+            self.set_phase_reference(&y_new)?;
+            ds = steps.after(ds, it);
+            let point = self.point(&y_new, t_new.clone(), it, ds)?;
+            let k = branch.points.len() - 1;
+            let found = self.events_between(&branch.points[k], k, &y, &t, &y_new, &point)?;
+            let keep_going = on_point(&point, &found);
+            branch.events.extend(found);
+            branch.points.push(point);
+            y = y_new;
+            t = t_new;
+            if !keep_going {
+                branch.end = BranchEnd::Stopped;
+                return Ok(branch);
+            }
+            if passed_end || left {
+                branch.end = BranchEnd::ReachedEnd;
+                return Ok(branch);
+            }
+        }
+        branch.end = BranchEnd::PointBudget;
+        Ok(branch)
+    }
+}
