@@ -226,7 +226,7 @@ pub fn continuation_from(
         first.orbit.omega(),
         &[options.from],
     );
-    tr.set_phase_reference(&y)?;
+    tr.set_found_phase_reference(&y, "the first point of the branch")?;
     let towards = tr
         .layout
         .parameter_direction(0, (options.to - options.from).signum());

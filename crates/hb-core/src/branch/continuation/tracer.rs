@@ -10,7 +10,7 @@ use crate::branch::continuation::options::ContinuationOptions;
 use crate::branch::continuation::steps::Steps;
 use crate::branch::continuation::{Branch, BranchEnd, BranchPoint, OnPoint};
 use crate::branch::stability::{Hill, Stability};
-use crate::error::HbError;
+use crate::error::{HbError, Stage};
 use crate::problem::extended::{Closure, ExtendedBalance};
 use crate::problem::packed::PackedLayout;
 use crate::problem::HbProblem;
@@ -173,6 +173,16 @@ impl<'p, 'a> Tracer<'p, 'a> {
         Ok(())
     }
 
+    /// [`Tracer::set_phase_reference`] at a point that Newton found: a point that does not
+    /// oscillate means the branch collapsed onto an equilibrium, a numerical failure at
+    /// `stage`, not bad input.
+    pub fn set_found_phase_reference(&mut self, y: &[f64], stage: &str) -> Result<(), HbError> {
+        self.set_phase_reference(y).map_err(|e| match e {
+            HbError::InvalidInput(detail) => HbError::numerical(Stage::new(stage), detail),
+            other => other,
+        })
+    }
+
     /// The packed unknowns of branch point `p`.
     pub fn unknowns(&self, p: &BranchPoint) -> Vec<f64> {
         self.layout
@@ -238,7 +248,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
                 }
             }
             let t_new = self.tangent(&y_new, &t)?;
-            self.set_phase_reference(&y_new)?;
+            self.set_found_phase_reference(&y_new, "the corrected branch point")?;
             ds = steps.after(ds, it);
             let point = self.point(&y_new, t_new.clone(), it, ds)?;
             let k = branch.points.len() - 1;
