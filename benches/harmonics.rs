@@ -39,7 +39,7 @@ const HARMONICS: [usize; 9] = [1, 2, 4, 8, 16, 32, 64, 128, 256];
 
 fn problem<'a>(system: &'a dyn Dynamics, h: usize) -> HbProblem<'a> {
     let p = HbProblem::new(system, h).expect("problem");
-    if system.name() == "van_der_pol" {
+    if system.info().name() == "van_der_pol" {
         p.with_parameter("mu", 5.0).expect("mu")
     } else {
         p
@@ -47,14 +47,14 @@ fn problem<'a>(system: &'a dyn Dynamics, h: usize) -> HbProblem<'a> {
 }
 
 fn bench_system(c: &mut Criterion, system: &dyn Dynamics) {
-    let mut group = c.benchmark_group(format!("harmonics/{}", system.name()));
+    let mut group = c.benchmark_group(format!("harmonics/{}", system.info().name()));
     for &h in &HARMONICS {
         let prob = problem(system, h);
         let sol = prob.solve(None).expect("solve");
         if !sol.converged() {
             eprintln!(
                 "{} H = {h}: no converged solution ({}), skipped",
-                system.name(),
+                system.info().name(),
                 sol.report.reason.describe()
             );
             continue;
@@ -65,7 +65,7 @@ fn bench_system(c: &mut Criterion, system: &dyn Dynamics) {
         let basis = prob.basis().clone();
         eprintln!(
             "{} H = {h}: N = {} samples, {} unknowns, pattern nnz {}, omega = {omega:.12}, {} Newton iterations from the start",
-            system.name(),
+            system.info().name(),
             basis.samples(),
             basis.len(),
             Balance::new(system, basis.clone()).expect("balance").pattern().nnz(),
@@ -88,7 +88,7 @@ fn bench_system(c: &mut Criterion, system: &dyn Dynamics) {
                 values[0]
             })
         });
-        let mut floor = FftFloor::new(system.dim(), basis.samples());
+        let mut floor = FftFloor::new(system.info().dim(), basis.samples());
         group.bench_with_input(BenchmarkId::new("fft_floor", h), &h, |b, _| {
             b.iter(|| floor.run())
         });
@@ -109,7 +109,7 @@ fn bench_system(c: &mut Criterion, system: &dyn Dynamics) {
             let check = warm.solve(Some(&guess)).expect("solve");
             eprintln!(
                 "{} H = {h}: from the perturbed guess {} iterations, converged {}",
-                system.name(),
+                system.info().name(),
                 check.report.iterations,
                 check.converged()
             );

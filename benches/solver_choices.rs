@@ -267,14 +267,20 @@ fn rhs_share() {
         let n = problem.basis().samples();
         let p = problem.parameters().to_vec();
         let omega = 0.5;
-        let x: Vec<f64> = (0..system.dim()).map(|i| 0.3 + 0.1 * i as f64).collect();
-        let mut f = vec![0.0; system.dim()];
+        let x: Vec<f64> = (0..system.info().dim())
+            .map(|i| 0.3 + 0.1 * i as f64)
+            .collect();
+        let mut f = vec![0.0; system.info().dim()];
         let t = best(200, || {
             for j in 0..n {
                 system.rhs(black_box(problem.basis().tau(j) / omega), &x, &p, &mut f);
             }
         });
-        println!("   {}: N = {n}, rhs calls {:.2} µs", system.name(), 1e6 * t);
+        println!(
+            "   {}: N = {n}, rhs calls {:.2} µs",
+            system.info().name(),
+            1e6 * t
+        );
     }
 }
 

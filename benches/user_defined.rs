@@ -26,9 +26,10 @@ const H: usize = 7;
 
 fn user_duffing() -> UserSystem {
     let params = Duffing
+        .info()
         .parameters()
-        .into_iter()
-        .map(|p| (p.name, p.default))
+        .iter()
+        .map(|p| (p.name.clone(), p.default))
         .collect();
     UserSystem::new(
         "duffing_user",

@@ -6,30 +6,33 @@
 //! `mu`: the Rayleigh period at `mu = 1` is Van der Pol's, 6.6632868593, and the amplitude of
 //! `v` is 2.0086198609. Run with `cargo run --release --example rayleigh`.
 
+use std::sync::LazyLock;
+
 use hb::{
     continuation, ContinuationOptions, Dynamics, FrequencyKind, HarmonicSelection, HbError,
-    HbProblem, JacobianEntry, Parameter,
+    HbProblem, JacobianEntry, Parameter, SystemInfo,
 };
 
 /// x' = v, v' = mu (v - v^3 / 3) - x.
 struct Rayleigh;
 
-impl Dynamics for Rayleigh {
-    fn name(&self) -> &str {
-        "rayleigh"
-    }
-
-    fn state_names(&self) -> Vec<String> {
-        vec!["x".into(), "v".into()]
-    }
-
-    fn parameters(&self) -> Vec<Parameter> {
-        vec![Parameter::new("mu", 1.0, "nonlinear damping")]
-    }
-
-    fn frequency(&self) -> FrequencyKind {
+/// Names, parameters and hints, built once.
+static INFO: LazyLock<SystemInfo> = LazyLock::new(|| {
+    SystemInfo::new(
+        "rayleigh",
+        ["x", "v"],
+        vec![Parameter::new("mu", 1.0, "nonlinear damping")],
         // Self-excited: the frequency is an unknown.
-        FrequencyKind::Autonomous
+        FrequencyKind::Autonomous,
+    )
+    // x(t + T/2) = -x(t): odd harmonics only; f is cubic in the states.
+    .with_harmonics(vec![HarmonicSelection::Odd, HarmonicSelection::Odd])
+    .with_polynomial_degree(Some(3))
+});
+
+impl Dynamics for Rayleigh {
+    fn info(&self) -> &SystemInfo {
+        &INFO
     }
 
     fn rhs(&self, _t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
@@ -49,15 +52,6 @@ impl Dynamics for Rayleigh {
         values[0] = 1.0;
         values[1] = -1.0;
         values[2] = p[0] * (1.0 - x[1] * x[1]);
-    }
-
-    fn harmonics(&self, _state: usize) -> HarmonicSelection {
-        // x(t + T/2) = -x(t): odd harmonics only.
-        HarmonicSelection::Odd
-    }
-
-    fn polynomial_degree(&self) -> Option<u32> {
-        Some(3)
     }
 }
 

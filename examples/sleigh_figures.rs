@@ -28,6 +28,7 @@ const SAMPLES: usize = 128;
 /// The sleigh's default parameters with `A` set.
 fn parameters(a: f64) -> Vec<f64> {
     Sleigh
+        .info()
         .parameters()
         .iter()
         .map(|p| if p.name == "A" { a } else { p.default })

@@ -60,7 +60,7 @@ fn check(system: &dyn Dynamics, h: usize, kind: LinearSolverKind) {
         (n_res, n_jac, n_lu, n_solve),
         (0, 0, 0, 0),
         "{} H = {h} {kind:?}: allocations in residual, jacobian, factor, solve",
-        system.name()
+        system.info().name()
     );
 }
 

@@ -125,7 +125,7 @@ fn compare_with_monodromy(system: &dyn Dynamics, problem: &HbProblem, tol: f64) 
     let sol = problem.solve(None).unwrap();
     assert!(sol.converged());
     let st = hill_stability(system, &sol.orbit, &sol.parameters).unwrap();
-    let x0: Vec<f64> = (0..system.dim())
+    let x0: Vec<f64> = (0..system.info().dim())
         .map(|i| sol.orbit.eval(i, 0.0, 0))
         .collect();
     let m = monodromy(
@@ -146,7 +146,7 @@ fn compare_with_monodromy(system: &dyn Dynamics, problem: &HbProblem, tol: f64) 
         assert!(
             (x - y).norm() < tol,
             "{}: Hill {a:?} vs monodromy {b:?}",
-            system.name()
+            system.info().name()
         );
     }
 }

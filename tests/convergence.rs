@@ -10,11 +10,11 @@ const SAMPLES: usize = 128;
 /// Integrates `periods` forcing periods from rest, `SAMPLES` outputs per period.
 fn settle(system: &dyn Dynamics, p: &[f64], omega: f64, periods: usize) -> Trajectory {
     let period = 2.0 * std::f64::consts::PI / omega;
-    let n_aux = system.auxiliary_names().len();
+    let n_aux = hb::model::simulation::auxiliary_names(system).len();
     simulate(
         system,
         p,
-        &vec![0.0; system.dim()],
+        &vec![0.0; system.info().dim()],
         &vec![0.0; n_aux],
         0.0,
         periods as f64 * period,
@@ -41,7 +41,12 @@ fn coefficient_error(sol: &hb::HbSolution, traj: &Trajectory) -> f64 {
 
 #[test]
 fn sleigh_converges_to_the_simulated_limit_cycle() {
-    let p: Vec<f64> = Sleigh.parameters().iter().map(|p| p.default).collect();
+    let p: Vec<f64> = Sleigh
+        .info()
+        .parameters()
+        .iter()
+        .map(|p| p.default)
+        .collect();
     // The slowest transient decays like exp(-m b u_c t / alpha) ~ exp(-0.25 t): 160 periods
     // leave nothing above 1e-100.
     let periods = 160;
@@ -72,7 +77,12 @@ fn sleigh_converges_to_the_simulated_limit_cycle() {
 
 #[test]
 fn duffing_converges_to_the_simulated_response() {
-    let p: Vec<f64> = Duffing.parameters().iter().map(|p| p.default).collect();
+    let p: Vec<f64> = Duffing
+        .info()
+        .parameters()
+        .iter()
+        .map(|p| p.default)
+        .collect();
     // zeta = 0.05: transients decay like exp(-0.05 t); 120 periods leave ~1e-16.
     let traj = settle(&Duffing, &p, 1.0, 120);
     let mut errors = Vec::new();

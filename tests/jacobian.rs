@@ -1,44 +1,14 @@
-//! The exact HB Jacobian of every builtin, against central differences of the residual and
-//! against the explicit product `omega D - P diag(df/dx) E`; the dense and sparse linear
-//! solvers against each other.
+//! The assembled HB Jacobian of the sleigh and Duffing against the explicit product
+//! `omega D - P diag(df/dx) E`; the dense and sparse linear solvers against each other.
+//! (tests/conformance.rs checks `df/dx` and the HB Jacobian against central differences for
+//! every builtin.)
 
-use hb::check::{
-    assembled_jacobian, check_balance_jacobian, check_dynamics, explicit_jacobian, SplitMix,
-};
+use hb::check::{assembled_jacobian, explicit_jacobian, SplitMix};
 use hb::systems::{Duffing, Sleigh};
 use hb::{Dynamics, HbProblem, LinearSolverKind, NewtonOptions};
 
 fn builtins() -> Vec<Box<dyn Dynamics>> {
     vec![Box::new(Sleigh), Box::new(Duffing)]
-}
-
-fn defaults(s: &dyn Dynamics) -> Vec<f64> {
-    s.parameters().iter().map(|p| p.default).collect()
-}
-
-#[test]
-fn df_dx_is_exact_for_every_builtin() {
-    for s in builtins() {
-        check_dynamics(s.as_ref(), &defaults(s.as_ref()), 2.0, 50)
-            .unwrap_or_else(|e| panic!("{}: {e}", s.name()));
-    }
-}
-
-#[test]
-fn hb_jacobian_matches_finite_differences_on_random_states() {
-    let mut rng = SplitMix::new(42);
-    for s in builtins() {
-        for h in [1, 2, 3, 5, 8] {
-            let problem = HbProblem::new(s.as_ref(), h).unwrap();
-            for _ in 0..3 {
-                let x: Vec<f64> = (0..problem.basis().len())
-                    .map(|_| rng.uniform(-1.0, 1.0))
-                    .collect();
-                let worst = check_balance_jacobian(&problem, &x).unwrap();
-                assert!(worst < 1e-7, "{} H = {h}: {worst:e}", s.name());
-            }
-        }
-    }
 }
 
 #[test]
@@ -61,7 +31,11 @@ fn block_formulas_equal_the_explicit_product() {
                 .zip(&b)
                 .map(|(p, q)| (p - q).abs())
                 .fold(0.0, f64::max);
-            assert!(worst < 1e-12, "{} H = {h}, N = {n:?}: {worst:e}", s.name());
+            assert!(
+                worst < 1e-12,
+                "{} H = {h}, N = {n:?}: {worst:e}",
+                s.info().name()
+            );
         }
     }
 }
@@ -78,7 +52,7 @@ fn dense_and_sparse_paths_give_the_same_solution() {
                     ..NewtonOptions::default()
                 });
             let sol = problem.solve(None).unwrap();
-            assert!(sol.converged(), "{} {kind:?}", s.name());
+            assert!(sol.converged(), "{} {kind:?}", s.info().name());
             assert_eq!(sol.report.linear_solver, kind);
             sols.push(sol.orbit.coefficients().to_vec());
         }
@@ -87,6 +61,6 @@ fn dense_and_sparse_paths_give_the_same_solution() {
             .zip(&sols[1])
             .map(|(p, q)| (p - q).abs())
             .fold(0.0, f64::max);
-        assert!(worst < 1e-11, "{}: {worst:e}", s.name());
+        assert!(worst < 1e-11, "{}: {worst:e}", s.info().name());
     }
 }

@@ -1,59 +1,16 @@
 //! Property tests: the FFT collocation round-trips random coefficients for many H and sample
 //! counts, even and odd; HB of a linear forced oscillator equals its exact response for every
-//! H; exact Jacobians equal finite differences on random states for every builtin and for
-//! random user-defined expression systems.
+//! H (the shared [`hb::test_models::LinearOscillator`]); HB Jacobians equal finite differences
+//! on random coefficients and exact Jacobians on random user-defined expression systems
+//! (tests/conformance.rs checks every builtin's `df/dx`).
 
 use hb::check::{check_balance_jacobian, check_dynamics, SplitMix};
 use hb::spectral::collocation::Collocation;
-use hb::systems::{Duffing, Sleigh, VanDerPol};
-use hb::{
-    Dynamics, FrequencyKind, HarmonicSelection, HbProblem, JacobianEntry, Parameter, SpectralBasis,
-};
+use hb::systems::{Duffing, Sleigh};
+use hb::test_models::LinearOscillator;
+use hb::{Dynamics, FrequencyKind, HarmonicSelection, HbProblem, SpectralBasis};
 use hb_cli::user_system::UserSystem;
 use proptest::prelude::*;
-
-/// x'' + 2 zeta x' + w0^2 x = F cos(Omega t): exact response a cos + b sin with
-/// (w0^2 - Omega^2) a + 2 zeta Omega b = F, (w0^2 - Omega^2) b - 2 zeta Omega a = 0.
-struct Linear;
-
-impl Dynamics for Linear {
-    fn name(&self) -> &str {
-        "linear"
-    }
-    fn state_names(&self) -> Vec<String> {
-        vec!["x".into(), "v".into()]
-    }
-    fn parameters(&self) -> Vec<Parameter> {
-        vec![
-            Parameter::new("zeta", 0.1, ""),
-            Parameter::new("w0", 1.0, ""),
-            Parameter::new("F", 1.0, ""),
-            Parameter::new("Omega", 1.0, ""),
-        ]
-    }
-    fn frequency(&self) -> FrequencyKind {
-        FrequencyKind::Parameter(3)
-    }
-    fn rhs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
-        out[0] = x[1];
-        out[1] = -2.0 * p[0] * x[1] - p[1] * p[1] * x[0] + p[2] * (p[3] * t).cos();
-    }
-    fn jacobian_pattern(&self) -> Vec<JacobianEntry> {
-        vec![
-            JacobianEntry::constant(0, 1),
-            JacobianEntry::constant(1, 0),
-            JacobianEntry::constant(1, 1),
-        ]
-    }
-    fn jacobian(&self, _t: f64, _x: &[f64], p: &[f64], v: &mut [f64]) {
-        v[0] = 1.0;
-        v[1] = -p[1] * p[1];
-        v[2] = -2.0 * p[0];
-    }
-    fn polynomial_degree(&self) -> Option<u32> {
-        Some(1)
-    }
-}
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
@@ -78,7 +35,7 @@ proptest! {
 
     #[test]
     fn linear_oscillator_is_exact_for_every_h(h in 1usize..30, zeta in 0.01f64..1.0, w0 in 0.2f64..3.0, omega in 0.1f64..4.0, f in -3.0f64..3.0) {
-        let problem = HbProblem::new(&Linear, h).unwrap()
+        let problem = HbProblem::new(&LinearOscillator, h).unwrap()
             .with_parameter("zeta", zeta).unwrap()
             .with_parameter("w0", w0).unwrap()
             .with_parameter("F", f).unwrap()
@@ -98,21 +55,13 @@ proptest! {
 
     #[test]
     fn hb_jacobians_match_finite_differences(seed in any::<u64>(), h in 1usize..7, which in 0usize..3) {
-        let systems: [&dyn Dynamics; 3] = [&Sleigh, &Duffing, &Linear];
+        let systems: [&dyn Dynamics; 3] = [&Sleigh, &Duffing, &LinearOscillator];
         let s = systems[which];
         let problem = HbProblem::new(s, h).unwrap();
         let mut rng = hb::check::SplitMix::new(seed);
         let x: Vec<f64> = (0..problem.basis().len()).map(|_| rng.uniform(-1.5, 1.5)).collect();
         let worst = check_balance_jacobian(&problem, &x).unwrap();
-        prop_assert!(worst < 1e-6, "{}: {worst:e}", s.name());
-    }
-}
-
-#[test]
-fn df_dx_of_every_builtin_on_random_states() {
-    for s in [&Sleigh as &dyn Dynamics, &Duffing, &VanDerPol] {
-        let p: Vec<f64> = s.parameters().iter().map(|q| q.default).collect();
-        check_dynamics(s, &p, 3.0, 200).unwrap_or_else(|e| panic!("{}: {e}", s.name()));
+        prop_assert!(worst < 1e-6, "{}: {worst:e}", s.info().name());
     }
 }
 

@@ -4,7 +4,7 @@
 use hb::systems::sleigh::paper;
 use hb::systems::Sleigh;
 use hb::time::measure::last_period;
-use hb::{simulate, Dynamics, HbProblem, Output, SimulationOptions};
+use hb::{simulate, HbProblem, Output, SimulationOptions};
 
 const SAMPLES: usize = 128;
 
@@ -113,7 +113,7 @@ fn two_goals_at_once() {
     assert!((v - 0.33).abs() < 1e-7, "simulated v_net {v}");
     assert!((aw - 0.6).abs() < 1e-7, "simulated amplitude of w {aw}");
     let _ = Output::parse("amplitude(w)", &Sleigh).unwrap();
-    assert_eq!(Sleigh.output_names(), vec!["v_net".to_string()]);
+    assert_eq!(hb::model::output::names(&Sleigh), ["v_net".to_string()]);
 }
 
 #[test]

@@ -12,10 +12,11 @@ use std::sync::mpsc::{channel, RecvTimeoutError};
 use std::time::Duration;
 
 use hb::systems::{Duffing, VanDerPol};
+use hb::test_models::Drift;
 use hb::time::shooting::{shoot_autonomous, shoot_forced, ShootingOptions, ShootingResult};
 use hb::{
     continuation, simulate, ContinuationOptions, Dynamics, EventKind, FrequencyKind, HbError,
-    HbProblem, NewtonOptions, Orbit, Parameter, SimulationOptions, StopReason, Workload,
+    HbProblem, NewtonOptions, Orbit, SimulationOptions, StopReason, Workload,
 };
 use hb_cli::user_system::UserSystem;
 
@@ -487,30 +488,6 @@ fn an_overflowing_rhs_is_a_typed_error_naming_state_and_sample() {
 // ---------------------------------------------------------------------------------------
 // 5. Other things a demanding user tries.
 // ---------------------------------------------------------------------------------------
-
-/// `x' = 1 + cos t`: the mean of `f` never balances, so no periodic solution exists.
-struct Drift;
-
-impl Dynamics for Drift {
-    fn name(&self) -> &str {
-        "drift"
-    }
-    fn state_names(&self) -> Vec<String> {
-        vec!["x".into()]
-    }
-    fn parameters(&self) -> Vec<Parameter> {
-        vec![Parameter::new("Omega", 1.0, "")]
-    }
-    fn frequency(&self) -> FrequencyKind {
-        FrequencyKind::Parameter(0)
-    }
-    fn rhs(&self, t: f64, _x: &[f64], p: &[f64], out: &mut [f64]) {
-        out[0] = 1.0 + (p[0] * t).cos();
-    }
-    fn jacobian(&self, _t: f64, _x: &[f64], _p: &[f64], v: &mut [f64]) {
-        v[0] = 0.0;
-    }
-}
 
 /// The HB residual `omega D X - P f(E X, t)` of Duffing by direct sums (no FFT): synthesis
 /// and projection with `cos(k tau_j)`, `sin(k tau_j)` on the basis' `N` samples.

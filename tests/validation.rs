@@ -7,7 +7,7 @@ use hb::time::validation::{compare, period_outputs, run_simulation, SimulationSe
 use hb::{Dynamics, HbProblem};
 
 fn defaults(s: &dyn Dynamics) -> Vec<f64> {
-    s.parameters().iter().map(|p| p.default).collect()
+    s.info().parameters().iter().map(|p| p.default).collect()
 }
 
 #[test]

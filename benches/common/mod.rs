@@ -23,7 +23,12 @@ pub fn quick() -> Criterion {
 
 /// The default parameter values of `system`.
 pub fn defaults(system: &dyn Dynamics) -> Vec<f64> {
-    system.parameters().iter().map(|p| p.default).collect()
+    system
+        .info()
+        .parameters()
+        .iter()
+        .map(|p| p.default)
+        .collect()
 }
 
 /// One Newton iteration of the HB equations `R(X) = 0` at a fixed base frequency, done by hand

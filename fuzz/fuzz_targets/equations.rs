@@ -37,5 +37,5 @@ fuzz_target!(|data: &[u8]| {
         sys.rhs(t, &[x, v], &p, &mut out);
         sys.jacobian(t, &[x, v], &p, &mut jac);
     }
-    let _ = sys.polynomial_degree();
+    let _ = sys.info().hints().polynomial_degree;
 });

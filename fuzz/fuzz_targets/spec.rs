@@ -51,7 +51,7 @@ fuzz_target!(|data: &[u8]| {
     // Flags that the spec accepts: derived from the spec loaded without flags.
     let Some(base) = first_ok else { return };
     let names: Vec<String> = base.parameters.iter().map(|(n, _)| n.clone()).collect();
-    let states = base.system.state_names();
+    let states = base.system.info().state_names().to_vec();
     let (Some(p), Some(q)) = (names.first(), names.last()) else {
         return;
     };
@@ -106,9 +106,9 @@ fn check_error(e: &CliError) {
 /// loader's accepted names and vectors fit it, and evaluate the residual once when cheap.
 fn follow_up(loaded: &Loaded) {
     let sys = loaded.system.as_ref();
-    assert_eq!(loaded.parameters.len(), sys.parameters().len());
+    assert_eq!(loaded.parameters.len(), sys.info().parameters().len());
     for (i, _) in &loaded.selections {
-        assert!(*i < sys.dim());
+        assert!(*i < sys.info().dim());
     }
     for name in loaded
         .sweep
@@ -141,7 +141,7 @@ fn follow_up(loaded: &Loaded) {
     if basis.samples() > MAX_EVAL_SAMPLES || slots > MAX_EVAL_SLOTS {
         return;
     }
-    let omega = match sys.frequency() {
+    let omega = match sys.info().frequency() {
         FrequencyKind::Parameter(_) => match problem.forcing_frequency() {
             Ok(w) => w,
             Err(e) => {

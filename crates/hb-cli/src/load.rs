@@ -338,7 +338,7 @@ fn build_problem_from<'a>(
     if let Some(n) = samples {
         p = p.with_samples(n).map_err(core)?;
     }
-    let states = system.state_names();
+    let states = system.info().state_names();
     for (i, sel) in selections {
         let name = states.get(*i).map_or("", String::as_str);
         p = p.with_selection(name, sel.clone()).map_err(core)?;
@@ -418,7 +418,7 @@ impl Checker<'_> {
                 .map_or(system_span.clone(), Spanned::span),
             equations: equation_spans,
         };
-        let state_names = sys.state_names();
+        let state_names = sys.info().state_names().to_vec();
         let parameters = self.parameters(spec, sys, &system_span)?;
         let frequency_guess = self.frequency(spec, sys, &system_span, &parameters)?;
         let (harmonics, samples, selections) =
@@ -555,7 +555,9 @@ impl Checker<'_> {
             },
             Purpose::Solve | Purpose::Validate | Purpose::Simulate => Workload::solve(),
         };
-        let mut sels: Vec<HarmonicSelection> = (0..sys.dim()).map(|i| sys.harmonics(i)).collect();
+        let mut sels: Vec<HarmonicSelection> = (0..sys.info().dim())
+            .map(|i| sys.info().hints().harmonics(i))
+            .collect();
         for (i, sel) in selections {
             if let Some(s) = sels.get_mut(*i) {
                 *s = sel.clone();
@@ -834,9 +836,10 @@ impl Checker<'_> {
         system_span: &Range<usize>,
     ) -> Result<Vec<(String, f64, Origin)>, CliError> {
         let mut params: Vec<(String, f64, Origin)> = sys
+            .info()
             .parameters()
-            .into_iter()
-            .map(|p| (p.name, p.default, Origin::Default))
+            .iter()
+            .map(|p| (p.name.clone(), p.default, Origin::Default))
             .collect();
         let names: Vec<String> = params.iter().map(|p| p.0.clone()).collect();
         if let Some(table) = &spec.parameters {
@@ -846,7 +849,7 @@ impl Checker<'_> {
                         &k.span(),
                         format!(
                             "system `{}` has no parameter `{}` (it has: {})",
-                            sys.name(),
+                            sys.info().name(),
                             k.get_ref(),
                             list(&names)
                         ),
@@ -870,7 +873,7 @@ impl Checker<'_> {
                         "--set {}={}: system `{}` has no parameter `{}` (it has: {})",
                         a.name,
                         a.value,
-                        sys.name(),
+                        sys.info().name(),
                         a.name,
                         list(&names)
                     ),
@@ -893,14 +896,14 @@ impl Checker<'_> {
         params: &[(String, f64, Origin)],
     ) -> Result<Option<f64>, CliError> {
         let f = spec.frequency.as_ref().map(Spanned::get_ref);
-        match sys.frequency() {
+        match sys.info().frequency() {
             FrequencyKind::Parameter(i) => {
                 let Some((pname, value, origin)) = params.get(i) else {
                     return Err(self.at(
                         system_span,
                         format!(
                             "system `{}` names a frequency parameter it does not have",
-                            sys.name()
+                            sys.info().name()
                         ),
                     ));
                 };
@@ -912,7 +915,7 @@ impl Checker<'_> {
                                 format!(
                                     "system `{}` is forced at the frequency parameter `{pname}`; \
                                      expected parameter = \"{pname}\" or no `parameter`",
-                                    sys.name()
+                                    sys.info().name()
                                 ),
                             ));
                         }
@@ -923,7 +926,7 @@ impl Checker<'_> {
                                 &a.span(),
                                 format!(
                                     "system `{}` is forced (at `{pname}`), not autonomous",
-                                    sys.name()
+                                    sys.info().name()
                                 ),
                             ));
                         }
@@ -934,7 +937,7 @@ impl Checker<'_> {
                             format!(
                                 "a frequency `guess` is for autonomous systems; `{}` is forced at \
                                  `{pname}` (set its value in [parameters])",
-                                sys.name()
+                                sys.info().name()
                             ),
                         ));
                     }
@@ -958,15 +961,16 @@ impl Checker<'_> {
                         &p.span(),
                         format!(
                             "system `{}` is autonomous: its frequency is an unknown, not a parameter",
-                            sys.name()
+                            sys.info().name()
                         ),
                     ));
                 }
                 if let Some(a) = &f.autonomous {
                     if !*a.get_ref() {
-                        return Err(
-                            self.at(&a.span(), format!("system `{}` is autonomous", sys.name()))
-                        );
+                        return Err(self.at(
+                            &a.span(),
+                            format!("system `{}` is autonomous", sys.info().name()),
+                        ));
                     }
                 }
                 match &f.guess {
@@ -1215,7 +1219,7 @@ impl Checker<'_> {
                 &p.span(),
                 format!(
                     "system `{}` has no parameter `{}` (it has: {})",
-                    sys.name(),
+                    sys.info().name(),
                     p.get_ref(),
                     list(names)
                 ),
@@ -1250,7 +1254,7 @@ impl Checker<'_> {
         if from == to {
             return Err(self.at(&c.to.span(), "`to` must differ from `from`"));
         }
-        let is_frequency = matches!(sys.frequency(), FrequencyKind::Parameter(i)
+        let is_frequency = matches!(sys.info().frequency(), FrequencyKind::Parameter(i)
             if names.get(i) == Some(&parameter));
         if is_frequency {
             for (v, what) in [(&c.from, "from"), (&c.to, "to")] {
@@ -1332,15 +1336,15 @@ impl Checker<'_> {
         if Output::parse(name, sys).is_ok() {
             return Ok(());
         }
-        let own = sys.output_names();
+        let own = hb_core::model::output::names(sys);
         Err(self.at(
             span,
             format!(
                 "{prefix}system `{}` has no output `{name}` (its own outputs: {}; for any state \
                  x of {}: mean(x), amplitude(x), harmonic(x, k), rms(x), max(x), min(x))",
-                sys.name(),
-                list(&own),
-                list(&sys.state_names())
+                sys.info().name(),
+                list(own),
+                list(sys.info().state_names())
             ),
         ))
     }
@@ -1375,7 +1379,7 @@ impl Checker<'_> {
                     span,
                     format!(
                         "{flag}system `{}` has no parameter `{f}` (it has: {})",
-                        sys.name(),
+                        sys.info().name(),
                         list(names)
                     ),
                 ));
@@ -1521,7 +1525,7 @@ impl Checker<'_> {
                 return Err(self.at(&v.span(), format!("`{what}` must be finite")));
             }
         }
-        let is_frequency = matches!(sys.frequency(), FrequencyKind::Parameter(i)
+        let is_frequency = matches!(sys.info().frequency(), FrequencyKind::Parameter(i)
             if names.get(i) == Some(&parameter));
         if is_frequency {
             for (v, what) in [(&axis.from, "from"), (&axis.to, "to")] {
@@ -1576,7 +1580,7 @@ impl Checker<'_> {
                 &w.outputs.span(),
                 format!(
                     "`outputs` must name at least one output (e.g. {})",
-                    sys.output_names()
+                    hb_core::model::output::names(sys)
                         .first()
                         .map_or("\"mean(x)\"".to_string(), |n| format!("\"{n}\""))
                 ),
@@ -1835,7 +1839,7 @@ mod tests {
             &o,
         )
         .unwrap();
-        assert_eq!(l.system.state_names(), vec!["x", "v"]);
+        assert_eq!(l.system.info().state_names(), vec!["x", "v"]);
         assert!(l.problem().is_ok());
         // An error in an equation points at that equation's string.
         let m = message(load_text(

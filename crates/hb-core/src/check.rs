@@ -4,10 +4,15 @@
 //! and times, checks that entries outside the declared pattern vanish, that entries declared
 //! constant are constant, and that even/odd harmonic selections agree with the equations.
 //! [`check_balance_jacobian`] compares the assembled HB Jacobian against central differences of
-//! the HB residual.
+//! the HB residual. tests/conformance.rs runs both over every builtin of hb-systems, over
+//! equation-defined systems and over [`crate::test_models`].
+//!
+//! The HB checks evaluate the residual at a fixed base frequency: a forced system's forcing
+//! frequency, and for an autonomous one its frequency guess or 1 ([`check_frequency`]).
 
 use crate::balance::residual::Balance;
 use crate::model::dynamics::Dynamics;
+use crate::model::info::FrequencyKind;
 use crate::problem::HbProblem;
 use crate::spectral::basis::SpectralBasis;
 use crate::spectral::collocation::Collocation;
@@ -42,12 +47,24 @@ pub fn check_dynamics(
     scale: f64,
     trials: usize,
 ) -> Result<(), String> {
-    let n = system.dim();
-    if system.state_names().len() != n {
-        return Err("dim() disagrees with state_names()".into());
-    }
-    if p.len() != system.parameters().len() {
+    let info = system.info();
+    let n = info.dim();
+    if p.len() != info.parameters().len() {
         return Err("parameter vector has the wrong length".into());
+    }
+    let declared = info.hints().harmonics.len();
+    if declared != 0 && declared != n {
+        return Err(format!(
+            "the hints select harmonics for {declared} states but the system has {n}"
+        ));
+    }
+    if let FrequencyKind::Parameter(i) = info.frequency() {
+        if i >= p.len() {
+            return Err(format!(
+                "the frequency parameter index {i} is outside the {} parameters",
+                p.len()
+            ));
+        }
     }
     let pattern = system.jacobian_pattern();
     let mut rng = SplitMix::new(0x5eed);
@@ -112,8 +129,8 @@ pub fn check_dynamics(
 /// For states declared even or odd, `f_i` of an orbit with the declared selections must carry
 /// only harmonics of that parity.
 fn check_selection(system: &dyn Dynamics, p: &[f64], scale: f64) -> Result<(), String> {
-    let n = system.dim();
-    let sels: Vec<HarmonicSelection> = (0..n).map(|i| system.harmonics(i)).collect();
+    let n = system.info().dim();
+    let sels: Vec<HarmonicSelection> = (0..n).map(|i| system.info().hints().harmonics(i)).collect();
     if sels
         .iter()
         .all(|s| !matches!(s, HarmonicSelection::Even | HarmonicSelection::Odd))
@@ -122,9 +139,9 @@ fn check_selection(system: &dyn Dynamics, p: &[f64], scale: f64) -> Result<(), S
     }
     let h = 3;
     let basis = SpectralBasis::new(h, &sels, Some(3), Some(64)).map_err(|e| e.to_string())?;
-    let omega = match system.frequency() {
-        crate::model::dynamics::FrequencyKind::Parameter(i) => p[i],
-        crate::model::dynamics::FrequencyKind::Autonomous => 1.0,
+    let omega = match system.info().frequency() {
+        FrequencyKind::Parameter(i) => p[i],
+        FrequencyKind::Autonomous => 1.0,
     };
     let mut rng = SplitMix::new(7);
     let coeffs: Vec<f64> = (0..basis.len())
@@ -175,10 +192,22 @@ fn check_selection(system: &dyn Dynamics, p: &[f64], scale: f64) -> Result<(), S
     Ok(())
 }
 
+/// The base frequency the HB checks evaluate the residual at: the forcing frequency of a forced
+/// system; for an autonomous one (whose `omega` is an unknown of the solve, not of `R(X)`),
+/// its frequency guess, or 1 without one.
+pub fn check_frequency(problem: &HbProblem<'_>) -> Result<f64, String> {
+    if problem.is_autonomous() {
+        Ok(problem.frequency_guess().unwrap_or(1.0))
+    } else {
+        problem.forcing_frequency().map_err(|e| e.to_string())
+    }
+}
+
 /// The largest difference between the assembled HB Jacobian and central differences of the HB
-/// residual, at the coefficients `x`, relative to `1 + |entry|`.
+/// residual, at the coefficients `x` and the frequency of [`check_frequency`], relative to
+/// `1 + |entry|`.
 pub fn check_balance_jacobian(problem: &HbProblem<'_>, x: &[f64]) -> Result<f64, String> {
-    let omega = problem.forcing_frequency().map_err(|e| e.to_string())?;
+    let omega = check_frequency(problem)?;
     let p = problem.parameters();
     let mut bal =
         Balance::new(problem.system(), problem.basis().clone()).map_err(|e| e.to_string())?;
@@ -210,13 +239,14 @@ pub fn check_balance_jacobian(problem: &HbProblem<'_>, x: &[f64]) -> Result<f64,
 
 /// The HB Jacobian `omega D - P diag(df/dx) E` formed the slow way, from explicit dense
 /// synthesis (`E`) and projection (`P`) matrices: an independent check of the block formulas.
-/// Row-major `M x M`. Only for small problems: cost `O(n^2 M^2 N)`.
+/// Row-major `M x M`, at the frequency of [`check_frequency`]. Only for small problems: cost
+/// `O(n^2 M^2 N)`.
 pub fn explicit_jacobian(problem: &HbProblem<'_>, x: &[f64]) -> Result<Vec<f64>, String> {
-    let omega = problem.forcing_frequency().map_err(|e| e.to_string())?;
+    let omega = check_frequency(problem)?;
     let p = problem.parameters();
     let system = problem.system();
     let basis = problem.basis();
-    let (n, m, ns) = (system.dim(), basis.len(), basis.samples());
+    let (n, m, ns) = (system.info().dim(), basis.len(), basis.samples());
     // E[j][a]: value of basis function a at sample j; P[a][j]: its projection weight.
     let mut e = vec![0.0; ns * m];
     let mut pw = vec![0.0; m * ns];
@@ -276,9 +306,10 @@ pub fn explicit_jacobian(problem: &HbProblem<'_>, x: &[f64]) -> Result<Vec<f64>,
     Ok(jac)
 }
 
-/// The assembled HB Jacobian at `x` as a dense row-major `M x M` array.
+/// The assembled HB Jacobian at `x` (and the frequency of [`check_frequency`]) as a dense
+/// row-major `M x M` array.
 pub fn assembled_jacobian(problem: &HbProblem<'_>, x: &[f64]) -> Result<Vec<f64>, String> {
-    let omega = problem.forcing_frequency().map_err(|e| e.to_string())?;
+    let omega = check_frequency(problem)?;
     let mut bal =
         Balance::new(problem.system(), problem.basis().clone()).map_err(|e| e.to_string())?;
     let mut values = vec![0.0; bal.pattern().nnz()];

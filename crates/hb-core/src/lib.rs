@@ -13,7 +13,7 @@
 //! | --- | --- | --- |
 //! | 0 | [`error`] | [`HbError`], self-contained |
 //! | 1 | [`spectral`], [`solver`] | the basis, collocation and orbits; patterns, LU and Newton (no harmonics) |
-//! | 2 | [`model`] | the [`Dynamics`] trait and output functionals |
+//! | 2 | [`model`] | [`SystemInfo`], the [`Dynamics`] trait, its capabilities ([`Outputs`], [`SimulationExtras`]) and output functionals |
 //! | 3 | [`balance`], [`time`] | the AFT residual and exact Jacobian; simulation, shooting, measures |
 //! | 4 | [`problem`] | [`HbProblem`], its Newton systems (forced, autonomous, bordered, extended), solving |
 //! | 5 | [`branch`] | continuation, Hill stability, sweeps, inverse problems |
@@ -42,8 +42,11 @@ pub use branch::continuation::{
 pub use branch::stability::{hill_stability, Stability};
 pub use branch::target::TargetSolution;
 pub use error::HbError;
-pub use model::dynamics::{Dynamics, FrequencyKind, JacobianEntry, Parameter};
-pub use model::output::Output;
+pub use model::dynamics::{Dynamics, JacobianEntry};
+pub use model::info::{FrequencyKind, Hints, Parameter, SystemInfo};
+pub use model::output::{Output, Outputs};
+pub use model::simulation::SimulationExtras;
+pub use model::test_models;
 pub use problem::forced::ForcedBalance;
 pub use problem::solution::HbSolution;
 pub use problem::HbProblem;

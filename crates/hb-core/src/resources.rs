@@ -42,7 +42,9 @@
 use std::collections::BTreeMap;
 
 use crate::error::HbError;
-use crate::model::dynamics::{Dynamics, FrequencyKind};
+use crate::model::dynamics::Dynamics;
+use crate::model::info::FrequencyKind;
+use crate::model::simulation;
 use crate::problem::HbProblem;
 use crate::solver::linear::LinearSolverKind;
 use crate::spectral::basis::default_samples;
@@ -315,12 +317,12 @@ fn sizes(
     h: usize,
     selections: &[HarmonicSelection],
 ) -> Result<Sizes, HbError> {
-    let n = system.dim();
+    let n = system.info().dim();
     if selections.len() != n {
         return Err(HbError::InvalidInput(format!(
             "{} harmonic selections for the {n} states of `{}`",
             selections.len(),
-            system.name()
+            system.info().name()
         )));
     }
     let kept: Vec<Kept> = selections.iter().map(|s| Kept::new(s, h)).collect();
@@ -448,13 +450,13 @@ pub fn estimate(
     solver: LinearSolverKind,
     workload: &Workload,
 ) -> Result<MemoryEstimate, HbError> {
-    let n_states = system.dim();
+    let n_states = system.info().dim();
     let entries = system.jacobian_pattern().len() as f64;
-    let degree = system.polynomial_degree();
+    let degree = system.info().hints().polynomial_degree;
     let ns = samples.unwrap_or_else(|| default_samples(h, degree));
     let s = sizes(system, h, selections)?;
     let m: usize = s.lens.iter().sum();
-    let autonomous = matches!(system.frequency(), FrequencyKind::Autonomous);
+    let autonomous = matches!(system.info().frequency(), FrequencyKind::Autonomous);
     let extra = workload.extra_unknowns + usize::from(autonomous);
     let nb = m + extra;
     let nbf = nb as f64;
@@ -521,7 +523,7 @@ pub fn estimate(
     }
     // The time integration of an autonomous warm start.
     if autonomous && workload.warm_start {
-        let n_aux = system.auxiliary_names().len() as f64;
+        let n_aux = simulation::auxiliary_names(system).len() as f64;
         let per_sample = 16.0 * (n_states as f64 + n_aux) + 100.0;
         parts.push((
             ComponentKind::WarmStart,
@@ -683,51 +685,7 @@ fn parse_meminfo(text: &str) -> Option<u64> {
 mod tests {
     use super::*;
     use crate::balance::residual::Balance;
-    use crate::model::dynamics::{JacobianEntry, Parameter};
-
-    /// `n` states in a ring, `x_i' = -x_i + x_{i+1}^2 (1 + cos t)`: a varying off-diagonal
-    /// entry and a constant diagonal one per state.
-    struct Ring(usize);
-
-    impl Dynamics for Ring {
-        fn name(&self) -> &str {
-            "ring"
-        }
-        fn state_names(&self) -> Vec<String> {
-            (0..self.0).map(|i| format!("x{i}")).collect()
-        }
-        fn parameters(&self) -> Vec<Parameter> {
-            vec![Parameter::new("Omega", 1.0, "")]
-        }
-        fn frequency(&self) -> FrequencyKind {
-            FrequencyKind::Parameter(0)
-        }
-        fn rhs(&self, t: f64, x: &[f64], _p: &[f64], out: &mut [f64]) {
-            for i in 0..self.0 {
-                let y = x[(i + 1) % self.0];
-                out[i] = -x[i] + y * y * (1.0 + t.cos());
-            }
-        }
-        fn jacobian_pattern(&self) -> Vec<JacobianEntry> {
-            (0..self.0)
-                .flat_map(|i| {
-                    [
-                        JacobianEntry::constant(i, i),
-                        JacobianEntry::varying(i, (i + 1) % self.0),
-                    ]
-                })
-                .collect()
-        }
-        fn jacobian(&self, t: f64, x: &[f64], _p: &[f64], v: &mut [f64]) {
-            for i in 0..self.0 {
-                v[2 * i] = -1.0;
-                v[2 * i + 1] = 2.0 * x[(i + 1) % self.0] * (1.0 + t.cos());
-            }
-        }
-        fn polynomial_degree(&self) -> Option<u32> {
-            None
-        }
-    }
+    use crate::model::test_models::{DenseDefault, Ring};
 
     /// The estimate's coefficient count, sample count and Jacobian non-zeros are those of
     /// the basis and pattern hb-core actually builds, for every kind of selection.
@@ -751,7 +709,7 @@ mod tests {
                 HarmonicSelection::Even,
             ],
         ];
-        let system = Ring(3);
+        let system = Ring::new(3);
         for sels in &selections {
             for h in [1, 2, 5, 8] {
                 for samples in [None, Some(4 * h + 7)] {
@@ -786,30 +744,8 @@ mod tests {
     #[test]
     fn dense_default_pattern_counts_full_blocks() {
         // The default pattern: every entry varying, so dR/dX is dense.
-        struct Dense;
-        impl Dynamics for Dense {
-            fn name(&self) -> &str {
-                "dense"
-            }
-            fn state_names(&self) -> Vec<String> {
-                vec!["a".into(), "b".into()]
-            }
-            fn parameters(&self) -> Vec<Parameter> {
-                Vec::new()
-            }
-            fn frequency(&self) -> FrequencyKind {
-                FrequencyKind::Autonomous
-            }
-            fn rhs(&self, _t: f64, x: &[f64], _p: &[f64], out: &mut [f64]) {
-                out[0] = x[1];
-                out[1] = -x[0] * x[1];
-            }
-            fn jacobian(&self, _t: f64, x: &[f64], _p: &[f64], v: &mut [f64]) {
-                v.copy_from_slice(&[0.0, 1.0, -x[1], -x[0]]);
-            }
-        }
         let e = estimate(
-            &Dense,
+            &DenseDefault,
             10,
             &[HarmonicSelection::All, HarmonicSelection::All],
             None,
@@ -829,7 +765,7 @@ mod tests {
 
     #[test]
     fn huge_counts_are_estimated_without_overflow_and_refused() {
-        let system = Ring(4);
+        let system = Ring::new(4);
         let sels = vec![HarmonicSelection::All; 4];
         let e = estimate(
             &system,

@@ -18,9 +18,9 @@
 //! With one mass the spring term is `2 k x_0`: the chain is [`crate::Duffing`] with
 //! `alpha = 1 + 2 k`.
 
-use hb_core::{Dynamics, FrequencyKind, JacobianEntry, Parameter};
+use hb_core::{Dynamics, FrequencyKind, JacobianEntry, Parameter, SystemInfo};
 
-/// Parameter indices, in the order of [`DuffingChain::parameters`].
+/// Parameter indices, in the order of the chain's [`SystemInfo::parameters`].
 pub mod param {
     /// Damping ratio `zeta`.
     pub const ZETA: usize = 0;
@@ -36,10 +36,10 @@ pub mod param {
 
 /// `N` Duffing oscillators in a line, neighbours coupled by linear springs, ends fixed, the
 /// first mass forced (states `x0, v0, x1, v1, ...`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct DuffingChain {
-    /// The number of masses `N` (at least 1).
-    pub n: usize,
+    n: usize,
+    info: SystemInfo,
 }
 
 impl DuffingChain {
@@ -49,52 +49,46 @@ impl DuffingChain {
     /// If `n == 0`.
     pub fn new(n: usize) -> Self {
         assert!(n >= 1, "a Duffing chain needs at least one mass");
-        Self { n }
+        let info = SystemInfo::new(
+            "duffing_chain",
+            (0..n).flat_map(|i| [format!("x{i}"), format!("v{i}")]),
+            vec![
+                Parameter::new("zeta", 0.02, "damping ratio of every mass"),
+                Parameter::new(
+                    "k",
+                    1.0,
+                    "stiffness of the linear springs between neighbours",
+                ),
+                Parameter::new("gamma", 0.1, "cubic stiffness of each spring to ground"),
+                Parameter::new(
+                    "F",
+                    0.5,
+                    "forcing amplitude on the first mass: F cos(Omega t)",
+                ),
+                Parameter::new("Omega", 1.0, "forcing angular frequency"),
+            ],
+            FrequencyKind::Parameter(param::OMEGA),
+        )
+        .with_polynomial_degree(Some(3));
+        Self { n, info }
+    }
+
+    /// The number of masses `N`.
+    pub fn masses(&self) -> usize {
+        self.n
     }
 }
 
 impl Default for DuffingChain {
     /// The registered default, `N = 10`.
     fn default() -> Self {
-        Self { n: 10 }
+        Self::new(10)
     }
 }
 
 impl Dynamics for DuffingChain {
-    fn name(&self) -> &str {
-        "duffing_chain"
-    }
-
-    fn state_names(&self) -> Vec<String> {
-        (0..self.n)
-            .flat_map(|i| [format!("x{i}"), format!("v{i}")])
-            .collect()
-    }
-
-    fn dim(&self) -> usize {
-        2 * self.n
-    }
-
-    fn parameters(&self) -> Vec<Parameter> {
-        vec![
-            Parameter::new("zeta", 0.02, "damping ratio of every mass"),
-            Parameter::new(
-                "k",
-                1.0,
-                "stiffness of the linear springs between neighbours",
-            ),
-            Parameter::new("gamma", 0.1, "cubic stiffness of each spring to ground"),
-            Parameter::new(
-                "F",
-                0.5,
-                "forcing amplitude on the first mass: F cos(Omega t)",
-            ),
-            Parameter::new("Omega", 1.0, "forcing angular frequency"),
-        ]
-    }
-
-    fn frequency(&self) -> FrequencyKind {
-        FrequencyKind::Parameter(param::OMEGA)
+    fn info(&self) -> &SystemInfo {
+        &self.info
     }
 
     fn rhs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
@@ -153,10 +147,6 @@ impl Dynamics for DuffingChain {
             }
         }
     }
-
-    fn polynomial_degree(&self) -> Option<u32> {
-        Some(3)
-    }
 }
 
 #[cfg(test)]
@@ -169,7 +159,7 @@ mod tests {
     use std::f64::consts::PI;
 
     fn defaults(s: &dyn Dynamics) -> Vec<f64> {
-        s.parameters().iter().map(|p| p.default).collect()
+        s.info().defaults()
     }
 
     #[test]
@@ -213,9 +203,9 @@ mod tests {
     #[test]
     fn registered_as_builtin() {
         let s = crate::builtin("duffing_chain").expect("registered");
-        assert_eq!(s.dim(), 20);
+        assert_eq!(s.info().dim(), 20);
         assert!(crate::BUILTINS.contains(&"duffing_chain"));
-        assert_eq!(crate::duffing_chain(4).dim(), 8);
+        assert_eq!(crate::duffing_chain(4).info().dim(), 8);
     }
 
     /// HB at H = 5 against a DOP853 integration from rest, 60 forcing periods with

@@ -5,9 +5,11 @@
 //! `alpha = 1` (the default) is the classical hardening oscillator; `alpha = -1, gamma = 1` is
 //! the two-well (Ueda-Holmes) oscillator, whose in-well orbits period-double as `F` grows.
 
-use hb_core::{Dynamics, FrequencyKind, JacobianEntry, Parameter};
+use std::sync::LazyLock;
 
-/// Parameter indices, in the order of [`Duffing::parameters`].
+use hb_core::{Dynamics, FrequencyKind, JacobianEntry, Parameter, SystemInfo};
+
+/// Parameter indices, in the order of Duffing's [`SystemInfo::parameters`].
 pub mod param {
     /// Damping ratio `zeta`.
     pub const ZETA: usize = 0;
@@ -25,20 +27,10 @@ pub mod param {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Duffing;
 
-impl Dynamics for Duffing {
-    fn name(&self) -> &str {
-        "duffing"
-    }
-
-    fn state_names(&self) -> Vec<String> {
-        vec!["x".into(), "v".into()]
-    }
-
-    fn dim(&self) -> usize {
-        2
-    }
-
-    fn parameters(&self) -> Vec<Parameter> {
+static INFO: LazyLock<SystemInfo> = LazyLock::new(|| {
+    SystemInfo::new(
+        "duffing",
+        ["x", "v"],
         vec![
             Parameter::new("zeta", 0.05, "damping ratio"),
             Parameter::new("gamma", 0.1, "cubic stiffness"),
@@ -49,11 +41,15 @@ impl Dynamics for Duffing {
                 1.0,
                 "linear stiffness (-1 with gamma = 1: two-well)",
             ),
-        ]
-    }
+        ],
+        FrequencyKind::Parameter(param::OMEGA),
+    )
+    .with_polynomial_degree(Some(3))
+});
 
-    fn frequency(&self) -> FrequencyKind {
-        FrequencyKind::Parameter(param::OMEGA)
+impl Dynamics for Duffing {
+    fn info(&self) -> &SystemInfo {
+        &INFO
     }
 
     fn rhs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
@@ -75,9 +71,5 @@ impl Dynamics for Duffing {
         v[0] = 1.0;
         v[1] = -p[param::ALPHA] - 3.0 * p[param::GAMMA] * x[0] * x[0];
         v[2] = -2.0 * p[param::ZETA];
-    }
-
-    fn polynomial_degree(&self) -> Option<u32> {
-        Some(3)
     }
 }

@@ -18,9 +18,14 @@ use std::f64::consts::PI;
 
 use hb_core::spectral::basis::next_fast_size;
 use hb_core::spectral::collocation::Collocation;
-use hb_core::{Dynamics, FrequencyKind, HarmonicSelection, JacobianEntry, Orbit, Parameter};
+use std::sync::LazyLock;
 
-/// Parameter indices, in the order of [`Sleigh::parameters`].
+use hb_core::{
+    Dynamics, FrequencyKind, HarmonicSelection, JacobianEntry, Orbit, Outputs, Parameter,
+    SimulationExtras, SystemInfo,
+};
+
+/// Parameter indices, in the order of the sleigh's [`SystemInfo::parameters`].
 pub mod param {
     /// Mass `m`.
     pub const M: usize = 0;
@@ -103,20 +108,10 @@ impl Sleigh {
     }
 }
 
-impl Dynamics for Sleigh {
-    fn name(&self) -> &str {
-        "sleigh"
-    }
-
-    fn state_names(&self) -> Vec<String> {
-        vec!["u".into(), "w".into()]
-    }
-
-    fn dim(&self) -> usize {
-        2
-    }
-
-    fn parameters(&self) -> Vec<Parameter> {
+static INFO: LazyLock<SystemInfo> = LazyLock::new(|| {
+    SystemInfo::new(
+        "sleigh",
+        ["u", "w"],
         vec![
             Parameter::new("m", 1.0, "mass of the sleigh"),
             Parameter::new(
@@ -134,11 +129,28 @@ impl Dynamics for Sleigh {
                 0.0,
                 "rotational damping (b^2 c reproduces the paper's printed eq. 13)",
             ),
-        ]
-    }
+        ],
+        FrequencyKind::Parameter(param::OMEGA),
+    )
+    // The half-period shift maps (u, w) to (u, -w); f is quadratic in the states.
+    .with_harmonics(vec![HarmonicSelection::Even, HarmonicSelection::Odd])
+    .with_polynomial_degree(Some(2))
+});
 
-    fn frequency(&self) -> FrequencyKind {
-        FrequencyKind::Parameter(param::OMEGA)
+/// The names of the sleigh's outputs: `v_net` of a periodic solution; `v_net` and `heading`
+/// of a simulated period; the auxiliary quantities `theta`, `x`, `y`.
+static NAMES: LazyLock<[Vec<String>; 3]> = LazyLock::new(|| {
+    let names = |list: &[&str]| list.iter().map(|s| s.to_string()).collect();
+    [
+        names(&["v_net"]),
+        names(&["v_net", "heading"]),
+        names(&["theta", "x", "y"]),
+    ]
+});
+
+impl Dynamics for Sleigh {
+    fn info(&self) -> &SystemInfo {
+        &INFO
     }
 
     fn rhs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
@@ -168,20 +180,18 @@ impl Dynamics for Sleigh {
         v[3] = (-m * b * u - p[param::C_ROT]) / alpha;
     }
 
-    fn harmonics(&self, state: usize) -> HarmonicSelection {
-        if state == 0 {
-            HarmonicSelection::Even
-        } else {
-            HarmonicSelection::Odd
-        }
+    fn outputs(&self) -> Option<&dyn Outputs> {
+        Some(self)
     }
 
-    fn polynomial_degree(&self) -> Option<u32> {
-        Some(2)
+    fn simulation(&self) -> Option<&dyn SimulationExtras> {
+        Some(self)
     }
+}
 
-    fn output_names(&self) -> Vec<String> {
-        vec!["v_net".into()]
+impl Outputs for Sleigh {
+    fn output_names(&self) -> &[String] {
+        &NAMES[0]
     }
 
     fn output(&self, index: usize, orbit: &Orbit, p: &[f64]) -> f64 {
@@ -190,9 +200,11 @@ impl Dynamics for Sleigh {
             _ => f64::NAN,
         }
     }
+}
 
-    fn simulation_output_names(&self) -> Vec<String> {
-        vec!["v_net".into(), "heading".into()]
+impl SimulationExtras for Sleigh {
+    fn simulation_output_names(&self) -> &[String] {
+        &NAMES[1]
     }
 
     /// `v_net`: eq. (10), the distance between the centre's positions one period apart over the
@@ -221,8 +233,8 @@ impl Dynamics for Sleigh {
         }
     }
 
-    fn auxiliary_names(&self) -> Vec<String> {
-        vec!["theta".into(), "x".into(), "y".into()]
+    fn auxiliary_names(&self) -> &[String] {
+        &NAMES[2]
     }
 
     fn auxiliary_rhs(&self, _t: f64, x: &[f64], z: &[f64], p: &[f64], out: &mut [f64]) {

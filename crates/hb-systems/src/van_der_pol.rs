@@ -5,7 +5,9 @@
 //! 2.0086198609 (classical values, e.g. Strogatz, *Nonlinear Dynamics and Chaos*, and the
 //! tables of Urabe; reproduced by shooting in this project's tests).
 
-use hb_core::{Dynamics, FrequencyKind, JacobianEntry, Parameter};
+use std::sync::LazyLock;
+
+use hb_core::{Dynamics, FrequencyKind, HarmonicSelection, JacobianEntry, Parameter, SystemInfo};
 
 /// The period at `mu = 1` (literature).
 pub const PERIOD_MU1: f64 = 6.6632868593;
@@ -16,25 +18,21 @@ pub const AMPLITUDE_MU1: f64 = 2.0086198609;
 #[derive(Clone, Copy, Debug, Default)]
 pub struct VanDerPol;
 
+static INFO: LazyLock<SystemInfo> = LazyLock::new(|| {
+    SystemInfo::new(
+        "van_der_pol",
+        ["x", "v"],
+        vec![Parameter::new("mu", 1.0, "nonlinear damping")],
+        FrequencyKind::Autonomous,
+    )
+    // x(t + T/2) = -x(t): the limit cycle carries odd harmonics only.
+    .with_harmonics(vec![HarmonicSelection::Odd, HarmonicSelection::Odd])
+    .with_polynomial_degree(Some(3))
+});
+
 impl Dynamics for VanDerPol {
-    fn name(&self) -> &str {
-        "van_der_pol"
-    }
-
-    fn state_names(&self) -> Vec<String> {
-        vec!["x".into(), "v".into()]
-    }
-
-    fn dim(&self) -> usize {
-        2
-    }
-
-    fn parameters(&self) -> Vec<Parameter> {
-        vec![Parameter::new("mu", 1.0, "nonlinear damping")]
-    }
-
-    fn frequency(&self) -> FrequencyKind {
-        FrequencyKind::Autonomous
+    fn info(&self) -> &SystemInfo {
+        &INFO
     }
 
     fn rhs(&self, _t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
@@ -54,14 +52,5 @@ impl Dynamics for VanDerPol {
         v[0] = 1.0;
         v[1] = -2.0 * p[0] * x[0] * x[1] - 1.0;
         v[2] = p[0] * (1.0 - x[0] * x[0]);
-    }
-
-    fn harmonics(&self, _state: usize) -> hb_core::HarmonicSelection {
-        // x(t + T/2) = -x(t): the limit cycle carries odd harmonics only.
-        hb_core::HarmonicSelection::Odd
-    }
-
-    fn polynomial_degree(&self) -> Option<u32> {
-        Some(3)
     }
 }

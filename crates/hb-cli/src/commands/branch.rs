@@ -142,8 +142,8 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
     }
 
     let system = problem.system();
-    let state_names = system.state_names();
-    let output_names = system.output_names();
+    let state_names = system.info().state_names().to_vec();
+    let output_names = hb_core::model::output::names(system).to_vec();
     let mut points: Vec<PointReport> = history.as_ref().map_or_else(Vec::new, |h| {
         h.points
             .iter()
@@ -217,7 +217,7 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
         Err(e) => (Vec::new(), EndReport::Failed(e.to_string()), Some(e)),
     };
     let report = BranchReport {
-        system: system.name().to_string(),
+        system: system.info().name().to_string(),
         parameter: c.parameter.clone(),
         from: c.from,
         to: c.to,

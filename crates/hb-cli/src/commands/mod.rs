@@ -79,7 +79,7 @@ pub fn warn_unused_guess(loaded: &Loaded, autonomous: bool) {
             "{}: system `{}` is autonomous: a `[solve] guess` is used only together with a \
              `[frequency] guess`; starting from a time integration instead",
             loaded.source.name,
-            loaded.system.name()
+            loaded.system.info().name()
         )]);
     }
 }

@@ -52,10 +52,10 @@ pub struct Simulated {
 pub fn simulate_spec(loaded: &Loaded, until_steady: Option<f64>) -> Result<Simulated, CliError> {
     let system = loaded.system.as_ref();
     let file = loaded.source.name.as_str();
-    let n = system.dim();
+    let n = system.info().dim();
     let mut initial = vec![0.0; n];
     let mut setup = SimulationSetup::default();
-    let autonomous = matches!(system.frequency(), FrequencyKind::Autonomous);
+    let autonomous = matches!(system.info().frequency(), FrequencyKind::Autonomous);
     if let Some(s) = &loaded.simulate {
         for &(i, v) in &s.initial {
             if let Some(x) = initial.get_mut(i) {
@@ -71,14 +71,14 @@ pub fn simulate_spec(loaded: &Loaded, until_steady: Option<f64>) -> Result<Simul
             warn(&[format!(
                 "{file}: system `{}` is autonomous: `periods` is ignored; it is integrated \
                  over `[simulate] span` ({} time units)",
-                system.name(),
+                system.info().name(),
                 s.span.unwrap_or(400.0)
             )]);
         } else if !autonomous && s.span.is_some() {
             warn(&[format!(
                 "{file}: `[simulate] span` applies to autonomous systems only; system `{}` is \
                  forced and is integrated over `periods` forcing periods",
-                system.name()
+                system.info().name()
             )]);
         }
     }
@@ -86,7 +86,7 @@ pub fn simulate_spec(loaded: &Loaded, until_steady: Option<f64>) -> Result<Simul
         if autonomous {
             warn(&[format!(
                 "--until-steady: system `{}` is autonomous and is integrated over its span",
-                system.name()
+                system.info().name()
             )]);
         } else if loaded.simulate.as_ref().and_then(|s| s.periods).is_none() {
             setup.max_periods = STEADY_CAP;
@@ -102,12 +102,22 @@ pub fn simulate_spec(loaded: &Loaded, until_steady: Option<f64>) -> Result<Simul
             CliError::Numerical(HbError::Integration(format!(
                 "{msg}; a self-excited system started at rest may stay at its equilibrium: \
                  give `[simulate] initial` (e.g. initial = {{ {} = 0.1 }})",
-                system.state_names().first().map_or("x", String::as_str)
+                system
+                    .info()
+                    .state_names()
+                    .first()
+                    .map_or("x", String::as_str)
             )))
         }
         other => CliError::Numerical(other),
     })?;
-    let report = SimulationReport::new(system.name(), autonomous, &run, &initial, until_steady);
+    let report = SimulationReport::new(
+        system.info().name(),
+        autonomous,
+        &run,
+        &initial,
+        until_steady,
+    );
     Ok(Simulated { run, report })
 }
 

@@ -60,7 +60,7 @@ pub fn solve_problem(
         None
     };
     let report = SolveReport::new(
-        loaded.system.name(),
+        loaded.system.info().name(),
         &solution,
         problem.is_autonomous(),
         stability.as_ref(),

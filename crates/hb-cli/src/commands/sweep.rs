@@ -124,7 +124,7 @@ pub fn run(a: &SweepArgs, g: &GlobalArgs) -> Result<(), Ended> {
     points.extend(done.points);
     points.sort_by_key(|p| p.index);
     let report = SweepReport {
-        system: loaded.system.name().to_string(),
+        system: loaded.system.info().name().to_string(),
         rows,
         columns,
         outputs: spec.outputs.clone(),

@@ -63,8 +63,8 @@ struct SystemsJson {
 }
 
 fn describe(name: &str, sys: &dyn Dynamics) -> SystemJson {
-    let parameters = sys.parameters();
-    let frequency = match sys.frequency() {
+    let parameters = sys.info().parameters();
+    let frequency = match sys.info().frequency() {
         FrequencyKind::Parameter(i) => FrequencyJson {
             kind: "forced",
             parameter: parameters.get(i).map(|p| p.name.clone()),
@@ -80,23 +80,24 @@ fn describe(name: &str, sys: &dyn Dynamics) -> SystemJson {
             .unwrap_or_default()
             .to_string(),
         states: sys
+            .info()
             .state_names()
-            .into_iter()
+            .iter()
             .enumerate()
             .map(|(i, n)| StateJson {
-                name: n,
-                harmonics: selection(&sys.harmonics(i)),
+                name: n.clone(),
+                harmonics: selection(&sys.info().hints().harmonics(i)),
             })
             .collect(),
         parameters: parameters
-            .into_iter()
+            .iter()
             .map(|p| ParameterJson {
-                name: p.name,
+                name: p.name.clone(),
                 default: p.default,
-                description: p.description,
+                description: p.description.clone(),
             })
             .collect(),
-        outputs: sys.output_names(),
+        outputs: hb_core::model::output::names(sys).to_vec(),
         frequency,
     }
 }

@@ -68,7 +68,7 @@ pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
     };
     let report = TargetReport {
         solve: SolveReport::new(
-            loaded.system.name(),
+            loaded.system.info().name(),
             &found.solution,
             problem.is_autonomous(),
             stability.as_ref(),
@@ -114,7 +114,7 @@ pub fn search_range(problem: &HbProblem<'_>, t: &Target) -> Option<(f64, f64)> {
     let start = problem.parameter(name).ok()?;
     let half = 10.0 * (1.0 + start.abs());
     let (mut lo, hi) = (start - half, start + half);
-    let is_frequency = matches!(problem.system().frequency(), FrequencyKind::Parameter(i)
+    let is_frequency = matches!(problem.system().info().frequency(), FrequencyKind::Parameter(i)
         if problem.parameter_names().get(i) == Some(name));
     if is_frequency {
         // omega must stay positive: go down to a hundredth of the start.

@@ -4,6 +4,7 @@
 
 use std::fmt::Write;
 
+use hb_core::model::output;
 use hb_core::{BranchEnd, BranchPoint, Event, HbProblem, Orbit};
 use serde::Serialize;
 
@@ -68,8 +69,8 @@ impl PointReport {
                 }
             })
             .collect();
-        let outputs = (0..system.output_names().len())
-            .map(|k| system.output(k, &orbit, &p))
+        let outputs = (0..output::names(system).len())
+            .map(|k| output::system_output(system, k, &orbit, &p))
             .collect();
         Self {
             parameter: point.parameter,

@@ -11,7 +11,7 @@
 //!     vec![("zeta".into(), 0.05), ("gamma".into(), 0.1), ("F".into(), 0.5), ("Omega".into(), 1.0)],
 //!     FrequencyKind::Parameter(3),
 //! )?;
-//! assert_eq!(sys.polynomial_degree(), Some(3));
+//! assert_eq!(sys.info().hints().polynomial_degree, Some(3));
 //! # Ok::<(), hb_cli::user_system::UserSystemError>(())
 //! ```
 //!
@@ -73,7 +73,7 @@ pub use error::UserSystemError;
 use std::collections::HashMap;
 
 use exmex::Express;
-use hb_core::{Dynamics, FrequencyKind, JacobianEntry, Parameter};
+use hb_core::{Dynamics, FrequencyKind, JacobianEntry, Parameter, SystemInfo};
 
 use compiled::{Compiled, Slot};
 use dialect::{Expr, FUNCTIONS, PI_NAME, TIME};
@@ -85,16 +85,14 @@ use syntax::{Role, SyntaxError};
 /// afterwards evaluation only reads it, so it is `Send + Sync` and can be shared.
 #[derive(Clone, Debug)]
 pub struct UserSystem {
-    name: String,
-    states: Vec<String>,
-    parameters: Vec<(String, f64)>,
-    frequency: FrequencyKind,
+    /// Name, states, parameters (described as "user-defined"), frequency rule and the
+    /// polynomial degree found by `degree`.
+    info: SystemInfo,
     /// The equations as the user wrote them, in state order.
     equations: Vec<String>,
     rhs: Vec<Compiled>,
     jacobian: Vec<Compiled>,
     pattern: Vec<JacobianEntry>,
-    degree: Option<u32>,
 }
 
 /// The stack size of the thread that builds a [`UserSystem`], see [`UserSystem::new`].
@@ -191,16 +189,17 @@ impl UserSystem {
             };
             rhs.push(eq.compiled);
         }
+        let parameters = parameters
+            .iter()
+            .map(|(n, v)| Parameter::new(n, *v, "user-defined"))
+            .collect();
         Ok(Self {
-            name,
-            states,
-            parameters,
-            frequency,
+            info: SystemInfo::new(name, states, parameters, frequency)
+                .with_polynomial_degree(degree),
             equations,
             rhs,
             jacobian,
             pattern,
-            degree,
         })
     }
 
@@ -221,27 +220,8 @@ impl UserSystem {
 }
 
 impl Dynamics for UserSystem {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
-    fn state_names(&self) -> Vec<String> {
-        self.states.clone()
-    }
-
-    fn dim(&self) -> usize {
-        self.states.len()
-    }
-
-    fn parameters(&self) -> Vec<Parameter> {
-        self.parameters
-            .iter()
-            .map(|(n, v)| Parameter::new(n, *v, "user-defined"))
-            .collect()
-    }
-
-    fn frequency(&self) -> FrequencyKind {
-        self.frequency
+    fn info(&self) -> &SystemInfo {
+        &self.info
     }
 
     fn rhs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
@@ -258,10 +238,6 @@ impl Dynamics for UserSystem {
 
     fn jacobian_pattern(&self) -> Vec<JacobianEntry> {
         self.pattern.clone()
-    }
-
-    fn polynomial_degree(&self) -> Option<u32> {
-        self.degree
     }
 }
 

@@ -46,9 +46,10 @@ fn one(eq: &str) -> Result<UserSystem, UserSystemError> {
 /// four of the issue, e.g. a linear stiffness `alpha`).
 fn builtin_like() -> UserSystem {
     let params: Vec<(String, f64)> = hb_systems::Duffing
+        .info()
         .parameters()
-        .into_iter()
-        .map(|p| (p.name, p.default))
+        .iter()
+        .map(|p| (p.name.clone(), p.default))
         .collect();
     let eq = if params.iter().any(|(n, _)| n == "alpha") {
         "-2*zeta*v - alpha*x - gamma*x^3 + F*cos(Omega*t)"
@@ -60,13 +61,13 @@ fn builtin_like() -> UserSystem {
         vec!["x".into(), "v".into()],
         [("x", "v"), ("v", eq)],
         params,
-        hb_systems::Duffing.frequency(),
+        hb_systems::Duffing.info().frequency(),
     )
     .unwrap()
 }
 
 fn defaults(sys: &dyn Dynamics) -> Vec<f64> {
-    sys.parameters().iter().map(|p| p.default).collect()
+    sys.info().parameters().iter().map(|p| p.default).collect()
 }
 
 #[test]
@@ -74,7 +75,7 @@ fn duffing_conforms_and_has_the_builtin_structure() {
     let sys = user_duffing();
     let p = defaults(&sys);
     check_dynamics(&sys, &p, 2.0, 20).unwrap();
-    assert_eq!(sys.polynomial_degree(), Some(3));
+    assert_eq!(sys.info().hints().polynomial_degree, Some(3));
     assert_eq!(
         sys.jacobian_pattern(),
         vec![
@@ -87,16 +88,28 @@ fn duffing_conforms_and_has_the_builtin_structure() {
         sys.jacobian_pattern(),
         hb_systems::Duffing.jacobian_pattern()
     );
-    assert_eq!(sys.state_names(), hb_systems::Duffing.state_names());
-    assert_eq!(sys.frequency(), hb_systems::Duffing.frequency());
-    let names: Vec<String> = sys.parameters().into_iter().map(|p| p.name).collect();
+    assert_eq!(
+        sys.info().state_names(),
+        hb_systems::Duffing.info().state_names()
+    );
+    assert_eq!(
+        sys.info().frequency(),
+        hb_systems::Duffing.info().frequency()
+    );
+    let names: Vec<String> = sys
+        .info()
+        .parameters()
+        .iter()
+        .map(|p| p.name.clone())
+        .collect();
     assert_eq!(names, ["zeta", "gamma", "F", "Omega"]);
     assert!(sys
+        .info()
         .parameters()
         .iter()
         .all(|p| p.description == "user-defined"));
     assert_eq!(defaults(&sys), defaults(&hb_systems::Duffing)[..4]);
-    assert_eq!(sys.name(), "user-duffing");
+    assert_eq!(sys.info().name(), "user-duffing");
     assert_eq!(sys.equation(1), Some(DUFFING_V));
     assert_eq!(sys.equation(2), None);
     assert_eq!(sys.jacobian_expressions().len(), 3);
@@ -105,7 +118,7 @@ fn duffing_conforms_and_has_the_builtin_structure() {
 #[test]
 fn duffing_agrees_with_the_builtin_pointwise() {
     let (user, builtin) = (builtin_like(), hb_systems::Duffing);
-    let np = builtin.parameters().len();
+    let np = builtin.info().parameters().len();
     let mut rng = SplitMix::new(42);
     let (mut fu, mut fb) = ([0.0; 2], [0.0; 2]);
     let (mut ju, mut jb) = ([0.0; 3], [0.0; 3]);
@@ -199,7 +212,7 @@ fn polynomial_degrees() {
     ];
     for (eq, want) in cases {
         let sys = one(eq).unwrap();
-        assert_eq!(sys.polynomial_degree(), *want, "{eq}");
+        assert_eq!(sys.info().hints().polynomial_degree, *want, "{eq}");
     }
 }
 
@@ -679,7 +692,7 @@ fn hostile_equations_do_not_panic() {
                 let mut jac = vec![0.0; sys.jacobian_pattern().len()];
                 sys.rhs(0.3, &[0.5, -0.25], &p, &mut out);
                 sys.jacobian(0.3, &[0.5, -0.25], &p, &mut jac);
-                let _ = sys.polynomial_degree();
+                let _ = sys.info().hints().polynomial_degree;
             }
             r.map(|_| ())
         }));
@@ -706,7 +719,7 @@ fn random_equations_do_not_panic() {
         let eq: String = (0..len)
             .map(|_| alphabet[rng.uniform(0.0, alphabet.len() as f64) as usize])
             .collect();
-        let r = catch_unwind(|| one(&eq).map(|s| s.polynomial_degree()));
+        let r = catch_unwind(|| one(&eq).map(|s| s.info().hints().polynomial_degree));
         match r {
             Err(_) => panic!("panic on {eq:?}"),
             Ok(Ok(_)) => accepted += 1,
@@ -727,7 +740,7 @@ fn random_equations_do_not_panic() {
             one(&eq).map(|s| {
                 let mut j = vec![0.0; s.jacobian_pattern().len()];
                 s.jacobian(0.1, &[0.3, 0.4], &[0.7, -1.3], &mut j);
-                s.polynomial_degree()
+                s.info().hints().polynomial_degree
             })
         });
         match r {

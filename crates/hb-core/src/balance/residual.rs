@@ -20,7 +20,6 @@ pub struct Balance<'a> {
     entries: Vec<JacobianEntry>,
     layout: JacobianLayout,
     col: Collocation,
-    names: Vec<String>,
     /// State samples, state-major: `xs[i * N + j]`.
     xs: Vec<f64>,
     /// Right-hand side samples, state-major.
@@ -38,12 +37,12 @@ impl<'a> Balance<'a> {
     /// Sets up the evaluator: plans the FFTs, analyses the Jacobian's block structure and
     /// allocates every buffer.
     pub fn new(system: &'a dyn Dynamics, basis: SpectralBasis) -> Result<Self, HbError> {
-        let n_states = system.dim();
+        let n_states = system.info().dim();
         if basis.states().len() != n_states {
             return Err(HbError::InvalidInput(format!(
                 "the basis has {} states but the system `{}` has {n_states}",
                 basis.states().len(),
-                system.name()
+                system.info().name()
             )));
         }
         let entries = system.jacobian_pattern();
@@ -62,7 +61,6 @@ impl<'a> Balance<'a> {
         Ok(Self {
             system,
             col: Collocation::new(n),
-            names: system.state_names(),
             xs: vec![0.0; n_states * n],
             fs: vec![0.0; n_states * n],
             js: vec![0.0; entries.len() * n],
@@ -147,7 +145,7 @@ impl<'a> Balance<'a> {
                 if !fv.is_finite() {
                     return Err(HbError::NonFinite {
                         what: "f",
-                        state: self.names[i].clone(),
+                        state: self.system.info().state_names()[i].clone(),
                         sample: j,
                         time: t,
                     });
@@ -192,7 +190,7 @@ impl<'a> Balance<'a> {
                 if !jv.is_finite() {
                     return Err(HbError::NonFinite {
                         what: "df/dx",
-                        state: self.names[self.entries[e].row].clone(),
+                        state: self.system.info().state_names()[self.entries[e].row].clone(),
                         sample: j,
                         time: t,
                     });

@@ -23,7 +23,8 @@ use num_complex::Complex64;
 
 use crate::balance::residual::Balance;
 use crate::error::HbError;
-use crate::model::dynamics::{Dynamics, FrequencyKind};
+use crate::model::dynamics::Dynamics;
+use crate::model::info::FrequencyKind;
 use crate::spectral::basis::{Coefficient, SpectralBasis};
 use crate::spectral::orbit::Orbit;
 use crate::spectral::selection::HarmonicSelection;
@@ -53,7 +54,7 @@ pub fn hill_stability(
     orbit: &Orbit,
     p: &[f64],
 ) -> Result<Stability, HbError> {
-    let n = system.dim();
+    let n = system.info().dim();
     let h = orbit.basis().harmonics();
     let omega = orbit.omega();
     let full_sel = vec![HarmonicSelection::All; n];
@@ -62,9 +63,14 @@ pub fn hill_stability(
         .samples()
         .max(crate::spectral::basis::default_samples(
             h,
-            system.polynomial_degree(),
+            system.info().hints().polynomial_degree,
         ));
-    let full = SpectralBasis::new(h, &full_sel, system.polynomial_degree(), Some(samples))?;
+    let full = SpectralBasis::new(
+        h,
+        &full_sel,
+        system.info().hints().polynomial_degree,
+        Some(samples),
+    )?;
     let x = embed(orbit, &full);
     let mut bal = Balance::new(system, full.clone())?;
     let mut values = vec![0.0; bal.pattern().nnz()];
@@ -139,7 +145,7 @@ pub fn hill_stability(
     pairs.sort_by(|a, b| b.0.norm().total_cmp(&a.0.norm()));
     let multipliers: Vec<Complex64> = pairs.iter().map(|p| p.0).collect();
     let exponents: Vec<Complex64> = pairs.iter().map(|p| p.1).collect();
-    let trivial = match system.frequency() {
+    let trivial = match system.info().frequency() {
         FrequencyKind::Autonomous => multipliers
             .iter()
             .enumerate()

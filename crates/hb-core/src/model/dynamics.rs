@@ -1,38 +1,15 @@
 //! The [`Dynamics`] trait: the one thing a user implements for a new periodic system
 //! `x' = f(x, t, p)`.
 //!
-//! Required are the state and parameter names, the right-hand side and its exact Jacobian
-//! `df/dx`. Everything else has a default: the sparsity pattern (dense), the parameter
-//! derivative (central differences), the harmonics each state carries (all), the
-//! polynomial degree used to choose an alias-free sample count (cubic), the named output
-//! functionals (none) and auxiliary integrated quantities (none).
+//! Required are the description ([`Dynamics::info`], a [`SystemInfo`] given once), the
+//! right-hand side and its exact Jacobian `df/dx`. The sparsity pattern defaults to dense; the
+//! capabilities a system may add (named outputs, simulation extras) default to none.
 //!
 //! All evaluation methods write into caller-provided buffers and must not allocate.
 
-use crate::spectral::orbit::Orbit;
-use crate::spectral::selection::HarmonicSelection;
-
-/// A named parameter with its default value.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Parameter {
-    /// The name used in specs, `--set NAME=VALUE` and JSON.
-    pub name: String,
-    /// The value used when the spec does not set one.
-    pub default: f64,
-    /// A one-line description for `hb systems`.
-    pub description: String,
-}
-
-impl Parameter {
-    /// A parameter with a name, a default and a description.
-    pub fn new(name: &str, default: f64, description: &str) -> Self {
-        Self {
-            name: name.to_string(),
-            default,
-            description: description.to_string(),
-        }
-    }
-}
+use crate::model::info::SystemInfo;
+use crate::model::output::Outputs;
+use crate::model::simulation::SimulationExtras;
 
 /// One structurally non-zero entry `df_row / dx_col` of the state Jacobian.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -65,38 +42,29 @@ impl JacobianEntry {
             varies: false,
         }
     }
-}
 
-/// How the base angular frequency `omega` of the periodic solution is fixed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum FrequencyKind {
-    /// A forced system: `omega` is the parameter with this index (e.g. the forcing `Omega`).
-    Parameter(usize),
-    /// A self-excited system: `omega` is an unknown, closed by a phase condition.
-    Autonomous,
+    /// The dense pattern of `n` states: every entry, row-major, all varying.
+    pub fn dense(n: usize) -> Vec<Self> {
+        (0..n)
+            .flat_map(|i| (0..n).map(move |j| Self::varying(i, j)))
+            .collect()
+    }
 }
 
 /// A periodic system `x' = f(x, t, p)`.
 ///
-/// Implementors give names, the right-hand side and its exact Jacobian; the harmonic-balance
-/// machinery in this crate does the rest. The trait is object safe, so user-defined systems
-/// (e.g. parsed from a TOML spec) and builtins can both be used as `&dyn Dynamics`.
+/// Implementors describe the system once ([`SystemInfo`]) and give the right-hand side and
+/// its exact Jacobian; the harmonic-balance machinery in this crate does the rest. The trait
+/// is object safe, so user-defined systems (e.g. built from equation strings) and builtins
+/// can both be used as `&dyn Dynamics`; the optional capabilities are found through the
+/// object by [`Dynamics::outputs`] and [`Dynamics::simulation`].
 ///
-/// Contract for the evaluation methods: `x` has [`Dynamics::dim`] entries, `p` has one entry
-/// per [`Dynamics::parameters`] in that order, and output slices have the documented lengths.
-/// They must not allocate.
+/// Contract for the evaluation methods: `x` has `info().dim()` entries, `p` has one entry per
+/// parameter of [`SystemInfo::parameters`] in that order, and output slices have the
+/// documented lengths. They must not allocate.
 pub trait Dynamics: Send + Sync {
-    /// A short identifier such as `"sleigh"`.
-    fn name(&self) -> &str;
-
-    /// The state names, in the order of `x`.
-    fn state_names(&self) -> Vec<String>;
-
-    /// The parameters with their defaults, in the order of `p`.
-    fn parameters(&self) -> Vec<Parameter>;
-
-    /// How the base frequency is fixed.
-    fn frequency(&self) -> FrequencyKind;
+    /// The system's name, states, parameters, frequency rule and discretisation hints.
+    fn info(&self) -> &SystemInfo;
 
     /// Writes `f(x, t, p)` into `out` (length `dim`).
     fn rhs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]);
@@ -106,99 +74,21 @@ pub trait Dynamics: Send + Sync {
     /// symbolic), not finite differences.
     fn jacobian(&self, t: f64, x: &[f64], p: &[f64], values: &mut [f64]);
 
-    /// The number of states.
-    fn dim(&self) -> usize {
-        self.state_names().len()
-    }
-
-    /// The sparsity pattern of `df/dx`. Default: every entry, row-major, all varying.
+    /// The sparsity pattern of `df/dx`, read once when a problem is set up. Default: every
+    /// entry, row-major, all varying ([`JacobianEntry::dense`]).
     fn jacobian_pattern(&self) -> Vec<JacobianEntry> {
-        let n = self.dim();
-        (0..n)
-            .flat_map(|i| (0..n).map(move |j| JacobianEntry::varying(i, j)))
-            .collect()
+        JacobianEntry::dense(self.info().dim())
     }
 
-    /// Writes `df/dp_k` at `(x, t, p)` into `out` (length `dim`), at fixed `t`.
-    ///
-    /// The default uses central differences with step `1e-6 (1 + |p_k|)`; `p` is perturbed in
-    /// place and restored, `scratch` has length `dim`.
-    fn rhs_param_derivative(
-        &self,
-        t: f64,
-        x: &[f64],
-        p: &mut [f64],
-        k: usize,
-        out: &mut [f64],
-        scratch: &mut [f64],
-    ) {
-        let pk = p[k];
-        let h = 1e-6 * (1.0 + pk.abs());
-        p[k] = pk + h;
-        self.rhs(t, x, p, out);
-        p[k] = pk - h;
-        self.rhs(t, x, p, scratch);
-        p[k] = pk;
-        for (o, s) in out.iter_mut().zip(scratch.iter()) {
-            *o = (*o - *s) / (2.0 * h);
-        }
-    }
-
-    /// The harmonics state `state` carries. Default: all.
-    fn harmonics(&self, state: usize) -> HarmonicSelection {
-        let _ = state;
-        HarmonicSelection::All
-    }
-
-    /// The polynomial degree `d` of `f` in the states, used for the alias-free sample count
-    /// `N >= (d + 1) H + 1`. `None` means "not a polynomial"; the default rule then treats it
-    /// as cubic. Default: `None`.
-    fn polynomial_degree(&self) -> Option<u32> {
+    /// The system's own output functionals of a periodic solution, if it has any. Default:
+    /// none.
+    fn outputs(&self) -> Option<&dyn Outputs> {
         None
     }
 
-    /// Names of scalar output functionals computed from a periodic solution (e.g. `v_net`).
-    fn output_names(&self) -> Vec<String> {
-        Vec::new()
-    }
-
-    /// Evaluates output `index` of [`Dynamics::output_names`] on a periodic solution.
-    fn output(&self, index: usize, orbit: &Orbit, p: &[f64]) -> f64 {
-        let _ = (index, orbit, p);
-        f64::NAN
-    }
-
-    /// Names of scalar outputs measured on one period of a time simulation (e.g. the sleigh's
-    /// `v_net` from the distance travelled and its settled `heading`). An output that shares a
-    /// name with one of [`Dynamics::output_names`] is compared with it by `hb validate`.
-    fn simulation_output_names(&self) -> Vec<String> {
-        Vec::new()
-    }
-
-    /// Evaluates simulation output `index` on one period: `values[s]` holds the states then
-    /// the auxiliary quantities at `times[s]`, uniformly spaced, the period's end included
-    /// (`times.last() - times[0]` is the period).
-    fn simulation_output(
-        &self,
-        index: usize,
-        times: &[f64],
-        values: &[Vec<f64>],
-        p: &[f64],
-    ) -> f64 {
-        let _ = (index, times, values, p);
-        f64::NAN
-    }
-
-    /// Names of auxiliary quantities integrated alongside the state in time simulations but
-    /// not part of the periodic state (e.g. the sleigh's heading and position).
-    fn auxiliary_names(&self) -> Vec<String> {
-        Vec::new()
-    }
-
-    /// Writes the derivatives of the auxiliary quantities `z` into `out` (length
-    /// `auxiliary_names().len()`).
-    fn auxiliary_rhs(&self, t: f64, x: &[f64], z: &[f64], p: &[f64], out: &mut [f64]) {
-        let _ = (t, x, z, p);
-        out.iter_mut().for_each(|o| *o = 0.0);
+    /// Quantities integrated alongside the state in time simulations and outputs measured on
+    /// a simulated period, if the system has any. Default: none.
+    fn simulation(&self) -> Option<&dyn SimulationExtras> {
+        None
     }
 }

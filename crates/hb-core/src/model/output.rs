@@ -3,8 +3,8 @@
 //!
 //! Generic functionals exist for every state: `mean(x)`, `amplitude(x)` (of the first kept
 //! harmonic `k >= 1`), `harmonic(x, k)` (amplitude of harmonic `k`), `rms(x)`, `max(x)`,
-//! `min(x)`. A system adds its own through [`Dynamics::output_names`] (e.g. the sleigh's
-//! `v_net`). Gradients are exact for the generic ones (for `max`/`min` by the envelope
+//! `min(x)`. A system adds its own by implementing [`Outputs`] and returning it from
+//! [`Dynamics::outputs`] (e.g. the sleigh's `v_net`). Gradients are exact for the generic ones (for `max`/`min` by the envelope
 //! theorem: the derivative of an extremum is the basis evaluated at the extremal time) and by
 //! central differences for system outputs.
 
@@ -12,6 +12,30 @@ use crate::error::HbError;
 use crate::model::dynamics::Dynamics;
 use crate::spectral::basis::Coefficient;
 use crate::spectral::orbit::Orbit;
+
+/// A system's own named scalar functionals of a periodic solution (a capability found through
+/// [`Dynamics::outputs`]).
+pub trait Outputs: Send + Sync {
+    /// The output names (e.g. `v_net`), in index order.
+    fn output_names(&self) -> &[String];
+
+    /// Evaluates output `index` of [`Outputs::output_names`] on a periodic solution at
+    /// parameters `p`.
+    fn output(&self, index: usize, orbit: &Orbit, p: &[f64]) -> f64;
+}
+
+/// The names of `system`'s own outputs (none when it has no [`Outputs`]).
+pub fn names(system: &dyn Dynamics) -> &[String] {
+    system.outputs().map_or(&[], |o| o.output_names())
+}
+
+/// Evaluates `system`'s own output `index` (`NaN` when it has no such output).
+pub fn system_output(system: &dyn Dynamics, index: usize, orbit: &Orbit, p: &[f64]) -> f64 {
+    system
+        .outputs()
+        .filter(|o| index < o.output_names().len())
+        .map_or(f64::NAN, |o| o.output(index, orbit, p))
+}
 
 /// A scalar functional of a periodic solution.
 #[derive(Clone, Debug, PartialEq)]
@@ -28,7 +52,7 @@ pub enum Output {
     Max(usize),
     /// The minimum of a state over one period.
     Min(usize),
-    /// The system's own output with this index in [`Dynamics::output_names`].
+    /// The system's own output with this index in [`Outputs::output_names`].
     System(usize),
 }
 
@@ -37,12 +61,12 @@ impl Output {
     /// of the system's output names.
     pub fn parse(name: &str, system: &dyn Dynamics) -> Result<Self, HbError> {
         let name = name.trim();
-        if let Some(i) = system.output_names().iter().position(|n| n == name) {
+        if let Some(i) = names(system).iter().position(|n| n == name) {
             return Ok(Output::System(i));
         }
-        let states = system.state_names();
+        let states = system.info().state_names();
         let allowed = || {
-            let mut all: Vec<String> = system.output_names();
+            let mut all: Vec<String> = names(system).to_vec();
             all.push("mean(STATE), amplitude(STATE), harmonic(STATE, k), rms(STATE), max(STATE), min(STATE)".into());
             all.join(", ")
         };
@@ -102,7 +126,7 @@ impl Output {
             }
             Output::Max(i) => orbit.extremes(i).1,
             Output::Min(i) => orbit.extremes(i).0,
-            Output::System(k) => system.output(k, orbit, p),
+            Output::System(k) => system_output(system, k, orbit, p),
         }
     }
 

@@ -28,7 +28,7 @@ impl<'a> AutonomousBalance<'a> {
         if !core.autonomous() {
             return Err(HbError::InvalidInput(format!(
                 "system `{}` is forced: its frequency is a parameter",
-                problem.system().name()
+                problem.system().info().name()
             )));
         }
         core.set_phase_reference(reference)?;

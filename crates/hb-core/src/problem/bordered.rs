@@ -12,7 +12,7 @@
 
 use crate::balance::residual::Balance;
 use crate::error::HbError;
-use crate::model::dynamics::FrequencyKind;
+use crate::model::info::FrequencyKind;
 use crate::problem::HbProblem;
 use crate::solver::newton::NewtonSystem;
 use crate::solver::pattern::SparsityPattern;
@@ -37,7 +37,7 @@ impl<'a> Bordered<'a> {
     /// The bordered system of `problem` with the parameters `free` (indices) as unknowns and
     /// as many extra equations as free parameters.
     pub fn new(problem: &HbProblem<'a>, free: &[usize]) -> Result<Self, HbError> {
-        let frequency = match problem.system().frequency() {
+        let frequency = match problem.system().info().frequency() {
             FrequencyKind::Parameter(i) => Some(i),
             FrequencyKind::Autonomous => None,
         };

@@ -14,7 +14,8 @@ pub mod solution;
 pub mod solve;
 
 use crate::error::HbError;
-use crate::model::dynamics::{Dynamics, FrequencyKind};
+use crate::model::dynamics::Dynamics;
+use crate::model::info::FrequencyKind;
 use crate::solver::newton::NewtonOptions;
 use crate::spectral::basis::SpectralBasis;
 use crate::spectral::selection::HarmonicSelection;
@@ -46,10 +47,16 @@ impl<'a> HbProblem<'a> {
     /// A problem for `system` with `harmonics` harmonics, the system's default parameters and
     /// harmonic selections, and the default (alias-free) sample count.
     pub fn new(system: &'a dyn Dynamics, harmonics: usize) -> Result<Self, HbError> {
-        let parameters = system.parameters();
-        let selections: Vec<HarmonicSelection> =
-            (0..system.dim()).map(|i| system.harmonics(i)).collect();
-        let basis = SpectralBasis::new(harmonics, &selections, system.polynomial_degree(), None)?;
+        let parameters = system.info().parameters();
+        let selections: Vec<HarmonicSelection> = (0..system.info().dim())
+            .map(|i| system.info().hints().harmonics(i))
+            .collect();
+        let basis = SpectralBasis::new(
+            harmonics,
+            &selections,
+            system.info().hints().polynomial_degree,
+            None,
+        )?;
         Ok(Self {
             system,
             names: parameters.iter().map(|p| p.name.clone()).collect(),
@@ -67,7 +74,7 @@ impl<'a> HbProblem<'a> {
         self.basis = SpectralBasis::new(
             self.harmonics,
             &self.selections,
-            self.system.polynomial_degree(),
+            self.system.info().hints().polynomial_degree,
             self.samples,
         )?;
         Ok(self)
@@ -126,7 +133,7 @@ impl<'a> HbProblem<'a> {
 
     /// Whether the base frequency is an unknown (a self-excited system).
     pub fn is_autonomous(&self) -> bool {
-        matches!(self.system.frequency(), FrequencyKind::Autonomous)
+        matches!(self.system.info().frequency(), FrequencyKind::Autonomous)
     }
 
     /// Replaces Newton's options.
@@ -165,7 +172,7 @@ impl<'a> HbProblem<'a> {
         self.names.iter().position(|n| n == name).ok_or_else(|| {
             HbError::InvalidInput(format!(
                 "system `{}` has no parameter `{name}` (it has: {})",
-                self.system.name(),
+                self.system.info().name(),
                 self.names.join(", ")
             ))
         })
@@ -173,11 +180,11 @@ impl<'a> HbProblem<'a> {
 
     /// The index of state `name`.
     pub fn state_index(&self, name: &str) -> Result<usize, HbError> {
-        let states = self.system.state_names();
+        let states = self.system.info().state_names();
         states.iter().position(|n| n == name).ok_or_else(|| {
             HbError::InvalidInput(format!(
                 "system `{}` has no state `{name}` (it has: {})",
-                self.system.name(),
+                self.system.info().name(),
                 states.join(", ")
             ))
         })
@@ -185,7 +192,7 @@ impl<'a> HbProblem<'a> {
 
     /// The base angular frequency of a forced system (the value of its frequency parameter).
     pub fn forcing_frequency(&self) -> Result<f64, HbError> {
-        match self.system.frequency() {
+        match self.system.info().frequency() {
             FrequencyKind::Parameter(i) => {
                 let omega = *self.parameters.get(i).ok_or_else(|| {
                     HbError::InvalidInput(format!("frequency parameter index {i} is out of range"))
@@ -201,7 +208,7 @@ impl<'a> HbProblem<'a> {
             }
             FrequencyKind::Autonomous => Err(HbError::InvalidInput(format!(
                 "system `{}` is autonomous: its frequency is an unknown",
-                self.system.name()
+                self.system.info().name()
             ))),
         }
     }

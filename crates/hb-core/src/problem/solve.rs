@@ -2,6 +2,7 @@
 //! with `omega` unknown, and the packing of the result into an [`HbSolution`].
 
 use crate::error::HbError;
+use crate::model::output;
 use crate::problem::autonomous::AutonomousBalance;
 use crate::problem::forced::ForcedBalance;
 use crate::problem::solution::HbSolution;
@@ -17,15 +18,17 @@ impl HbProblem<'_> {
     /// Not converging is not an error: the solution carries the last iterate and a report.
     ///
     /// ```
-    /// use hb_core::{Dynamics, FrequencyKind, HbProblem, Parameter};
+    /// use std::sync::LazyLock;
+    /// use hb_core::{Dynamics, FrequencyKind, HbProblem, Parameter, SystemInfo};
     ///
     /// /// x' = -x + cos(t): the periodic response is (cos t + sin t) / 2.
     /// struct Relax;
+    /// static RELAX: LazyLock<SystemInfo> = LazyLock::new(|| {
+    ///     let omega = Parameter::new("Omega", 1.0, "frequency");
+    ///     SystemInfo::new("relax", ["x"], vec![omega], FrequencyKind::Parameter(0))
+    /// });
     /// impl Dynamics for Relax {
-    ///     fn name(&self) -> &str { "relax" }
-    ///     fn state_names(&self) -> Vec<String> { vec!["x".into()] }
-    ///     fn parameters(&self) -> Vec<Parameter> { vec![Parameter::new("Omega", 1.0, "frequency")] }
-    ///     fn frequency(&self) -> FrequencyKind { FrequencyKind::Parameter(0) }
+    ///     fn info(&self) -> &SystemInfo { &RELAX }
     ///     fn rhs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) { out[0] = -x[0] + (p[0] * t).cos(); }
     ///     fn jacobian(&self, _t: f64, _x: &[f64], _p: &[f64], v: &mut [f64]) { v[0] = -1.0; }
     /// }
@@ -85,7 +88,7 @@ impl HbProblem<'_> {
                 }
             }
         }
-        let x0 = vec![0.1; self.system().dim()];
+        let x0 = vec![0.1; self.system().info().dim()];
         let hint = self
             .frequency_guess()
             .map(|w| 2.0 * std::f64::consts::PI / w);
@@ -103,20 +106,19 @@ impl HbProblem<'_> {
     pub fn solution(&self, x: Vec<f64>, omega: f64, report: NewtonReport) -> HbSolution {
         let orbit = Orbit::new(self.basis().clone(), x, omega);
         let system = self.system();
-        let outputs = system
-            .output_names()
-            .into_iter()
+        let outputs = output::names(system)
+            .iter()
             .enumerate()
             .map(|(k, name)| {
-                let v = system.output(k, &orbit, self.parameters());
-                (name, v)
+                let v = output::system_output(system, k, &orbit, self.parameters());
+                (name.clone(), v)
             })
             .collect();
         HbSolution {
             orbit,
             parameters: self.parameters().to_vec(),
             parameter_names: self.parameter_names().to_vec(),
-            state_names: system.state_names(),
+            state_names: system.info().state_names().to_vec(),
             outputs,
             report,
         }

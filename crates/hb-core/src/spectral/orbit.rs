@@ -4,7 +4,7 @@ use crate::spectral::basis::SpectralBasis;
 
 /// A periodic orbit `x_i(t) = mean_i + sum_k (cos_ik cos(k omega t) + sin_ik sin(k omega t))`.
 ///
-/// Built by the solvers; output functionals ([`crate::Dynamics::output`]) read it.
+/// Built by the solvers; output functionals ([`crate::Outputs`]) read it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Orbit {
     basis: SpectralBasis,

@@ -19,7 +19,8 @@ use num_complex::Complex64;
 use ode_solvers::{DVector, Dop853, OutputType, System};
 
 use crate::error::HbError;
-use crate::model::dynamics::{Dynamics, FrequencyKind, JacobianEntry};
+use crate::model::dynamics::{Dynamics, JacobianEntry};
+use crate::model::info::FrequencyKind;
 use crate::time::simulate::SimulationOptions;
 
 /// The monodromy matrix of a trajectory over one period, with its end state and eigenvalues.
@@ -138,13 +139,13 @@ impl System<f64, DVector<f64>> for Variational<'_> {
 
 /// Checks the parameter vector, the state vector and the Jacobian pattern of `system`.
 fn check_system(system: &dyn Dynamics, p: &[f64], x: &[f64]) -> Result<usize, HbError> {
-    let n = system.dim();
+    let n = system.info().dim();
     if n == 0 {
         return Err(HbError::InvalidInput(
             "the system has no states".to_string(),
         ));
     }
-    let n_par = system.parameters().len();
+    let n_par = system.info().parameters().len();
     if p.len() != n_par {
         return Err(HbError::InvalidInput(format!(
             "expected {n_par} parameters, got {}",
@@ -344,10 +345,10 @@ pub fn shoot_forced(
 ) -> Result<ShootingResult, HbError> {
     let n = check_system(system, p, x_guess)?;
     check_shooting_options(options)?;
-    if system.frequency() == FrequencyKind::Autonomous {
+    if system.info().frequency() == FrequencyKind::Autonomous {
         return Err(HbError::InvalidInput(format!(
             "`{}` is autonomous: its period is an unknown, use shoot_autonomous",
-            system.name()
+            system.info().name()
         )));
     }
     let mut x = x_guess.to_vec();
@@ -414,10 +415,10 @@ pub fn shoot_autonomous(
 ) -> Result<ShootingResult, HbError> {
     let n = check_system(system, p, x_guess)?;
     check_shooting_options(options)?;
-    if let FrequencyKind::Parameter(_) = system.frequency() {
+    if let FrequencyKind::Parameter(_) = system.info().frequency() {
         return Err(HbError::InvalidInput(format!(
             "`{}` is forced: its period is fixed by the forcing, use shoot_forced",
-            system.name()
+            system.info().name()
         )));
     }
     if phase_state >= n {
@@ -495,113 +496,7 @@ mod tests {
     use std::f64::consts::PI;
 
     use super::*;
-    use crate::model::dynamics::Parameter;
-    use crate::time::simulate::simulate;
-
-    /// `x'' + 2 zeta x' + x = cos(Omega t)`; parameters `zeta`, `Omega`.
-    struct LinearOscillator;
-
-    impl Dynamics for LinearOscillator {
-        fn name(&self) -> &str {
-            "linear"
-        }
-        fn state_names(&self) -> Vec<String> {
-            vec!["x".into(), "v".into()]
-        }
-        fn parameters(&self) -> Vec<Parameter> {
-            vec![
-                Parameter::new("zeta", 0.1, ""),
-                Parameter::new("Omega", 1.0, ""),
-            ]
-        }
-        fn frequency(&self) -> FrequencyKind {
-            FrequencyKind::Parameter(1)
-        }
-        fn rhs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
-            out[0] = x[1];
-            out[1] = -2.0 * p[0] * x[1] - x[0] + (p[1] * t).cos();
-        }
-        fn jacobian_pattern(&self) -> Vec<JacobianEntry> {
-            vec![
-                JacobianEntry::constant(0, 1),
-                JacobianEntry::constant(1, 0),
-                JacobianEntry::constant(1, 1),
-            ]
-        }
-        fn jacobian(&self, _t: f64, _x: &[f64], p: &[f64], v: &mut [f64]) {
-            v[0] = 1.0;
-            v[1] = -1.0;
-            v[2] = -2.0 * p[0];
-        }
-    }
-
-    /// `x' = v`, `v' = mu (1 - x^2) v - x`; parameter `mu`.
-    struct VanDerPol;
-
-    impl Dynamics for VanDerPol {
-        fn name(&self) -> &str {
-            "vdp"
-        }
-        fn state_names(&self) -> Vec<String> {
-            vec!["x".into(), "v".into()]
-        }
-        fn parameters(&self) -> Vec<Parameter> {
-            vec![Parameter::new("mu", 1.0, "")]
-        }
-        fn frequency(&self) -> FrequencyKind {
-            FrequencyKind::Autonomous
-        }
-        fn rhs(&self, _t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
-            out[0] = x[1];
-            out[1] = p[0] * (1.0 - x[0] * x[0]) * x[1] - x[0];
-        }
-        fn jacobian(&self, _t: f64, x: &[f64], p: &[f64], v: &mut [f64]) {
-            // Dense row-major (the default pattern).
-            v[0] = 0.0;
-            v[1] = 1.0;
-            v[2] = -2.0 * p[0] * x[0] * x[1] - 1.0;
-            v[3] = p[0] * (1.0 - x[0] * x[0]);
-        }
-    }
-
-    /// `x' = v`, `v' = -2 zeta v - x - gamma x^3 + F cos(Omega t)`.
-    struct Duffing;
-
-    impl Dynamics for Duffing {
-        fn name(&self) -> &str {
-            "duffing"
-        }
-        fn state_names(&self) -> Vec<String> {
-            vec!["x".into(), "v".into()]
-        }
-        fn parameters(&self) -> Vec<Parameter> {
-            vec![
-                Parameter::new("zeta", 0.05, ""),
-                Parameter::new("gamma", 0.1, ""),
-                Parameter::new("F", 0.5, ""),
-                Parameter::new("Omega", 1.0, ""),
-            ]
-        }
-        fn frequency(&self) -> FrequencyKind {
-            FrequencyKind::Parameter(3)
-        }
-        fn rhs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
-            out[0] = x[1];
-            out[1] = -2.0 * p[0] * x[1] - x[0] - p[1] * x[0].powi(3) + p[2] * (p[3] * t).cos();
-        }
-        fn jacobian_pattern(&self) -> Vec<JacobianEntry> {
-            vec![
-                JacobianEntry::constant(0, 1),
-                JacobianEntry::varying(1, 0),
-                JacobianEntry::constant(1, 1),
-            ]
-        }
-        fn jacobian(&self, _t: f64, x: &[f64], p: &[f64], v: &mut [f64]) {
-            v[0] = 1.0;
-            v[1] = -1.0 - 3.0 * p[1] * x[0] * x[0];
-            v[2] = -2.0 * p[0];
-        }
-    }
+    use crate::model::test_models::LinearOscillator;
 
     fn assert_multipliers(got: &[Complex64], expected: &[Complex64], tol: f64) {
         assert_eq!(got.len(), expected.len());
@@ -620,7 +515,8 @@ mod tests {
     #[test]
     fn linear_oscillator_multipliers_are_analytic() {
         let zeta = 0.1;
-        let p = [zeta, 1.0];
+        // w0 = F = Omega = 1.
+        let p = [zeta, 1.0, 1.0, 1.0];
         let t = 2.0 * PI;
         let opts = SimulationOptions::default();
         let mono = monodromy(&LinearOscillator, &p, &[0.3, -0.2], 0.0, t, &opts).unwrap();
@@ -651,7 +547,8 @@ mod tests {
     #[test]
     fn linear_oscillator_shooting_gives_the_steady_state() {
         let zeta = 0.1;
-        let p = [zeta, 1.0];
+        // w0 = F = Omega = 1.
+        let p = [zeta, 1.0, 1.0, 1.0];
         let result = shoot_forced(
             &LinearOscillator,
             &p,
@@ -674,141 +571,12 @@ mod tests {
         assert!(result.iterations <= 3);
     }
 
-    /// Shoots Van der Pol at `mu` from a guess; returns the result and the amplitude from a fine
-    /// simulation of one period.
-    fn van_der_pol(mu: f64, guess: &[f64], period_guess: f64) -> (ShootingResult, f64) {
-        let p = [mu];
-        let result = shoot_autonomous(
-            &VanDerPol,
-            &p,
-            guess,
-            period_guess,
-            0,
-            &ShootingOptions::default(),
-        )
-        .unwrap();
-        let dt = result.period / 200_000.0;
-        let traj = simulate(
-            &VanDerPol,
-            &p,
-            &result.x0,
-            &[],
-            0.0,
-            result.period,
-            dt,
-            &SimulationOptions::default(),
-        )
-        .unwrap();
-        // The extremum at t = 0 is x0 itself: take the other one, near T / 2, from the
-        // samples strictly inside (T / 4, 3 T / 4), an independent check of the amplitude.
-        let amplitude = traj
-            .times
-            .iter()
-            .zip(traj.component(0))
-            .filter(|(t, _)| **t > 0.25 * result.period && **t < 0.75 * result.period)
-            .fold(0.0f64, |a, (_, x)| a.max(x.abs()));
-        (result, amplitude)
-    }
-
-    #[test]
-    fn van_der_pol_period_and_amplitude_at_mu_1() {
-        let (result, sampled_max) = van_der_pol(1.0, &[2.0, 0.0], 6.5);
-        let t_ref = 6.6632868593;
-        let a_ref = 2.0086198609;
-        let amplitude = result.x0[0].abs();
-        println!(
-            "mu = 1: T = {:.12}, amplitude |x0| = {:.12}, max |x| near T/2 = {:.12}, {} iterations, \
-             residual {:e}, multipliers {:?}",
-            result.period,
-            amplitude,
-            sampled_max,
-            result.iterations,
-            result.residual,
-            result.monodromy.multipliers
-        );
-        assert!(((result.period - t_ref) / t_ref).abs() < 1e-8);
-        assert!((amplitude - a_ref).abs() < 1e-7);
-        assert!((sampled_max - a_ref).abs() < 1e-7);
-        assert!(result.x0[1].abs() < 1e-11);
-        // The trivial multiplier of an autonomous orbit, and Liouville for the other one:
-        // det M = exp(integral of mu (1 - x^2) dt).
-        let mult = &result.monodromy.multipliers;
-        assert!(
-            (mult[0] - Complex64::new(1.0, 0.0)).norm() < 1e-8,
-            "{mult:?}"
-        );
-        assert!(mult[1].norm() < 1.0);
-    }
-
-    #[test]
-    fn van_der_pol_periods_at_larger_mu() {
-        // Continuation in mu from the mu = 1 orbit, steps of 0.25 with a secant predictor
-        // (full Newton steps from the previous orbit alone overshoot by mu = 2).
-        let mut previous: Option<(f64, f64)> = None;
-        let mut current = (2.0, 6.5);
-        for k in 0..=16 {
-            let mu = 1.0 + 0.25 * k as f64;
-            let guess = match previous {
-                Some(prev) => (2.0 * current.0 - prev.0, 2.0 * current.1 - prev.1),
-                None => current,
-            };
-            let (result, sampled_max) = van_der_pol(mu, &[guess.0, 0.0], guess.1);
-            if k == 0 || k == 4 || k == 16 {
-                println!(
-                    "Van der Pol mu = {mu}: T = {:.12}, amplitude |x0| = {:.12}, max |x| near T/2 = \
-                     {:.12}, {} iterations, residual {:e}, multipliers {:?}",
-                    result.period,
-                    result.x0[0].abs(),
-                    sampled_max,
-                    result.iterations,
-                    result.residual,
-                    result.monodromy.multipliers
-                );
-            }
-            if k > 0 {
-                previous = Some(current);
-            }
-            current = (result.x0[0], result.period);
-        }
-    }
-
-    #[test]
-    fn duffing_shooting_converges_and_satisfies_liouville() {
-        let sys = Duffing;
-        let p = [0.05, 0.1, 0.5, 1.0];
-        let t = 2.0 * PI;
-        let opts = SimulationOptions::default();
-        let transient = simulate(&sys, &p, &[0.0, 0.0], &[], 0.0, 40.0 * t, t, &opts).unwrap();
-        let guess = transient.last().unwrap().to_vec();
-        let result = shoot_forced(&sys, &p, &guess, t, &ShootingOptions::default()).unwrap();
-        let m = &result.monodromy;
-        let product = m
-            .multipliers
-            .iter()
-            .fold(Complex64::new(1.0, 0.0), |a, b| a * b);
-        let det = m.entry(0, 0) * m.entry(1, 1) - m.entry(0, 1) * m.entry(1, 0);
-        let liouville = (-2.0 * p[0] * t).exp();
-        println!(
-            "Duffing: guess {guess:?}, x0 = {:?}, {} iterations, residual {:e}, multipliers {:?}, \
-             product {product}, det {det}, exp(-2 zeta T) = {liouville}, error {:e}",
-            result.x0,
-            result.iterations,
-            result.residual,
-            m.multipliers,
-            (product - liouville).norm()
-        );
-        assert!(result.residual <= 1e-11);
-        assert!((product - liouville).norm() < 1e-9);
-        assert!((det - liouville).abs() < 1e-9);
-        // The orbit is stable and the guess was close to it.
-        assert!(m.multipliers[0].norm() < 1.0);
-        assert!((result.x0[0] - guess[0]).abs() < 1e-3);
-    }
-
     #[test]
     fn bad_inputs_are_errors() {
+        // The autonomous cases (a phase index out of range, forced shooting of an autonomous
+        // system) are in tests/shooting.rs, with the builtin Van der Pol.
         let opts = SimulationOptions::default();
-        let p = [0.1, 1.0];
+        let p = [0.1, 1.0, 1.0, 1.0];
         assert!(matches!(
             monodromy(&LinearOscillator, &p, &[0.0], 0.0, 1.0, &opts),
             Err(HbError::InvalidInput(_))
@@ -823,15 +591,7 @@ mod tests {
         ));
         let shoot = ShootingOptions::default();
         assert!(matches!(
-            shoot_autonomous(&VanDerPol, &[1.0], &[2.0, 0.0], 6.6, 2, &shoot),
-            Err(HbError::InvalidInput(_))
-        ));
-        assert!(matches!(
             shoot_autonomous(&LinearOscillator, &p, &[2.0, 0.0], 6.6, 0, &shoot),
-            Err(HbError::InvalidInput(_))
-        ));
-        assert!(matches!(
-            shoot_forced(&VanDerPol, &[1.0], &[2.0, 0.0], 6.6, &shoot),
             Err(HbError::InvalidInput(_))
         ));
         let few_steps = SimulationOptions {

@@ -12,6 +12,7 @@ use ode_solvers::{DVector, Dop853, OutputType, System};
 
 use crate::error::HbError;
 use crate::model::dynamics::Dynamics;
+use crate::model::simulation;
 
 /// Options of the integrator. Every default is documented on its field.
 #[derive(Clone, Debug, PartialEq)]
@@ -80,8 +81,8 @@ impl System<f64, DVector<f64>> for Rhs<'_> {
         dy[last] = 1.0;
         let (dx, dz) = dy[..last].split_at_mut(self.n);
         self.system.rhs(t, x, self.p, dx);
-        if !z.is_empty() {
-            self.system.auxiliary_rhs(t, x, z, self.p, dz);
+        if let (false, Some(extras)) = (z.is_empty(), self.system.simulation()) {
+            extras.auxiliary_rhs(t, x, z, self.p, dz);
         }
     }
 }
@@ -90,13 +91,14 @@ impl System<f64, DVector<f64>> for Rhs<'_> {
 /// time `t0` to `t_end`, returning samples at `t0 + k dt` up to `t_end`.
 ///
 /// ```
-/// use hb_core::{simulate, Dynamics, FrequencyKind, Parameter, SimulationOptions};
+/// use std::sync::LazyLock;
+/// use hb_core::{simulate, Dynamics, FrequencyKind, Parameter, SimulationOptions, SystemInfo};
 /// struct Decay;
+/// static DECAY: LazyLock<SystemInfo> = LazyLock::new(|| {
+///     SystemInfo::new("decay", ["x"], vec![Parameter::new("Omega", 1.0, "")], FrequencyKind::Parameter(0))
+/// });
 /// impl Dynamics for Decay {
-///     fn name(&self) -> &str { "decay" }
-///     fn state_names(&self) -> Vec<String> { vec!["x".into()] }
-///     fn parameters(&self) -> Vec<Parameter> { vec![Parameter::new("Omega", 1.0, "")] }
-///     fn frequency(&self) -> FrequencyKind { FrequencyKind::Parameter(0) }
+///     fn info(&self) -> &SystemInfo { &DECAY }
 ///     fn rhs(&self, _t: f64, x: &[f64], _p: &[f64], out: &mut [f64]) { out[0] = -x[0]; }
 ///     fn jacobian(&self, _t: f64, _x: &[f64], _p: &[f64], v: &mut [f64]) { v[0] = -1.0; }
 /// }
@@ -115,8 +117,8 @@ pub fn simulate(
     dt: f64,
     options: &SimulationOptions,
 ) -> Result<Trajectory, HbError> {
-    let n = system.dim();
-    let n_aux = system.auxiliary_names().len();
+    let n = system.info().dim();
+    let n_aux = simulation::auxiliary_names(system).len();
     if x0.len() != n || z0.len() != n_aux {
         return Err(HbError::InvalidInput(format!(
             "initial values: expected {n} states and {n_aux} auxiliary values, got {} and {}",

@@ -12,7 +12,9 @@
 //! and the largest pointwise difference between the HB orbit and the simulated last period.
 
 use crate::error::HbError;
-use crate::model::dynamics::{Dynamics, FrequencyKind};
+use crate::model::dynamics::Dynamics;
+use crate::model::info::FrequencyKind;
+use crate::model::simulation;
 use crate::spectral::orbit::Orbit;
 use crate::time::measure::{last_period, PeriodMeasures};
 use crate::time::simulate::{simulate, SimulationOptions, Trajectory};
@@ -111,7 +113,7 @@ pub fn period_outputs(
     traj: &Trajectory,
     samples_per_period: usize,
 ) -> Vec<(f64, Vec<f64>)> {
-    let names = system.simulation_output_names();
+    let names = simulation::output_names(system);
     let s = samples_per_period;
     let mut out = Vec::new();
     if s == 0 {
@@ -122,9 +124,12 @@ pub fn period_outputs(
     while a + s < traj.values.len() {
         let times = &traj.times[a..=a + s];
         let values = &traj.values[a..=a + s];
-        let v = (0..names.len())
-            .map(|k| system.simulation_output(k, times, values, p))
-            .collect();
+        let v = match system.simulation() {
+            Some(extras) => (0..names.len())
+                .map(|k| extras.simulation_output(k, times, values, p))
+                .collect(),
+            None => Vec::new(),
+        };
         out.push((times[s], v));
         a += s;
     }
@@ -137,8 +142,8 @@ pub fn run_simulation(
     p: &[f64],
     setup: &SimulationSetup,
 ) -> Result<SimulationRun, HbError> {
-    let n = system.dim();
-    let n_aux = system.auxiliary_names().len();
+    let n = system.info().dim();
+    let n_aux = simulation::auxiliary_names(system).len();
     let s = setup.samples_per_period.max(2 * setup.harmonics + 2);
     let x0 = match &setup.initial {
         Some(x) if x.len() == n => x.clone(),
@@ -150,9 +155,9 @@ pub fn run_simulation(
         }
         None => vec![0.0; n],
     };
-    let mut names = system.state_names();
-    names.extend(system.auxiliary_names());
-    let (traj, period, periods, changes, steady) = match system.frequency() {
+    let mut names = system.info().state_names().to_vec();
+    names.extend_from_slice(simulation::auxiliary_names(system));
+    let (traj, period, periods, changes, steady) = match system.info().frequency() {
         FrequencyKind::Parameter(i) => {
             let omega = p.get(i).copied().unwrap_or(f64::NAN);
             if !(omega.is_finite() && omega > 0.0) {
@@ -200,17 +205,20 @@ pub fn run_simulation(
     let measures = (0..n + n_aux)
         .map(|i| last_period(&last_traj, i, s, setup.harmonics))
         .collect::<Result<Vec<_>, _>>()?;
-    let outputs = system
-        .simulation_output_names()
-        .into_iter()
-        .enumerate()
-        .map(|(k, name)| {
-            (
-                name,
-                system.simulation_output(k, &last_traj.times, &last_traj.values, p),
-            )
-        })
-        .collect();
+    let outputs = match system.simulation() {
+        Some(extras) => extras
+            .simulation_output_names()
+            .iter()
+            .enumerate()
+            .map(|(k, name)| {
+                (
+                    name.clone(),
+                    extras.simulation_output(k, &last_traj.times, &last_traj.values, p),
+                )
+            })
+            .collect(),
+        None => Vec::new(),
+    };
     Ok(SimulationRun {
         period,
         periods,
@@ -335,14 +343,14 @@ pub fn compare(
     let n = orbit.dim();
     let mut states = Vec::with_capacity(n);
     let mut sum = 0.0;
-    for (i, name) in system.state_names().into_iter().enumerate().take(n) {
+    for (i, name) in system.info().state_names().iter().enumerate().take(n) {
         let (lo, hi) = orbit.extremes(i);
         let hb = (orbit.mean(i), 0.5 * (hi - lo));
         let m = &run.last_period[i];
         let sim = (m.mean, m.amplitude);
         sum += (hb.0 - sim.0).powi(2) + (hb.1 - sim.1).powi(2);
         states.push(StateComparison {
-            name,
+            name: name.clone(),
             mean: (hb.0, sim.0),
             amplitude: (hb.1, sim.1),
         });
@@ -368,7 +376,7 @@ pub fn compare(
             })
             .fold(0.0, f64::max)
     };
-    let shift = match system.frequency() {
+    let shift = match system.info().frequency() {
         FrequencyKind::Parameter(_) => 0.0,
         FrequencyKind::Autonomous => best_shift(&diff, orbit.period()),
     };

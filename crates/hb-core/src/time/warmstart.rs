@@ -8,6 +8,7 @@ use std::f64::consts::PI;
 
 use crate::error::HbError;
 use crate::model::dynamics::Dynamics;
+use crate::model::simulation;
 use crate::spectral::basis::SpectralBasis;
 use crate::spectral::collocation::Collocation;
 use crate::time::simulate::{simulate, SimulationOptions, Trajectory};
@@ -64,8 +65,8 @@ pub fn guess_from_simulation(
     basis: &SpectralBasis,
     period_hint: Option<f64>,
 ) -> Result<(Vec<f64>, f64), HbError> {
-    let n = system.dim();
-    let n_aux = system.auxiliary_names().len();
+    let n = system.info().dim();
+    let n_aux = simulation::auxiliary_names(system).len();
     // A step budget per integration: the longest attempt spans 4800 time units, so 5e6
     // steps allow steps down to 1e-3 on average, far below what a non-stiff self-excited
     // system needs; a stiffer one fails with a typed error in seconds, not after the

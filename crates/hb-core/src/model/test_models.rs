@@ -1,0 +1,204 @@
+//! Small systems with known answers, shared by the tests of every crate (hb-core's unit tests,
+//! the root integration tests, benches and examples) so that none writes them again.
+//!
+//! They are not builtins (hb-systems holds those, with reference data): each exists to make a
+//! property checkable in closed form.
+//!
+//! | system | equations | what is known |
+//! | --- | --- | --- |
+//! | [`LinearOscillator`] | `x'' + 2 zeta x' + w0^2 x = F cos(Omega t)` | the response and the Floquet multipliers in closed form |
+//! | [`Drift`] | `x' = 1 + cos(Omega t)` | no periodic solution (the mean of `f` never balances) |
+//! | [`Ring`] | `x_i' = -x_i + x_{i+1}^2 (1 + cos t)`, `n` states in a ring | a sparse pattern with a constant and a varying entry per state |
+//! | [`DenseDefault`] | `a' = b`, `b' = -a b` (autonomous) | every default of the trait: dense pattern, no hints |
+//!
+//! ```
+//! use hb_core::test_models::LinearOscillator;
+//! use hb_core::HbProblem;
+//!
+//! // zeta = 0.1, w0 = F = Omega = 1: x = sin(t) / (2 zeta).
+//! let sol = HbProblem::new(&LinearOscillator, 3)?.solve(None)?;
+//! let (c, s) = sol.orbit.harmonic(0, 1).unwrap();
+//! assert!(c.abs() < 1e-12 && (s - 5.0).abs() < 1e-12);
+//! # Ok::<(), hb_core::HbError>(())
+//! ```
+
+use std::sync::LazyLock;
+
+use crate::model::dynamics::{Dynamics, JacobianEntry};
+use crate::model::info::{FrequencyKind, Parameter, SystemInfo};
+
+/// `x'' + 2 zeta x' + w0^2 x = F cos(Omega t)` as `x' = v`, `v' = -2 zeta v - w0^2 x + F cos(Omega t)`.
+///
+/// Parameters `zeta` (0.1), `w0` (1), `F` (1), `Omega` (1), in that order; polynomial degree 1.
+/// The periodic response is `a cos(Omega t) + b sin(Omega t)` with
+/// `(w0^2 - Omega^2) a + 2 zeta Omega b = F` and `(w0^2 - Omega^2) b - 2 zeta Omega a = 0`;
+/// for `zeta < w0` the Floquet multipliers over a period `T` are `exp((-zeta +- i wd) T)`,
+/// `wd = sqrt(w0^2 - zeta^2)`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LinearOscillator;
+
+/// Parameter indices of [`LinearOscillator`].
+pub mod linear {
+    /// Damping ratio `zeta`.
+    pub const ZETA: usize = 0;
+    /// Natural frequency `w0`.
+    pub const W0: usize = 1;
+    /// Forcing amplitude `F`.
+    pub const F: usize = 2;
+    /// Forcing frequency `Omega`.
+    pub const OMEGA: usize = 3;
+}
+
+static LINEAR: LazyLock<SystemInfo> = LazyLock::new(|| {
+    SystemInfo::new(
+        "linear",
+        ["x", "v"],
+        vec![
+            Parameter::new("zeta", 0.1, "damping ratio"),
+            Parameter::new("w0", 1.0, "natural frequency"),
+            Parameter::new("F", 1.0, "forcing amplitude"),
+            Parameter::new("Omega", 1.0, "forcing frequency"),
+        ],
+        FrequencyKind::Parameter(linear::OMEGA),
+    )
+    .with_polynomial_degree(Some(1))
+});
+
+impl Dynamics for LinearOscillator {
+    fn info(&self) -> &SystemInfo {
+        &LINEAR
+    }
+
+    fn rhs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
+        out[0] = x[1];
+        out[1] = -2.0 * p[0] * x[1] - p[1] * p[1] * x[0] + p[2] * (p[3] * t).cos();
+    }
+
+    fn jacobian_pattern(&self) -> Vec<JacobianEntry> {
+        vec![
+            JacobianEntry::constant(0, 1),
+            JacobianEntry::constant(1, 0),
+            JacobianEntry::constant(1, 1),
+        ]
+    }
+
+    fn jacobian(&self, _t: f64, _x: &[f64], p: &[f64], v: &mut [f64]) {
+        v[0] = 1.0;
+        v[1] = -p[1] * p[1];
+        v[2] = -2.0 * p[0];
+    }
+}
+
+/// `x' = 1 + cos(Omega t)`: the mean of `f` never balances, so no periodic solution exists.
+/// Parameter `Omega` (1); dense default pattern.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Drift;
+
+static DRIFT: LazyLock<SystemInfo> = LazyLock::new(|| {
+    SystemInfo::new(
+        "drift",
+        ["x"],
+        vec![Parameter::new("Omega", 1.0, "forcing frequency")],
+        FrequencyKind::Parameter(0),
+    )
+});
+
+impl Dynamics for Drift {
+    fn info(&self) -> &SystemInfo {
+        &DRIFT
+    }
+
+    fn rhs(&self, t: f64, _x: &[f64], p: &[f64], out: &mut [f64]) {
+        out[0] = 1.0 + (p[0] * t).cos();
+    }
+
+    fn jacobian(&self, _t: f64, _x: &[f64], _p: &[f64], v: &mut [f64]) {
+        v[0] = 0.0;
+    }
+}
+
+/// `n` states in a ring, `x_i' = -x_i + x_{i+1}^2 (1 + cos t)`: per state a constant diagonal
+/// entry and a varying off-diagonal one, in that order. Parameter `Omega` (1, which the
+/// equations do not use: the forcing is `cos t`); no polynomial degree.
+#[derive(Clone, Debug)]
+pub struct Ring {
+    n: usize,
+    info: SystemInfo,
+}
+
+impl Ring {
+    /// A ring of `n` states (`x0`, `x1`, ...).
+    pub fn new(n: usize) -> Self {
+        let info = SystemInfo::new(
+            "ring",
+            (0..n).map(|i| format!("x{i}")),
+            vec![Parameter::new("Omega", 1.0, "forcing frequency")],
+            FrequencyKind::Parameter(0),
+        );
+        Self { n, info }
+    }
+}
+
+impl Dynamics for Ring {
+    fn info(&self) -> &SystemInfo {
+        &self.info
+    }
+
+    fn rhs(&self, t: f64, x: &[f64], _p: &[f64], out: &mut [f64]) {
+        for i in 0..self.n {
+            let y = x[(i + 1) % self.n];
+            out[i] = -x[i] + y * y * (1.0 + t.cos());
+        }
+    }
+
+    fn jacobian_pattern(&self) -> Vec<JacobianEntry> {
+        (0..self.n)
+            .flat_map(|i| {
+                [
+                    JacobianEntry::constant(i, i),
+                    JacobianEntry::varying(i, (i + 1) % self.n),
+                ]
+            })
+            .collect()
+    }
+
+    fn jacobian(&self, t: f64, x: &[f64], _p: &[f64], v: &mut [f64]) {
+        for i in 0..self.n {
+            v[2 * i] = -1.0;
+            v[2 * i + 1] = 2.0 * x[(i + 1) % self.n] * (1.0 + t.cos());
+        }
+    }
+}
+
+/// `a' = b`, `b' = -a b`, autonomous, no parameters: a system that keeps every default of
+/// [`Dynamics`] (dense pattern, all harmonics, no polynomial degree, no capabilities).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct DenseDefault;
+
+static DENSE: LazyLock<SystemInfo> =
+    LazyLock::new(|| SystemInfo::new("dense", ["a", "b"], Vec::new(), FrequencyKind::Autonomous));
+
+impl Dynamics for DenseDefault {
+    fn info(&self) -> &SystemInfo {
+        &DENSE
+    }
+
+    fn rhs(&self, _t: f64, x: &[f64], _p: &[f64], out: &mut [f64]) {
+        out[0] = x[1];
+        out[1] = -x[0] * x[1];
+    }
+
+    fn jacobian(&self, _t: f64, x: &[f64], _p: &[f64], v: &mut [f64]) {
+        v.copy_from_slice(&[0.0, 1.0, -x[1], -x[0]]);
+    }
+}
+
+/// Every system of this module at its defaults, for conformance tests.
+pub fn all() -> Vec<Box<dyn Dynamics>> {
+    vec![
+        Box::new(LinearOscillator),
+        Box::new(Drift),
+        Box::new(Ring::new(3)),
+        Box::new(DenseDefault),
+    ]
+}
