@@ -23,7 +23,8 @@ use num_complex::Complex64;
 
 use crate::balance::residual::Balance;
 use crate::error::{HbError, Stage};
-use crate::model::dynamics::{Dynamics, FrequencyKind};
+use crate::model::dynamics::Dynamics;
+use crate::model::info::FrequencyKind;
 use crate::spectral::basis::{Coefficient, SpectralBasis};
 use crate::spectral::orbit::Orbit;
 use crate::spectral::selection::HarmonicSelection;
@@ -61,14 +62,19 @@ impl<'a> Hill<'a> {
     /// every `k <= H` of `basis`, with at least `basis`' sample count and the alias-free
     /// default.
     pub fn new(system: &'a dyn Dynamics, basis: &SpectralBasis) -> Result<Self, HbError> {
-        let n = system.dim();
+        let n = system.info().dim();
         let h = basis.harmonics();
         let full_sel = vec![HarmonicSelection::All; n];
         let samples = basis.samples().max(crate::spectral::basis::default_samples(
             h,
-            system.polynomial_degree(),
+            system.info().hints().polynomial_degree,
         ));
-        let full = SpectralBasis::new(h, &full_sel, system.polynomial_degree(), Some(samples))?;
+        let full = SpectralBasis::new(
+            h,
+            &full_sel,
+            system.info().hints().polynomial_degree,
+            Some(samples),
+        )?;
         let balance = Balance::new(system, full)?;
         Ok(Self {
             x: vec![0.0; balance.len()],
@@ -80,7 +86,7 @@ impl<'a> Hill<'a> {
     /// Hill's method on `orbit` (on the basis this set-up was made for) at parameters `p`.
     pub fn stability(&mut self, orbit: &Orbit, p: &[f64]) -> Result<Stability, HbError> {
         let system = self.balance.system();
-        let n = system.dim();
+        let n = system.info().dim();
         let omega = orbit.omega();
         embed_into(orbit, self.balance.basis(), &mut self.x);
         self.balance.jacobian(&self.x, omega, p, &mut self.values)?;
@@ -160,7 +166,7 @@ impl<'a> Hill<'a> {
         pairs.sort_by(|a, b| b.0.norm().total_cmp(&a.0.norm()));
         let multipliers: Vec<Complex64> = pairs.iter().map(|p| p.0).collect();
         let exponents: Vec<Complex64> = pairs.iter().map(|p| p.1).collect();
-        let trivial = match system.frequency() {
+        let trivial = match system.info().frequency() {
             FrequencyKind::Autonomous => multipliers
                 .iter()
                 .enumerate()

@@ -12,7 +12,7 @@
 
 use crate::balance::residual::Balance;
 use crate::error::{HbError, Stage};
-use crate::model::dynamics::FrequencyKind;
+use crate::model::info::FrequencyKind;
 use crate::problem::packed::PackedLayout;
 use crate::problem::HbProblem;
 use crate::solver::newton::NewtonSystem;
@@ -43,7 +43,7 @@ impl<'a> Bordered<'a> {
     /// The bordered system of `problem` with the parameters `free` (indices) as unknowns and
     /// as many extra equations as free parameters.
     pub fn new(problem: &HbProblem<'a>, free: &[usize]) -> Result<Self, HbError> {
-        let frequency = match problem.system().frequency() {
+        let frequency = match problem.system().info().frequency() {
             FrequencyKind::Parameter(i) => Some(i),
             FrequencyKind::Autonomous => None,
         };
@@ -51,7 +51,7 @@ impl<'a> Bordered<'a> {
         if let Some(&bad) = free.iter().find(|&&k| k >= count) {
             return Err(HbError::InvalidInput(format!(
                 "system `{}` has no parameter with index {bad} (it has {count})",
-                problem.system().name()
+                problem.system().info().name()
             )));
         }
         let balance = Balance::new(problem.system(), problem.basis().clone())?;

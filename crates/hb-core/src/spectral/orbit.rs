@@ -6,9 +6,9 @@ use crate::spectral::basis::SpectralBasis;
 
 /// A periodic orbit `x_i(t) = mean_i + sum_k (cos_ik cos(k omega t) + sin_ik sin(k omega t))`.
 ///
-/// Built by the solvers; output functionals ([`crate::Dynamics::output`]) read it. The basis
-/// is shared (behind an [`Arc`]): the orbits of one problem, e.g. the points of a branch, hold
-/// one basis between them, and cloning an orbit copies only its coefficients.
+/// Built by the solvers; output functionals ([`crate::Outputs`]) read it. The basis is shared
+/// (behind an [`Arc`]): the orbits of one problem, e.g. the points of a branch, hold one basis
+/// between them, and cloning an orbit copies only its coefficients.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Orbit {
     basis: Arc<SpectralBasis>,

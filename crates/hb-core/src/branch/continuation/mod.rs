@@ -319,36 +319,7 @@ pub fn resume_continuation(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::dynamics::{Dynamics, FrequencyKind, Parameter};
-
-    /// `x' = lambda - x^2` (forced at `Omega` only formally): its periodic solutions are the
-    /// equilibria `x = +- sqrt(lambda)`, a fold at `lambda = 0` where the multiplier
-    /// `exp(-2 x T)` passes +1, stable above and unstable below.
-    struct SaddleNode;
-
-    impl Dynamics for SaddleNode {
-        fn name(&self) -> &str {
-            "saddle-node"
-        }
-        fn state_names(&self) -> Vec<String> {
-            vec!["x".into()]
-        }
-        fn parameters(&self) -> Vec<Parameter> {
-            vec![
-                Parameter::new("lambda", 1.0, "the unfolding parameter"),
-                Parameter::new("Omega", 1.0, "frequency"),
-            ]
-        }
-        fn frequency(&self) -> FrequencyKind {
-            FrequencyKind::Parameter(1)
-        }
-        fn rhs(&self, _t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
-            out[0] = p[0] - x[0] * x[0];
-        }
-        fn jacobian(&self, _t: f64, x: &[f64], _p: &[f64], values: &mut [f64]) {
-            values[0] = -2.0 * x[0];
-        }
-    }
+    use crate::model::test_models::SaddleNode;
 
     fn options(problem: &HbProblem<'_>) -> ContinuationOptions {
         let lambda = problem.parameter_index("lambda").unwrap();
