@@ -1,6 +1,6 @@
 //! # `user_defined`: the TOML/expression Duffing against the builtin
 //!
-//! The Duffing oscillator written as a user system (`hb_cli::user_system::UserSystem`, the
+//! The Duffing oscillator written as equations (`hb_systems::equations::EquationSystem`, the
 //! equations parsed and differentiated symbolically by exmex, as `[system]` in a TOML spec
 //! builds it) against the builtin [`Duffing`], same parameters (the builtin's defaults), same
 //! Jacobian pattern (the user system's is derived; it comes out the same: `(x, v)` and
@@ -16,21 +16,21 @@ mod common;
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use hb::systems::equations::EquationSystem;
 use hb::systems::Duffing;
 use hb::{Balance, Dynamics, FrequencyKind, HbProblem};
-use hb_cli::user_system::UserSystem;
 
 use common::defaults;
 
 const H: usize = 7;
 
-fn user_duffing() -> UserSystem {
+fn user_duffing() -> EquationSystem {
     let params = Duffing
         .parameters()
         .into_iter()
         .map(|p| (p.name, p.default))
         .collect();
-    UserSystem::new(
+    EquationSystem::new(
         "duffing_user",
         vec!["x".into(), "v".into()],
         [

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs every fuzz target for a bounded time each (default 600 s), one at a time in a single
 # process: fuzz/run.sh [SECONDS]
-# Targets: `equations` (the expression parser, `UserSystem` build and evaluation) and `spec`
+# Targets: `equations` (the expression parser, `EquationSystem` build and evaluation) and `spec`
 # (the whole spec loader, `hb_cli::load::load_str`, for every command, then the HB problem and
 # one residual evaluation). Seeds come from seeds/<target>/, a dictionary from <target>.dict
 # if there is one. Inputs are capped at 4096 bytes; a unit running over 10 s is saved as

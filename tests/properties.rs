@@ -5,11 +5,11 @@
 
 use hb::check::{check_balance_jacobian, check_dynamics, SplitMix};
 use hb::spectral::collocation::Collocation;
+use hb::systems::equations::EquationSystem;
 use hb::systems::{Duffing, Sleigh, VanDerPol};
 use hb::{
     Dynamics, FrequencyKind, HarmonicSelection, HbProblem, JacobianEntry, Parameter, SpectralBasis,
 };
-use hb_cli::user_system::UserSystem;
 use proptest::prelude::*;
 
 /// x'' + 2 zeta x' + w0^2 x = F cos(Omega t): exact response a cos + b sin with
@@ -151,7 +151,7 @@ proptest! {
         let mut rng = SplitMix::new(seed);
         let fx = random_expression(&mut rng, 3);
         let fv = random_expression(&mut rng, 3);
-        let sys = UserSystem::new(
+        let sys = EquationSystem::new(
             "random",
             vec!["x".into(), "v".into()],
             [("x", fx.as_str()), ("v", fv.as_str())],

@@ -11,13 +11,13 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::mpsc::{channel, RecvTimeoutError};
 use std::time::Duration;
 
+use hb::systems::equations::EquationSystem;
 use hb::systems::{Duffing, VanDerPol};
 use hb::time::shooting::{shoot_autonomous, shoot_forced, ShootingOptions, ShootingResult};
 use hb::{
     continuation, simulate, ContinuationOptions, Dynamics, EventKind, FrequencyKind, HbError,
     HbProblem, NewtonOptions, Orbit, Parameter, SimulationOptions, StopReason, Workload,
 };
-use hb_cli::user_system::UserSystem;
 
 /// Generous: every case does a few seconds of work at the test profile's opt-level 1.
 const WATCHDOG: Duration = Duration::from_secs(120);
@@ -395,7 +395,7 @@ fn an_unreachable_goal_reports_the_closest_value() {
 fn an_overflowing_rhs_is_a_typed_error_naming_state_and_sample() {
     let (k, omega, samples) = (1000.0, 1.0, 16);
     let result = guarded("exp(k sin(Omega t)) with k = 1000", move || {
-        let system = UserSystem::new(
+        let system = EquationSystem::new(
             "overflow",
             vec!["x".into(), "v".into()],
             [("x", "v"), ("v", "-x - 0.1 * v + exp(k * sin(Omega * t))")],
@@ -432,7 +432,7 @@ fn an_overflowing_rhs_is_a_typed_error_naming_state_and_sample() {
 
     // A derivative that is 0 / 0 where f is finite: sqrt(x^2 + v^2) at the origin.
     let result = guarded("d sqrt(x^2 + v^2) / dx at 0", || {
-        let system = UserSystem::new(
+        let system = EquationSystem::new(
             "kink",
             vec!["x".into(), "v".into()],
             [

@@ -2,8 +2,8 @@
 //! must either build a system (whose evaluation then never panics) or give an error value.
 #![no_main]
 
-use hb_cli::user_system::UserSystem;
 use hb_core::{Dynamics, FrequencyKind};
+use hb_systems::equations::EquationSystem;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -16,7 +16,7 @@ fuzz_target!(|data: &[u8]| {
     let x_eq = lines.next().unwrap_or("v");
     let states = vec!["x".to_string(), "v".to_string()];
     let params = vec![("a".to_string(), 0.7), ("Omega".to_string(), 1.0)];
-    let Ok(sys) = UserSystem::new(
+    let Ok(sys) = EquationSystem::new(
         "fuzz",
         states,
         [("x", x_eq), ("v", v_eq)],

@@ -1,7 +1,7 @@
 //! The library behind the `hb` command: reading and checking TOML system specs ([`load`]),
-//! user-defined systems from equations ([`user_system`]) and the figures ([`plot`]). The
-//! binary (src/main.rs) holds the commands; everything here is reachable from the fuzz targets
-//! and the tests.
+//! which builds user-defined systems as [`hb_systems::equations::EquationSystem`], and the
+//! figures ([`plot`]). The binary (src/main.rs) holds the commands; everything here is
+//! reachable from the fuzz targets and the tests.
 
 #![warn(missing_docs)]
 
@@ -11,4 +11,3 @@ pub mod load;
 pub mod plot;
 pub mod source;
 pub mod spec;
-pub mod user_system;

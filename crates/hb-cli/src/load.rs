@@ -19,7 +19,7 @@ use hb_core::{
 };
 use toml::Spanned;
 
-use crate::user_system::{UserSystem, UserSystemError};
+use hb_systems::equations::{EquationError, EquationSystem, Location};
 
 use crate::assignment::Assignment;
 use crate::error::CliError;
@@ -822,7 +822,7 @@ impl Checker<'_> {
                 .collect(),
             parameters: param_spans,
         };
-        build_user_system(self, &spans, name, names, exprs, params, kind)
+        build_user_system(self, &spans, name, exprs, params, kind)
     }
 
     // ----- [parameters] and --set -----
@@ -1670,56 +1670,43 @@ impl UserSpans {
         Self::find(&self.parameters, name).unwrap_or(&self.system)
     }
 
-    /// The span a [`UserSystemError`] is about: the equation it names, else the state or
+    /// The span an [`EquationError`] is about: the equation it names, else the state or
     /// parameter it names, else `[system]`.
-    fn of(&self, e: &UserSystemError) -> &Range<usize> {
-        match e {
-            UserSystemError::Parse { state, .. }
-            | UserSystemError::UnknownSymbol { state, .. }
-            | UserSystemError::TooComplex { state, .. }
-            | UserSystemError::Derivative { state, .. }
-            | UserSystemError::DuplicateEquation { state }
-            | UserSystemError::MissingEquation { state } => self.equation(state),
-            UserSystemError::UnknownEquation { name, .. } => {
-                Self::find(&self.equations, name).unwrap_or(&self.system)
-            }
-            UserSystemError::DuplicateState { name } => self.state(name),
-            UserSystemError::DuplicateParameter { name }
-            | UserSystemError::NonFiniteDefault { name, .. } => self.parameter(name),
-            UserSystemError::InvalidName { kind, name, .. }
-            | UserSystemError::ReservedName { kind, name, .. } => {
-                if *kind == "state" {
-                    self.state(name)
-                } else {
-                    self.parameter(name)
-                }
-            }
+    fn of(&self, e: &EquationError) -> &Range<usize> {
+        match e.location() {
+            Location::Equation { state, .. } => self.equation(state),
+            Location::State(name) => self.state(name),
+            Location::Parameter(name) => self.parameter(name),
             // A clash involves a parameter unless it is a state named `t`.
-            UserSystemError::NameClash { name, .. } => Self::find(&self.parameters, name)
+            Location::Name(name) => Self::find(&self.parameters, name)
                 .or_else(|| Self::find(&self.states, name))
                 .unwrap_or(&self.system),
-            UserSystemError::NoStates { .. }
-            | UserSystemError::FrequencyOutOfRange { .. }
-            | UserSystemError::Internal { .. } => &self.system,
+            Location::System | Location::Frequency => &self.system,
         }
     }
 }
 
 /// Builds the [`Dynamics`] of a `[system] states = [...]`, `equations = {...}` spec from
-/// checked pieces: the system name (the spec's file stem), the state names in order, one
-/// `(state, expression)` per state in that order, the parameters of `[parameters]` in
-/// document order with `--set` applied, and the frequency kind (`Parameter(i)` indexes
-/// `parameters`). A [`UserSystemError`] is bad input at the equation (or name) it is about.
+/// checked pieces: the system name (the spec's file stem), one `(state, expression)` per
+/// state in the order of `states`, the parameters of `[parameters]` in document order with
+/// `--set` applied, and the frequency kind (`Parameter(i)` indexes `parameters`). An
+/// [`EquationError`] is bad input at the equation (or name) it is about.
 fn build_user_system(
     checker: &Checker<'_>,
     spans: &UserSpans,
     name: String,
-    states: Vec<String>,
     exprs: Vec<(String, String)>,
     parameters: Vec<(String, f64)>,
     kind: FrequencyKind,
 ) -> Result<Box<dyn Dynamics>, CliError> {
-    match UserSystem::new(name, states, exprs, parameters, kind) {
+    let mut builder = EquationSystem::builder(name).frequency(kind);
+    for (state, equation) in exprs {
+        builder = builder.state(state, equation);
+    }
+    for (parameter, default) in parameters {
+        builder = builder.parameter(parameter, default);
+    }
+    match builder.build() {
         Ok(sys) => Ok(Box::new(sys)),
         Err(e) => Err(checker.at(spans.of(&e), e.to_string())),
     }

@@ -8,7 +8,7 @@
 //!
 //! Up to now no fuzz run has crashed (the record is in docs/reliability.md); a crash found
 //! later goes here as `fn crash_<what>()` feeding the minimised input to `load_str` (or to
-//! `UserSystem::new` for the `equations` target) and asserting a clean `Ok` or `Err`.
+//! `hb_systems::equations::EquationSystem::new` for the `equations` target) and asserting a clean `Ok` or `Err`.
 
 mod common;
 

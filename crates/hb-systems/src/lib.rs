@@ -10,6 +10,10 @@
 //! | `van_der_pol` | [`VanDerPol`]: self-excited Van der Pol oscillator | `x`, `v` |
 //! | `duffing_chain` | [`DuffingChain`]: `N` coupled Duffing oscillators (default `N = 10`) | `x0`, `v0`, `x1`, ... |
 //!
+//! Beside the builtins, [`EquationSystem`] ([`equations`]) is a system written as equation
+//! strings (`x' = v`, `v' = -x - gamma*x^3 + ...`), parsed and differentiated symbolically
+//! once: what a spec's `[system] states = [...]`, `equations = {...}` builds.
+//!
 //! ```
 //! use hb_core::HbProblem;
 //! use hb_systems::Sleigh;
@@ -24,12 +28,14 @@
 
 pub mod chain;
 pub mod duffing;
+pub mod equations;
 pub mod registry;
 pub mod sleigh;
 pub mod van_der_pol;
 
 pub use chain::DuffingChain;
 pub use duffing::Duffing;
+pub use equations::EquationSystem;
 pub use registry::{builtin, duffing_chain, BUILTINS};
 pub use sleigh::Sleigh;
 pub use van_der_pol::VanDerPol;

@@ -1,5 +1,6 @@
-//! Tests of [`UserSystem`]: conformance, agreement with the builtin Duffing, errors, hostile
-//! input, semantics of the equation language, allocation and cost.
+//! Tests of [`EquationSystem`]: conformance, agreement with the builtin Duffing, the builder,
+//! errors and their locations, hostile input, semantics of the equation language, allocation
+//! and cost.
 
 use super::*;
 use hb_core::check::{check_dynamics, SplitMix};
@@ -15,8 +16,8 @@ fn duffing_params() -> Vec<(String, f64)> {
         .collect()
 }
 
-fn user_duffing() -> UserSystem {
-    UserSystem::new(
+fn user_duffing() -> EquationSystem {
+    EquationSystem::new(
         "user-duffing",
         vec!["x".into(), "v".into()],
         [("x", "v"), ("v", DUFFING_V)],
@@ -27,8 +28,8 @@ fn user_duffing() -> UserSystem {
 }
 
 /// A one-or-two-state system with parameters `a`, `b` (defaults 0.7, -1.3).
-fn system(states: &[&str], equations: &[(&str, &str)]) -> Result<UserSystem, UserSystemError> {
-    UserSystem::new(
+fn system(states: &[&str], equations: &[(&str, &str)]) -> Result<EquationSystem, EquationError> {
+    EquationSystem::new(
         "test",
         states.iter().map(|s| s.to_string()).collect(),
         equations.iter().copied(),
@@ -38,14 +39,14 @@ fn system(states: &[&str], equations: &[(&str, &str)]) -> Result<UserSystem, Use
 }
 
 /// States x, v with `x' = eq`, `v' = a`.
-fn one(eq: &str) -> Result<UserSystem, UserSystemError> {
+fn one(eq: &str) -> Result<EquationSystem, EquationError> {
     system(&["x", "v"], &[("x", eq), ("v", "a")])
 }
 
 /// The user Duffing with exactly the builtin's parameters (the builtin may have more than the
 /// four of the issue, e.g. a linear stiffness `alpha`).
-fn builtin_like() -> UserSystem {
-    let params: Vec<(String, f64)> = hb_systems::Duffing
+fn builtin_like() -> EquationSystem {
+    let params: Vec<(String, f64)> = crate::Duffing
         .parameters()
         .into_iter()
         .map(|p| (p.name, p.default))
@@ -55,12 +56,12 @@ fn builtin_like() -> UserSystem {
     } else {
         DUFFING_V
     };
-    UserSystem::new(
+    EquationSystem::new(
         "user-duffing",
         vec!["x".into(), "v".into()],
         [("x", "v"), ("v", eq)],
         params,
-        hb_systems::Duffing.frequency(),
+        crate::Duffing.frequency(),
     )
     .unwrap()
 }
@@ -83,19 +84,16 @@ fn duffing_conforms_and_has_the_builtin_structure() {
             JacobianEntry::constant(1, 1),
         ]
     );
-    assert_eq!(
-        sys.jacobian_pattern(),
-        hb_systems::Duffing.jacobian_pattern()
-    );
-    assert_eq!(sys.state_names(), hb_systems::Duffing.state_names());
-    assert_eq!(sys.frequency(), hb_systems::Duffing.frequency());
+    assert_eq!(sys.jacobian_pattern(), crate::Duffing.jacobian_pattern());
+    assert_eq!(sys.state_names(), crate::Duffing.state_names());
+    assert_eq!(sys.frequency(), crate::Duffing.frequency());
     let names: Vec<String> = sys.parameters().into_iter().map(|p| p.name).collect();
     assert_eq!(names, ["zeta", "gamma", "F", "Omega"]);
     assert!(sys
         .parameters()
         .iter()
         .all(|p| p.description == "user-defined"));
-    assert_eq!(defaults(&sys), defaults(&hb_systems::Duffing)[..4]);
+    assert_eq!(defaults(&sys), defaults(&crate::Duffing)[..4]);
     assert_eq!(sys.name(), "user-duffing");
     assert_eq!(sys.equation(1), Some(DUFFING_V));
     assert_eq!(sys.equation(2), None);
@@ -104,7 +102,7 @@ fn duffing_conforms_and_has_the_builtin_structure() {
 
 #[test]
 fn duffing_agrees_with_the_builtin_pointwise() {
-    let (user, builtin) = (builtin_like(), hb_systems::Duffing);
+    let (user, builtin) = (builtin_like(), crate::Duffing);
     let np = builtin.parameters().len();
     let mut rng = SplitMix::new(42);
     let (mut fu, mut fb) = ([0.0; 2], [0.0; 2]);
@@ -131,7 +129,7 @@ fn duffing_agrees_with_the_builtin_pointwise() {
 fn duffing_solves_like_the_builtin() {
     let user = builtin_like();
     let a = HbProblem::new(&user, 7).unwrap().solve(None).unwrap();
-    let b = HbProblem::new(&hb_systems::Duffing, 7)
+    let b = HbProblem::new(&crate::Duffing, 7)
         .unwrap()
         .solve(None)
         .unwrap();
@@ -279,22 +277,22 @@ fn abs_has_the_sign_derivative() {
 
 #[test]
 fn every_error_variant() {
-    use UserSystemError as E;
+    use EquationError as E;
     let eqs = [("x", "v"), ("v", "-x")];
     let xv = || vec!["x".to_string(), "v".to_string()];
     let p = |n: &str, v: f64| vec![(n.to_string(), v)];
     let none: Vec<(String, f64)> = Vec::new();
     let auto = FrequencyKind::Autonomous;
-    let err = |r: Result<UserSystem, UserSystemError>| r.unwrap_err();
+    let err = |r: Result<EquationSystem, EquationError>| r.unwrap_err();
 
-    type Expect = fn(&UserSystemError) -> bool;
-    let cases: Vec<(UserSystemError, Expect)> = vec![
+    type Expect = fn(&EquationError) -> bool;
+    let cases: Vec<(EquationError, Expect)> = vec![
         (
-            err(UserSystem::new("s", vec![], eqs, none.clone(), auto)),
+            err(EquationSystem::new("s", vec![], eqs, none.clone(), auto)),
             |e| matches!(e, E::NoStates { system } if system == "s"),
         ),
         (
-            err(UserSystem::new(
+            err(EquationSystem::new(
                 "s",
                 vec!["x".into(), "x".into()],
                 eqs,
@@ -304,7 +302,7 @@ fn every_error_variant() {
             |e| matches!(e, E::DuplicateState { name } if name == "x"),
         ),
         (
-            err(UserSystem::new(
+            err(EquationSystem::new(
                 "s",
                 xv(),
                 eqs,
@@ -314,11 +312,11 @@ fn every_error_variant() {
             |e| matches!(e, E::DuplicateParameter { name } if name == "a"),
         ),
         (
-            err(UserSystem::new("s", xv(), eqs, p("x", 1.0), auto)),
+            err(EquationSystem::new("s", xv(), eqs, p("x", 1.0), auto)),
             |e| matches!(e, E::NameClash { name, first: "a state", second: "a parameter" } if name == "x"),
         ),
         (
-            err(UserSystem::new(
+            err(EquationSystem::new(
                 "s",
                 vec!["t".into()],
                 [("t", "1")],
@@ -328,7 +326,7 @@ fn every_error_variant() {
             |e| matches!(e, E::NameClash { name, first: "a state", second: "the time variable t" } if name == "t"),
         ),
         (
-            err(UserSystem::new("s", xv(), eqs, p("t", 1.0), auto)),
+            err(EquationSystem::new("s", xv(), eqs, p("t", 1.0), auto)),
             |e| {
                 matches!(
                     e,
@@ -340,7 +338,7 @@ fn every_error_variant() {
             },
         ),
         (
-            err(UserSystem::new(
+            err(EquationSystem::new(
                 "s",
                 vec!["2x".into()],
                 [("2x", "1")],
@@ -350,7 +348,7 @@ fn every_error_variant() {
             |e| matches!(e, E::InvalidName { kind: "state", .. }),
         ),
         (
-            err(UserSystem::new("s", xv(), eqs, p("a b", 1.0), auto)),
+            err(EquationSystem::new("s", xv(), eqs, p("a b", 1.0), auto)),
             |e| {
                 matches!(
                     e,
@@ -362,7 +360,7 @@ fn every_error_variant() {
             },
         ),
         (
-            err(UserSystem::new(
+            err(EquationSystem::new(
                 "s",
                 vec!["".into()],
                 [("", "1")],
@@ -372,7 +370,7 @@ fn every_error_variant() {
             |e| matches!(e, E::InvalidName { .. }),
         ),
         (
-            err(UserSystem::new(
+            err(EquationSystem::new(
                 "s",
                 vec!["sin".into()],
                 [("sin", "1")],
@@ -390,7 +388,7 @@ fn every_error_variant() {
             },
         ),
         (
-            err(UserSystem::new("s", xv(), eqs, p("pi", 3.0), auto)),
+            err(EquationSystem::new("s", xv(), eqs, p("pi", 3.0), auto)),
             |e| {
                 matches!(
                     e,
@@ -402,11 +400,11 @@ fn every_error_variant() {
             },
         ),
         (
-            err(UserSystem::new("s", xv(), eqs, p("a", f64::NAN), auto)),
+            err(EquationSystem::new("s", xv(), eqs, p("a", f64::NAN), auto)),
             |e| matches!(e, E::NonFiniteDefault { .. }),
         ),
         (
-            err(UserSystem::new(
+            err(EquationSystem::new(
                 "s",
                 xv(),
                 eqs,
@@ -416,11 +414,17 @@ fn every_error_variant() {
             |e| matches!(e, E::FrequencyOutOfRange { index: 1, count: 1 }),
         ),
         (
-            err(UserSystem::new("s", xv(), [("x", "v")], none.clone(), auto)),
+            err(EquationSystem::new(
+                "s",
+                xv(),
+                [("x", "v")],
+                none.clone(),
+                auto,
+            )),
             |e| matches!(e, E::MissingEquation { state } if state == "v"),
         ),
         (
-            err(UserSystem::new(
+            err(EquationSystem::new(
                 "s",
                 xv(),
                 [("x", "v"), ("v", "x"), ("y", "1")],
@@ -430,7 +434,7 @@ fn every_error_variant() {
             |e| matches!(e, E::UnknownEquation { name, .. } if name == "y"),
         ),
         (
-            err(UserSystem::new(
+            err(EquationSystem::new(
                 "s",
                 xv(),
                 [("x", "v"), ("v", "x"), ("v", "1")],
@@ -440,7 +444,7 @@ fn every_error_variant() {
             |e| matches!(e, E::DuplicateEquation { state } if state == "v"),
         ),
         (
-            err(UserSystem::new(
+            err(EquationSystem::new(
                 "s",
                 xv(),
                 [("x", "v +"), ("v", "x")],
@@ -450,7 +454,7 @@ fn every_error_variant() {
             |e| matches!(e, E::Parse { state, equation, .. } if state == "x" && equation == "v +"),
         ),
         (
-            err(UserSystem::new(
+            err(EquationSystem::new(
                 "s",
                 xv(),
                 [("x", "v"), ("v", "-k*x")],
@@ -463,7 +467,7 @@ fn every_error_variant() {
             },
         ),
         (
-            err(UserSystem::new(
+            err(EquationSystem::new(
                 "s",
                 xv(),
                 [("x", "v"), ("v", "foo(x)")],
@@ -476,7 +480,7 @@ fn every_error_variant() {
             },
         ),
         (
-            err(UserSystem::new(
+            err(EquationSystem::new(
                 "s",
                 xv(),
                 [("x", "v"), ("v", &"x+".repeat(6000))],
@@ -509,7 +513,7 @@ fn every_error_variant() {
     assert!(sample.to_string().contains("differentiate"));
     let many: Vec<String> = (0..70).map(|i| format!("p{i}")).collect();
     let params: Vec<(String, f64)> = many.iter().map(|n| (n.clone(), 1.0)).collect();
-    let e = err(UserSystem::new(
+    let e = err(EquationSystem::new(
         "s",
         vec!["x".into()],
         [("x", many.join("+"))],
@@ -520,6 +524,161 @@ fn every_error_variant() {
         matches!(e, E::TooComplex { ref reason, .. } if reason.contains("70")),
         "{e:?}"
     );
+}
+
+#[test]
+fn the_builder_builds_what_new_builds() {
+    // The parameter named before it is added: resolved at `build`.
+    let built = EquationSystem::builder("user-duffing")
+        .forced_by("Omega")
+        .state("x", "v")
+        .state("v", DUFFING_V)
+        .parameter("zeta", 0.05)
+        .parameter("gamma", 0.1)
+        .parameter("F", 0.5)
+        .parameter("Omega", 1.0)
+        .build()
+        .unwrap();
+    let new = user_duffing();
+    assert_eq!(built.name(), new.name());
+    assert_eq!(built.state_names(), new.state_names());
+    assert_eq!(built.parameters(), new.parameters());
+    assert_eq!(built.frequency(), FrequencyKind::Parameter(3));
+    assert_eq!(built.jacobian_pattern(), new.jacobian_pattern());
+    assert_eq!(built.jacobian_expressions(), new.jacobian_expressions());
+    assert_eq!(built.polynomial_degree(), new.polynomial_degree());
+    assert_eq!(built.equation(1), Some(DUFFING_V));
+    let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
+    let p = defaults(&new);
+    built.rhs(0.3, &[0.5, -0.2], &p, &mut a);
+    new.rhs(0.3, &[0.5, -0.2], &p, &mut b);
+    assert_eq!(a, b);
+    // `frequency` and `autonomous` set the rule directly; the last call wins.
+    let vdp = EquationSystem::builder("vdp")
+        .state("x", "v")
+        .state("v", "mu*(1 - x^2)*v - x")
+        .parameter("mu", 1.0)
+        .forced_by("mu")
+        .autonomous()
+        .build()
+        .unwrap();
+    assert_eq!(vdp.frequency(), FrequencyKind::Autonomous);
+    let by_index = EquationSystem::builder("s")
+        .state("x", "-x + cos(w*t)")
+        .parameter("w", 2.0)
+        .frequency(FrequencyKind::Parameter(0))
+        .build()
+        .unwrap();
+    assert_eq!(by_index.frequency(), FrequencyKind::Parameter(0));
+}
+
+#[test]
+fn every_error_has_its_location() {
+    use EquationError as E;
+    let err = |b: EquationSystemBuilder| b.build().unwrap_err();
+    let xv = |v: &str| {
+        EquationSystem::builder("s")
+            .state("x", "v")
+            .state("v", v)
+            .parameter("a", 1.0)
+    };
+    let e = err(EquationSystem::builder("s").state("x", "1"));
+    assert!(
+        matches!(e, E::NoFrequency { ref system } if system == "s"),
+        "{e:?}"
+    );
+    assert_eq!(e.location(), Location::Frequency);
+    let e = err(xv("-x").forced_by("Omega"));
+    assert_eq!(
+        e,
+        E::UnknownFrequency {
+            name: "Omega".into(),
+            parameters: "`a`".into()
+        }
+    );
+    assert_eq!(e.location(), Location::Frequency);
+    assert!(e.to_string().contains("`Omega` is not a parameter"), "{e}");
+    let e = err(EquationSystem::builder("s").state("x", "1").forced_by("w"));
+    assert!(e.to_string().ends_with("the parameters are: none"), "{e}");
+    let e = err(xv("-x").frequency(FrequencyKind::Parameter(1)));
+    assert_eq!(e.location(), Location::Frequency);
+    let e = err(EquationSystem::builder("s").autonomous());
+    assert_eq!(e.location(), Location::System);
+
+    // Names: the state or parameter at fault; a clash names the shared name.
+    let auto = |b: EquationSystemBuilder| err(b.autonomous());
+    let e = auto(xv("-x").state("x", "1"));
+    assert_eq!(e.location(), Location::State("x"));
+    let e = auto(xv("-x").parameter("a", 2.0));
+    assert_eq!(e.location(), Location::Parameter("a"));
+    let e = auto(xv("-x").parameter("b", f64::INFINITY));
+    assert_eq!(e.location(), Location::Parameter("b"));
+    let e = auto(xv("-x").parameter("x", 1.0));
+    assert_eq!(e.location(), Location::Name("x"));
+    let e = auto(EquationSystem::builder("s").state("t", "1"));
+    assert_eq!(e.location(), Location::Name("t"));
+    let e = auto(EquationSystem::builder("s").state("2x", "1"));
+    assert_eq!(e.location(), Location::State("2x"));
+    let e = auto(xv("-x").parameter("sin", 1.0));
+    assert_eq!(e.location(), Location::Parameter("sin"));
+
+    // Equations: the state, and the byte offset in its text where one place is at fault.
+    let long = "x+".repeat(6000);
+    let cases: &[(&str, Option<usize>)] = &[
+        ("-a*x +", Some(6)),
+        ("-a * k", Some(5)),
+        ("-a * foo(x)", Some(5)),
+        ("é", Some(0)),
+        ("", None),
+        (&long, None),
+    ];
+    for (v, offset) in cases {
+        let e = auto(xv(v));
+        let want = Location::Equation {
+            state: "v",
+            offset: *offset,
+        };
+        assert_eq!(e.location(), want, "{e}");
+    }
+    let e = err(EquationSystem::builder("s")
+        .state("x", "1")
+        .autonomous()
+        .state("x", "2"));
+    assert_eq!(e.location(), Location::State("x"));
+    let missing = EquationSystem::new(
+        "s",
+        vec!["x".into(), "v".into()],
+        [("x", "v")],
+        vec![],
+        FrequencyKind::Autonomous,
+    )
+    .unwrap_err();
+    assert_eq!(
+        missing.location(),
+        Location::Equation {
+            state: "v",
+            offset: None
+        }
+    );
+    let unknown = EquationSystem::new(
+        "s",
+        vec!["x".into()],
+        [("x", "1"), ("y", "1")],
+        vec![],
+        FrequencyKind::Autonomous,
+    )
+    .unwrap_err();
+    assert_eq!(
+        unknown.location(),
+        Location::Equation {
+            state: "y",
+            offset: None
+        }
+    );
+    let e = E::Internal {
+        message: "m".into(),
+    };
+    assert_eq!(e.location(), Location::System);
 }
 
 /// Equations that must be rejected (or accepted) without a panic.
@@ -812,7 +971,7 @@ fn cost_of_one_evaluation() {
     }
     let user = builtin_like();
     let n = 200_000;
-    let (u, b) = (time(&user, n), time(&hb_systems::Duffing, n));
+    let (u, b) = (time(&user, n), time(&crate::Duffing, n));
     println!(
         "rhs + jacobian: user Duffing {u:.0} ns, builtin {b:.1} ns, ratio {:.0}",
         u / b

@@ -1,8 +1,11 @@
-//! [`UserSystemError`]: everything that can be wrong with a user-defined system.
+//! [`EquationError`]: everything that can be wrong with an equation-defined system, and
+//! [`Location`]: what each error is about.
 
-/// Why a user-defined system could not be built. Every variant names what the user wrote.
+/// Why an equation-defined system could not be built. Every variant names what the user
+/// wrote; [`EquationError::location`] says which piece it is about.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum UserSystemError {
+#[non_exhaustive]
+pub enum EquationError {
     /// The state list is empty.
     #[error("system `{system}` has no states")]
     NoStates {
@@ -59,6 +62,23 @@ pub enum UserSystemError {
         /// The default as given.
         value: f64,
     },
+    /// The builder was given neither a forcing-frequency parameter nor `autonomous`.
+    #[error(
+        "system `{system}` has no frequency rule: name its forcing-frequency parameter or \
+         make it autonomous"
+    )]
+    NoFrequency {
+        /// The system name.
+        system: String,
+    },
+    /// The builder's forcing-frequency parameter is not one of its parameters.
+    #[error("the forcing frequency `{name}` is not a parameter; the parameters are: {parameters}")]
+    UnknownFrequency {
+        /// The name given.
+        name: String,
+        /// The parameter names, listed for the message (`none` if there are none).
+        parameters: String,
+    },
     /// `FrequencyKind::Parameter(index)` with an index past the parameter list.
     #[error(
         "the forcing frequency is parameter number {index} (0-based) but there are only \
@@ -99,6 +119,9 @@ pub enum UserSystemError {
         equation: String,
         /// What is wrong (from this module's checks or from exmex).
         message: String,
+        /// The byte offset in `equation` of the fault, when one place is at fault (not for an
+        /// empty equation nor for exmex's own messages).
+        offset: Option<usize>,
     },
     /// A name in an equation that is not a state, parameter, `t`, `pi` or function.
     #[error(
@@ -115,6 +138,8 @@ pub enum UserSystemError {
         what: &'static str,
         /// What may be used in its place.
         allowed: String,
+        /// The byte offset of `symbol` in `equation`.
+        offset: usize,
     },
     /// An equation over one of the size limits (length, nesting, distinct names).
     #[error("the equation of `{state}` is too complex: {reason}")]
@@ -142,4 +167,71 @@ pub enum UserSystemError {
         /// What happened.
         message: String,
     },
+}
+
+/// What an [`EquationError`] is about, by the names the system was built with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Location<'a> {
+    /// The system as a whole: it has no states, or the construction failed inside.
+    System,
+    /// The frequency rule (a missing rule, or a forcing-frequency parameter that is not one).
+    Frequency,
+    /// The state of this name in the state list (its first entry if listed twice).
+    State(&'a str),
+    /// The parameter of this name in the parameter list (its first entry if listed twice).
+    Parameter(&'a str),
+    /// Two declarations of this name clash: a state and a parameter, or either and the time
+    /// `t`.
+    Name(&'a str),
+    /// The equation given for this name (a state, or a name that is not one), and the byte
+    /// offset in its text of the fault when one place is at fault.
+    Equation {
+        /// The name the equation is given for.
+        state: &'a str,
+        /// A byte offset into the equation text.
+        offset: Option<usize>,
+    },
+}
+
+impl EquationError {
+    /// What the error is about: the equation, state or parameter it names, or the system.
+    pub fn location(&self) -> Location<'_> {
+        match self {
+            Self::Parse { state, offset, .. } => Location::Equation {
+                state,
+                offset: *offset,
+            },
+            Self::UnknownSymbol { state, offset, .. } => Location::Equation {
+                state,
+                offset: Some(*offset),
+            },
+            Self::TooComplex { state, .. }
+            | Self::Derivative { state, .. }
+            | Self::DuplicateEquation { state }
+            | Self::MissingEquation { state } => Location::Equation {
+                state,
+                offset: None,
+            },
+            Self::UnknownEquation { name, .. } => Location::Equation {
+                state: name,
+                offset: None,
+            },
+            Self::DuplicateState { name } => Location::State(name),
+            Self::DuplicateParameter { name } | Self::NonFiniteDefault { name, .. } => {
+                Location::Parameter(name)
+            }
+            Self::InvalidName { kind, name, .. } | Self::ReservedName { kind, name, .. } => {
+                if *kind == "state" {
+                    Location::State(name)
+                } else {
+                    Location::Parameter(name)
+                }
+            }
+            Self::NameClash { name, .. } => Location::Name(name),
+            Self::NoFrequency { .. }
+            | Self::UnknownFrequency { .. }
+            | Self::FrequencyOutOfRange { .. } => Location::Frequency,
+            Self::NoStates { .. } | Self::Internal { .. } => Location::System,
+        }
+    }
 }

@@ -42,17 +42,31 @@ pub(super) enum Role {
     Other,
 }
 
-/// Why an equation was rejected.
+/// Why an equation was rejected. Offsets are byte offsets into the equation text.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub(super) enum SyntaxError {
-    /// Malformed: the message says where and what.
-    Parse(String),
-    /// A name that is not a state, parameter, `t` or `pi`.
-    UnknownVariable(String),
-    /// A call of something that is not a function.
-    UnknownFunction(String),
+    /// Malformed: the message says where (by column) and what; `offset` is where, when one
+    /// place is at fault (not for an empty equation).
+    Parse {
+        message: String,
+        offset: Option<usize>,
+    },
+    /// A name that is not a state, parameter, `t` or `pi`, at `offset`.
+    UnknownVariable { name: String, offset: usize },
+    /// A call at `offset` of something that is not a function.
+    UnknownFunction { name: String, offset: usize },
     /// Over one of the size limits.
     TooComplex(String),
+}
+
+impl SyntaxError {
+    /// A malformed equation, at byte `offset`.
+    fn at(offset: usize, message: String) -> Self {
+        Self::Parse {
+            message,
+            offset: Some(offset),
+        }
+    }
 }
 
 /// An equation checked and rewritten for exmex.
@@ -85,6 +99,8 @@ struct Tok<'a> {
     text: &'a str,
     /// 1-based character column.
     col: usize,
+    /// Byte offset in the equation.
+    start: usize,
     kind: Kind,
 }
 
@@ -143,9 +159,10 @@ fn lex<'a>(
         );
         let kind = if c.is_ascii_digit() || c == '.' {
             let Some(num) = dialect::number_prefix(&text[start..]) else {
-                return Err(SyntaxError::Parse(format!(
-                    "`.` at column {col} is not part of a number"
-                )));
+                return Err(SyntaxError::at(
+                    start,
+                    format!("`.` at column {col} is not part of a number"),
+                ));
             };
             let end = start + num.len();
             while iter.peek().is_some_and(|(_, (i, _))| *i < end) {
@@ -154,6 +171,7 @@ fn lex<'a>(
             toks.push(Tok {
                 text: num,
                 col,
+                start,
                 kind: Kind::Num,
             });
             continue;
@@ -163,6 +181,7 @@ fn lex<'a>(
             toks.push(Tok {
                 text: name,
                 col,
+                start,
                 kind: if FUNCTIONS.contains(&name) {
                     Kind::Func
                 } else {
@@ -178,21 +197,26 @@ fn lex<'a>(
                 '(' => Kind::Open,
                 ')' => Kind::Close,
                 ',' => {
-                    return Err(SyntaxError::Parse(format!(
-                        "`,` at column {col}: functions take one argument"
-                    )))
+                    return Err(SyntaxError::at(
+                        start,
+                        format!("`,` at column {col}: functions take one argument"),
+                    ))
                 }
                 _ => {
-                    return Err(SyntaxError::Parse(format!(
-                        "unexpected character `{c}` at column {col}; equations use numbers, \
-                         names, + - * / ^, parentheses and functions"
-                    )))
+                    return Err(SyntaxError::at(
+                        start,
+                        format!(
+                            "unexpected character `{c}` at column {col}; equations use numbers, \
+                             names, + - * / ^, parentheses and functions"
+                        ),
+                    ))
                 }
             }
         };
         toks.push(Tok {
             text: &text[start..start + c.len_utf8()],
             col,
+            start,
             kind,
         });
     }
@@ -202,15 +226,28 @@ fn lex<'a>(
         let t = toks[k];
         match t.kind {
             Kind::Func if !called => {
-                return Err(SyntaxError::Parse(format!(
-                    "function `{0}` at column {1} must be followed by `(`, as in `{0}(x)`",
-                    t.text, t.col
-                )))
+                return Err(SyntaxError::at(
+                    t.start,
+                    format!(
+                        "function `{0}` at column {1} must be followed by `(`, as in `{0}(x)`",
+                        t.text, t.col
+                    ),
+                ))
             }
             Kind::Var(_) => match role(t.text) {
                 Some(r) => toks[k].kind = Kind::Var(r),
-                None if called => return Err(SyntaxError::UnknownFunction(t.text.to_string())),
-                None => return Err(SyntaxError::UnknownVariable(t.text.to_string())),
+                None if called => {
+                    return Err(SyntaxError::UnknownFunction {
+                        name: t.text.to_string(),
+                        offset: t.start,
+                    })
+                }
+                None => {
+                    return Err(SyntaxError::UnknownVariable {
+                        name: t.text.to_string(),
+                        offset: t.start,
+                    })
+                }
             },
             _ => {}
         }
@@ -222,7 +259,10 @@ fn lex<'a>(
 /// index of its `)` and vice versa.
 fn validate(toks: &[Tok<'_>]) -> Result<Vec<usize>, SyntaxError> {
     if toks.is_empty() {
-        return Err(SyntaxError::Parse("the equation is empty".into()));
+        return Err(SyntaxError::Parse {
+            message: "the equation is empty".into(),
+            offset: None,
+        });
     }
     let mut matching = vec![usize::MAX; toks.len()];
     let mut open: Vec<usize> = Vec::new();
@@ -243,10 +283,10 @@ fn validate(toks: &[Tok<'_>]) -> Result<Vec<usize>, SyntaxError> {
                     }
                 }
                 Kind::Bin | Kind::Close => {
-                    return Err(SyntaxError::Parse(format!(
-                        "{} where a number, name or `(` was expected",
-                        describe(t)
-                    )))
+                    return Err(SyntaxError::at(
+                        t.start,
+                        format!("{} where a number, name or `(` was expected", describe(t)),
+                    ))
                 }
             }
         } else {
@@ -254,34 +294,40 @@ fn validate(toks: &[Tok<'_>]) -> Result<Vec<usize>, SyntaxError> {
                 Kind::Bin => want_operand = true,
                 Kind::Close => {
                     let Some(o) = open.pop() else {
-                        return Err(SyntaxError::Parse(format!(
-                            "{} has no matching `(`",
-                            describe(t)
-                        )));
+                        return Err(SyntaxError::at(
+                            t.start,
+                            format!("{} has no matching `(`", describe(t)),
+                        ));
                     };
                     matching[o] = k;
                     matching[k] = o;
                 }
                 _ => {
-                    return Err(SyntaxError::Parse(format!(
-                        "missing operator between `{}` and {} (write `*` for products)",
-                        toks[k - 1].text,
-                        describe(t)
-                    )))
+                    return Err(SyntaxError::at(
+                        t.start,
+                        format!(
+                            "missing operator between `{}` and {} (write `*` for products)",
+                            toks[k - 1].text,
+                            describe(t)
+                        ),
+                    ))
                 }
             }
         }
     }
     if want_operand {
-        return Err(SyntaxError::Parse(
+        // Not empty (checked above): the offset is just past the last token.
+        let end = toks.last().map_or(0, |t| t.start + t.text.len());
+        return Err(SyntaxError::at(
+            end,
             "the equation ends where a number, name or `(` was expected".into(),
         ));
     }
     if let Some(&o) = open.last() {
-        return Err(SyntaxError::Parse(format!(
-            "{} is never closed",
-            describe(&toks[o])
-        )));
+        return Err(SyntaxError::at(
+            toks[o].start,
+            format!("{} is never closed", describe(&toks[o])),
+        ));
     }
     Ok(matching)
 }
@@ -309,11 +355,14 @@ impl<'t, 'a> Rewriter<'t, 'a> {
             if is_pow {
                 let exp_end = rw.operand_end(rw.skip_signs(k + 1));
                 if let Some(next) = toks.get(exp_end).filter(|t| t.text == "^") {
-                    return Err(SyntaxError::Parse(format!(
-                        "`^` at columns {} and {} form a chain `a^b^c`; write `(a^b)^c` or \
-                         `a^(b^c)`",
-                        toks[k].col, next.col
-                    )));
+                    return Err(SyntaxError::at(
+                        toks[k].start,
+                        format!(
+                            "`^` at columns {} and {} form a chain `a^b^c`; write `(a^b)^c` \
+                             or `a^(b^c)`",
+                            toks[k].col, next.col
+                        ),
+                    ));
                 }
             }
             let starts_signs =
@@ -526,11 +575,17 @@ mod tests {
         }
         assert_eq!(
             prepare("foo(x)", role),
-            Err(SyntaxError::UnknownFunction("foo".into()))
+            Err(SyntaxError::UnknownFunction {
+                name: "foo".into(),
+                offset: 0
+            })
         );
         assert_eq!(
             prepare("x + y", role),
-            Err(SyntaxError::UnknownVariable("y".into()))
+            Err(SyntaxError::UnknownVariable {
+                name: "y".into(),
+                offset: 4
+            })
         );
         let deep = format!("{}x{}", "(".repeat(40), ")".repeat(40));
         assert!(matches!(
@@ -542,5 +597,31 @@ mod tests {
             prepare(&nested, role),
             Err(SyntaxError::TooComplex(_))
         ));
+    }
+
+    #[test]
+    fn offsets_point_at_the_fault() {
+        let offset = |eq: &str| match prepare(eq, role) {
+            Err(SyntaxError::Parse { offset, .. }) => offset,
+            other => panic!("{eq:?}: {other:?}"),
+        };
+        let cases: &[(&str, Option<usize>)] = &[
+            ("", None),
+            ("x +", Some(3)),
+            ("x + (v", Some(4)),
+            ("x^^2", Some(2)),
+            ("2x", Some(1)),
+            ("x)", Some(1)),
+            ("é + x", Some(0)),
+            ("x + é", Some(4)),
+            ("αx + é", Some(6)),
+            ("x,v", Some(1)),
+            ("sin + x", Some(0)),
+            ("x^2^3", Some(1)),
+            ("x + .", Some(4)),
+        ];
+        for (eq, want) in cases {
+            assert_eq!(offset(eq), *want, "{eq:?}");
+        }
     }
 }

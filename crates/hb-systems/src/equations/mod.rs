@@ -1,18 +1,44 @@
-//! User-defined systems `x' = f(x, t, p)` from expression strings, as [`hb_core::Dynamics`].
+//! Systems `x' = f(x, t, p)` defined by equation strings, as [`hb_core::Dynamics`]: the
+//! implementor behind the `hb` spec's `[system] states = [...]`, `equations = {...}`, usable
+//! from Rust without a spec file.
+//!
+//! [`EquationSystem::builder`] takes the states with their equations, the parameters with
+//! their defaults and the frequency rule (forced at a named parameter, or autonomous):
 //!
 //! ```
-//! use hb_cli::user_system::UserSystem;
-//! use hb_core::{Dynamics, FrequencyKind};
+//! use hb_core::{Dynamics, FrequencyKind, HbProblem};
+//! use hb_systems::equations::EquationSystem;
 //!
-//! let sys = UserSystem::new(
-//!     "duffing",
-//!     vec!["x".into(), "v".into()],
-//!     [("x", "v"), ("v", "-2*zeta*v - x - gamma*x^3 + F*cos(Omega*t)")],
-//!     vec![("zeta".into(), 0.05), ("gamma".into(), 0.1), ("F".into(), 0.5), ("Omega".into(), 1.0)],
-//!     FrequencyKind::Parameter(3),
-//! )?;
-//! assert_eq!(sys.polynomial_degree(), Some(3));
-//! # Ok::<(), hb_cli::user_system::UserSystemError>(())
+//! let duffing = EquationSystem::builder("duffing")
+//!     .state("x", "v")
+//!     .state("v", "-2*zeta*v - x - gamma*x^3 + F*cos(Omega*t)")
+//!     .parameter("zeta", 0.05)
+//!     .parameter("gamma", 0.1)
+//!     .parameter("F", 0.5)
+//!     .parameter("Omega", 1.0)
+//!     .forced_by("Omega")
+//!     .build()?;
+//! assert_eq!(duffing.frequency(), FrequencyKind::Parameter(3));
+//! assert_eq!(duffing.polynomial_degree(), Some(3));
+//! let sol = HbProblem::new(&duffing, 5)?.solve(None)?;
+//! assert!(sol.converged());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! Errors are [`EquationError`] values; [`EquationError::location`] says which state,
+//! parameter or equation (and where in its text) each is about:
+//!
+//! ```
+//! use hb_systems::equations::{EquationSystem, Location};
+//!
+//! let err = EquationSystem::builder("bad")
+//!     .state("x", "v")
+//!     .state("v", "-k*x")
+//!     .autonomous()
+//!     .build()
+//!     .unwrap_err();
+//! assert_eq!(err.location(), Location::Equation { state: "v", offset: Some(1) });
+//! assert!(err.to_string().starts_with("unknown name `k` in the equation of `v`"));
 //! ```
 //!
 //! # Why exmex
@@ -60,6 +86,7 @@
 
 #![warn(missing_docs)]
 
+mod builder;
 mod compiled;
 mod degree;
 mod dialect;
@@ -68,7 +95,8 @@ mod syntax;
 #[cfg(test)]
 mod tests;
 
-pub use error::UserSystemError;
+pub use builder::EquationSystemBuilder;
+pub use error::{EquationError, Location};
 
 use std::collections::HashMap;
 
@@ -81,10 +109,10 @@ use syntax::{Role, SyntaxError};
 
 /// A system `x' = f(x, t, p)` given by one expression string per state.
 ///
-/// Built once with [`UserSystem::new`] (parsing, checking and differentiating everything);
+/// Built once with [`EquationSystem::builder`] or [`EquationSystem::new`] (parsing, checking and differentiating everything);
 /// afterwards evaluation only reads it, so it is `Send + Sync` and can be shared.
 #[derive(Clone, Debug)]
-pub struct UserSystem {
+pub struct EquationSystem {
     name: String,
     states: Vec<String>,
     parameters: Vec<(String, f64)>,
@@ -97,15 +125,15 @@ pub struct UserSystem {
     degree: Option<u32>,
 }
 
-/// The stack size of the thread that builds a [`UserSystem`], see [`UserSystem::new`].
+/// The stack size of the thread that builds a [`EquationSystem`], see [`EquationSystem::new`].
 const CONSTRUCTION_STACK: usize = 256 << 20;
 
 const _: () = {
     const fn assert_send_sync<T: Send + Sync>() {}
-    assert_send_sync::<UserSystem>();
+    assert_send_sync::<EquationSystem>();
 };
 
-impl UserSystem {
+impl EquationSystem {
     /// Builds the system `name` with states `states` (in the order of `x`), one equation
     /// `state' = expression` per state (`equations`: state name to expression, any order), the
     /// parameters `parameters` (names and defaults, in the order of `p`) and the frequency
@@ -119,7 +147,7 @@ impl UserSystem {
         equations: impl IntoIterator<Item = (K, V)>,
         parameters: Vec<(String, f64)>,
         frequency: FrequencyKind,
-    ) -> Result<Self, UserSystemError>
+    ) -> Result<Self, EquationError>
     where
         K: AsRef<str>,
         V: AsRef<str>,
@@ -137,16 +165,16 @@ impl UserSystem {
         // are meant to rule out, into an error instead of unwinding into the caller.
         std::thread::scope(|scope| {
             let handle = std::thread::Builder::new()
-                .name("hb-user-system".into())
+                .name("hb-equations".into())
                 .stack_size(CONSTRUCTION_STACK)
                 .spawn_scoped(scope, || {
                     Self::build(name, states, equations, parameters, frequency)
                 })
-                .map_err(|e| UserSystemError::Internal {
+                .map_err(|e| EquationError::Internal {
                     message: format!("cannot start the thread that parses the equations: {e}"),
                 })?;
             handle.join().unwrap_or_else(|_| {
-                Err(UserSystemError::Internal {
+                Err(EquationError::Internal {
                     message: "exmex panicked while parsing or differentiating the equations".into(),
                 })
             })
@@ -159,11 +187,11 @@ impl UserSystem {
         equations: Vec<(String, String)>,
         parameters: Vec<(String, f64)>,
         frequency: FrequencyKind,
-    ) -> Result<Self, UserSystemError> {
+    ) -> Result<Self, EquationError> {
         let symbols = Symbols::new(&name, &states, &parameters)?;
         if let FrequencyKind::Parameter(index) = frequency {
             if index >= parameters.len() {
-                return Err(UserSystemError::FrequencyOutOfRange {
+                return Err(EquationError::FrequencyOutOfRange {
                     index,
                     count: parameters.len(),
                 });
@@ -220,7 +248,7 @@ impl UserSystem {
     }
 }
 
-impl Dynamics for UserSystem {
+impl Dynamics for EquationSystem {
     fn name(&self) -> &str {
         &self.name
     }
@@ -277,9 +305,9 @@ impl Symbols {
         system: &str,
         states: &[String],
         parameters: &[(String, f64)],
-    ) -> Result<Self, UserSystemError> {
+    ) -> Result<Self, EquationError> {
         if states.is_empty() {
-            return Err(UserSystemError::NoStates {
+            return Err(EquationError::NoStates {
                 system: system.to_string(),
             });
         }
@@ -305,17 +333,17 @@ impl Symbols {
             if let Some(prev) = slots.get(name.as_str()) {
                 return Err(match (prev, slot) {
                     (Slot::State(_), Slot::State(_)) => {
-                        UserSystemError::DuplicateState { name: name.clone() }
+                        EquationError::DuplicateState { name: name.clone() }
                     }
                     (Slot::Parameter(_), Slot::Parameter(_)) => {
-                        UserSystemError::DuplicateParameter { name: name.clone() }
+                        EquationError::DuplicateParameter { name: name.clone() }
                     }
                     (prev, slot) => {
                         let (first, second) = match prev {
                             Slot::Time => (what(&slot), what(prev)),
                             _ => (what(prev), what(&slot)),
                         };
-                        UserSystemError::NameClash {
+                        EquationError::NameClash {
                             name: name.clone(),
                             first,
                             second,
@@ -327,7 +355,7 @@ impl Symbols {
         }
         for (name, value) in parameters {
             if !value.is_finite() {
-                return Err(UserSystemError::NonFiniteDefault {
+                return Err(EquationError::NonFiniteDefault {
                     name: name.clone(),
                     value: *value,
                 });
@@ -355,22 +383,19 @@ impl Symbols {
 
     /// What an equation may use in place of an unknown name.
     fn allowed_names(&self) -> String {
-        let list = |v: &[String]| {
-            v.iter()
-                .map(|n| format!("`{n}`"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        let mut s = format!("the states {}", list(&self.states));
+        let mut s = format!("the states {}", quoted_list(&self.states));
         if !self.parameters.is_empty() {
-            s.push_str(&format!(", the parameters {}", list(&self.parameters)));
+            s.push_str(&format!(
+                ", the parameters {}",
+                quoted_list(&self.parameters)
+            ));
         }
         s + ", the time `t` and the constant `pi`"
     }
 }
 
-fn check_name(kind: &'static str, name: &str) -> Result<(), UserSystemError> {
-    let invalid = |reason: String| UserSystemError::InvalidName {
+fn check_name(kind: &'static str, name: &str) -> Result<(), EquationError> {
+    let invalid = |reason: String| EquationError::InvalidName {
         kind,
         name: name.to_string(),
         reason,
@@ -397,40 +422,48 @@ fn check_name(kind: &'static str, name: &str) -> Result<(), UserSystemError> {
     } else {
         return Ok(());
     };
-    Err(UserSystemError::ReservedName {
+    Err(EquationError::ReservedName {
         kind,
         name: name.to_string(),
         what,
     })
 }
 
+/// `names` in backquotes, separated by commas (`none` if there are none).
+fn quoted_list<S: AsRef<str>>(names: &[S]) -> String {
+    if names.is_empty() {
+        return "none".to_string();
+    }
+    names
+        .iter()
+        .map(|n| format!("`{}`", n.as_ref()))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// The equation texts in state order.
 fn order_equations(
     states: &[String],
     mut given: Vec<(String, String)>,
-) -> Result<Vec<String>, UserSystemError> {
+) -> Result<Vec<String>, EquationError> {
     given.sort_by(|a, b| a.0.cmp(&b.0));
     let mut ordered: Vec<Option<String>> = vec![None; states.len()];
     for (name, text) in given {
         let Some(i) = states.iter().position(|s| *s == name) else {
-            return Err(UserSystemError::UnknownEquation {
+            return Err(EquationError::UnknownEquation {
                 name,
-                states: states
-                    .iter()
-                    .map(|s| format!("`{s}`"))
-                    .collect::<Vec<_>>()
-                    .join(", "),
+                states: quoted_list(states),
             });
         };
         if ordered[i].is_some() {
-            return Err(UserSystemError::DuplicateEquation { state: name });
+            return Err(EquationError::DuplicateEquation { state: name });
         }
         ordered[i] = Some(text);
     }
     states
         .iter()
         .zip(ordered)
-        .map(|(s, e)| e.ok_or_else(|| UserSystemError::MissingEquation { state: s.clone() }))
+        .map(|(s, e)| e.ok_or_else(|| EquationError::MissingEquation { state: s.clone() }))
         .collect()
 }
 
@@ -443,36 +476,40 @@ struct Equation<'s> {
 }
 
 impl<'s> Equation<'s> {
-    fn compile(state: &'s str, text: &str, symbols: &'s Symbols) -> Result<Self, UserSystemError> {
-        let parse = |message: String| UserSystemError::Parse {
+    fn compile(state: &'s str, text: &str, symbols: &'s Symbols) -> Result<Self, EquationError> {
+        let parse = |message: String, offset: Option<usize>| EquationError::Parse {
             state: state.to_string(),
             equation: text.to_string(),
             message,
+            offset,
         };
         let prepared = syntax::prepare(text, |n| symbols.role(n)).map_err(|e| match e {
-            SyntaxError::Parse(m) => parse(m),
-            SyntaxError::UnknownVariable(symbol) => UserSystemError::UnknownSymbol {
+            SyntaxError::Parse { message, offset } => parse(message, offset),
+            SyntaxError::UnknownVariable { name, offset } => EquationError::UnknownSymbol {
                 state: state.to_string(),
                 equation: text.to_string(),
-                symbol,
+                symbol: name,
                 what: "name",
                 allowed: symbols.allowed_names(),
+                offset,
             },
-            SyntaxError::UnknownFunction(symbol) => UserSystemError::UnknownSymbol {
+            SyntaxError::UnknownFunction { name, offset } => EquationError::UnknownSymbol {
                 state: state.to_string(),
                 equation: text.to_string(),
-                symbol,
+                symbol: name,
                 what: "function",
                 allowed: format!("the functions {}", FUNCTIONS.join(", ")),
+                offset,
             },
-            SyntaxError::TooComplex(reason) => UserSystemError::TooComplex {
+            SyntaxError::TooComplex(reason) => EquationError::TooComplex {
                 state: state.to_string(),
                 reason,
             },
         })?;
-        let expr = Expr::parse(&prepared.text).map_err(|e| parse(format!("exmex: {}", e.msg())))?;
+        let expr =
+            Expr::parse(&prepared.text).map_err(|e| parse(format!("exmex: {}", e.msg()), None))?;
         let compiled = Compiled::new(expr, |n| symbols.slot(n)).map_err(|reason| {
-            UserSystemError::TooComplex {
+            EquationError::TooComplex {
                 state: state.to_string(),
                 reason,
             }
@@ -503,11 +540,11 @@ impl<'s> Equation<'s> {
     }
 
     /// The non-zero `(column, d f / d x_column)`, by column.
-    fn derivatives(&self) -> Result<Vec<(usize, Compiled)>, UserSystemError> {
+    fn derivatives(&self) -> Result<Vec<(usize, Compiled)>, EquationError> {
         let mut out = Vec::new();
         for (col, var) in self.state_vars() {
             let d = compiled::derivative(self.compiled.expr(), var).map_err(|e| {
-                UserSystemError::Derivative {
+                EquationError::Derivative {
                     state: self.state.to_string(),
                     variable: var.to_string(),
                     message: e.msg().to_string(),
@@ -515,7 +552,7 @@ impl<'s> Equation<'s> {
             })?;
             if let Some(d) = d {
                 let c = Compiled::new(d, |n| self.symbols.slot(n)).map_err(|reason| {
-                    UserSystemError::TooComplex {
+                    EquationError::TooComplex {
                         state: self.state.to_string(),
                         reason: format!("its derivative by `{var}`: {reason}"),
                     }
