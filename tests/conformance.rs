@@ -5,9 +5,9 @@
 //! residual ([`check_balance_jacobian`]).
 
 use hb::check::{check_balance_jacobian, check_dynamics, SplitMix};
+use hb::systems::equations::EquationSystem;
 use hb::systems::{builtin, BUILTINS};
-use hb::{test_models, Dynamics, FrequencyKind, HbProblem};
-use hb_cli::user_system::UserSystem;
+use hb::{test_models, Dynamics, HbProblem};
 
 fn builtins() -> Vec<Box<dyn Dynamics>> {
     BUILTINS
@@ -19,46 +19,33 @@ fn builtins() -> Vec<Box<dyn Dynamics>> {
 /// Equation-defined systems: Duffing and Van der Pol as a spec would write them, and a
 /// forced system with transcendental terms and a parameter-dependent constant entry.
 fn equation_systems() -> Vec<Box<dyn Dynamics>> {
-    let duffing = UserSystem::new(
-        "user_duffing",
-        vec!["x".into(), "v".into()],
-        [
-            ("x", "v"),
-            ("v", "-2*zeta*v - x - gamma*x^3 + F*cos(Omega*t)"),
-        ],
-        vec![
-            ("zeta".into(), 0.05),
-            ("gamma".into(), 0.1),
-            ("F".into(), 0.5),
-            ("Omega".into(), 1.0),
-        ],
-        FrequencyKind::Parameter(3),
-    );
-    let van_der_pol = UserSystem::new(
-        "user_van_der_pol",
-        vec!["x".into(), "v".into()],
-        [("x", "v"), ("v", "mu*(1 - x^2)*v - x")],
-        vec![("mu".into(), 1.0)],
-        FrequencyKind::Autonomous,
-    );
-    let pendulum = UserSystem::new(
-        "user_pendulum",
-        vec!["theta".into(), "w".into()],
-        [
-            ("theta", "w"),
-            (
-                "w",
-                "-c*w - g*sin(theta) + A*exp(0.2*cos(Omega*t))*sin(Omega*t)",
-            ),
-        ],
-        vec![
-            ("c".into(), 0.2),
-            ("g".into(), 1.0),
-            ("A".into(), 0.4),
-            ("Omega".into(), 0.8),
-        ],
-        FrequencyKind::Parameter(3),
-    );
+    let duffing = EquationSystem::builder("user_duffing")
+        .state("x", "v")
+        .state("v", "-2*zeta*v - x - gamma*x^3 + F*cos(Omega*t)")
+        .parameter("zeta", 0.05)
+        .parameter("gamma", 0.1)
+        .parameter("F", 0.5)
+        .parameter("Omega", 1.0)
+        .forced_by("Omega")
+        .build();
+    let van_der_pol = EquationSystem::builder("user_van_der_pol")
+        .state("x", "v")
+        .state("v", "mu*(1 - x^2)*v - x")
+        .parameter("mu", 1.0)
+        .autonomous()
+        .build();
+    let pendulum = EquationSystem::builder("user_pendulum")
+        .state("theta", "w")
+        .state(
+            "w",
+            "-c*w - g*sin(theta) + A*exp(0.2*cos(Omega*t))*sin(Omega*t)",
+        )
+        .parameter("c", 0.2)
+        .parameter("g", 1.0)
+        .parameter("A", 0.4)
+        .parameter("Omega", 0.8)
+        .forced_by("Omega")
+        .build();
     [duffing, van_der_pol, pendulum]
         .into_iter()
         .map(|s| Box::new(s.unwrap_or_else(|e| panic!("{e}"))) as Box<dyn Dynamics>)

@@ -6,10 +6,10 @@
 
 use hb::check::{check_balance_jacobian, check_dynamics, SplitMix};
 use hb::spectral::collocation::Collocation;
+use hb::systems::equations::EquationSystem;
 use hb::systems::{Duffing, Sleigh};
 use hb::test_models::LinearOscillator;
 use hb::{Dynamics, FrequencyKind, HarmonicSelection, HbProblem, SpectralBasis};
-use hb_cli::user_system::UserSystem;
 use proptest::prelude::*;
 
 proptest! {
@@ -100,7 +100,7 @@ proptest! {
         let mut rng = SplitMix::new(seed);
         let fx = random_expression(&mut rng, 3);
         let fv = random_expression(&mut rng, 3);
-        let sys = UserSystem::new(
+        let sys = EquationSystem::new(
             "random",
             vec!["x".into(), "v".into()],
             [("x", fx.as_str()), ("v", fv.as_str())],
