@@ -5,9 +5,10 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use hb::resources::{format_bytes, ComponentKind, Workload};
+use hb::resources::{ComponentKind, Workload};
 use hb::systems::{Duffing, DuffingChain};
 use hb::{hill_stability, Dynamics, HbProblem, LinearSolverKind, NewtonOptions};
+use hb_cli::size::format_bytes;
 
 /// Counts the bytes held and their peak.
 struct Peak;

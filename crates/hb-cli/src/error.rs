@@ -101,9 +101,14 @@ impl CliError {
     pub fn from_core(context: &str, e: HbError) -> Self {
         match e {
             HbError::InvalidInput(msg) => CliError::Usage(format!("{context}: {msg}")),
-            e @ HbError::TooLarge { .. } => {
-                CliError::Usage(format!("{context}: {e}; pass --force to run anyway"))
-            }
+            HbError::TooLarge {
+                estimate,
+                limit,
+                components,
+            } => CliError::Usage(format!(
+                "{context}: {}; pass --force to run anyway",
+                crate::memory::too_large(estimate, limit, &components)
+            )),
             other => CliError::Numerical(other),
         }
     }

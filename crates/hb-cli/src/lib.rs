@@ -1,5 +1,6 @@
 //! The library behind the `hb` command: reading and checking TOML system specs ([`load`]),
-//! user-defined systems from equations ([`user_system`]) and the figures ([`plot`]). The
+//! user-defined systems from equations ([`user_system`]), the figures ([`plot`]), sizes in
+//! bytes ([`size`]) and the memory limit with its refusals ([`memory`]). The
 //! binary (src/main.rs) holds the commands; everything here is reachable from the fuzz targets
 //! and the tests.
 
@@ -8,7 +9,9 @@
 pub mod assignment;
 pub mod error;
 pub mod load;
+pub mod memory;
 pub mod plot;
+pub mod size;
 pub mod source;
 pub mod spec;
 pub mod user_system;

@@ -36,18 +36,28 @@ pub enum HbError {
     #[error("time integration failed: {0}")]
     Integration(String),
     /// The computation would need more memory than allowed (estimated from the sizes alone,
-    /// before anything big is allocated; see [`crate::resources`]).
+    /// before anything big is allocated; see [`crate::resources`]). The sizes are in bytes; a
+    /// front end prints them with units.
     #[error(
-        "the computation needs about {} of memory ({breakdown}), above the limit of {}",
-        crate::resources::format_bytes(*estimate),
-        crate::resources::format_bytes(*limit)
+        "the computation needs about {estimate} bytes of memory ({}), above the limit of {limit} bytes",
+        list_components(components)
     )]
     TooLarge {
         /// The estimated total, in bytes.
         estimate: u64,
         /// The limit it exceeds, in bytes.
         limit: u64,
-        /// The largest components with their sizes, e.g. `dense LU of 70002 unknowns 36.5 GiB`.
-        breakdown: String,
+        /// Every component, largest first, with its size in bytes, e.g.
+        /// `("dense LU of 70002 unknowns", 39200000000)`.
+        components: Vec<(String, u64)>,
     },
+}
+
+/// `what N bytes, what N bytes, ...` for [`HbError::TooLarge`].
+fn list_components(components: &[(String, u64)]) -> String {
+    components
+        .iter()
+        .map(|(what, bytes)| format!("{what} {bytes} bytes"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }

@@ -8,9 +8,7 @@
 //! journal `FILE.journal` (see [`crate::journal`]) lets `--resume` go on from the last one.
 
 use hb_cli::plot::{self, Figure};
-use hb_core::{
-    continuation, resume_continuation, BranchEnd, BranchPoint, ContinuationOptions, Event, HbError,
-};
+use hb_core::{continuation, resume_continuation, BranchEnd, BranchPoint, Event, HbError};
 
 use crate::cli::{ContinueArgs, GlobalArgs};
 use crate::commands::{check_files, overrides, warn, warn_unused_guess};
@@ -133,14 +131,6 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
         }
     };
 
-    let mut options = ContinuationOptions::new(&c.parameter, c.from, c.to);
-    options.step = c.step;
-    options.min_step = c.min_step;
-    options.max_step = c.max_step;
-    if let Some(m) = c.max_points {
-        options.max_points = m;
-    }
-
     let system = problem.system();
     let state_names = system.state_names();
     let output_names = system.output_names();
@@ -185,10 +175,10 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
         .as_ref()
         .is_some_and(|h| h.end == BranchEnd::ReachedEnd);
     let result = match (history, &first) {
-        (Some(h), _) => resume_continuation(&problem, &options, h, &mut on_point),
+        (Some(h), _) => resume_continuation(&problem, &c, h, &mut on_point),
         (None, Some(first)) => continuation(
             &problem,
-            &options,
+            &c,
             Some(first.orbit.coefficients()),
             &mut on_point,
         ),

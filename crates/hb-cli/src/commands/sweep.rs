@@ -5,7 +5,7 @@
 
 use std::sync::Mutex;
 
-use hb_core::branch::sweep::{sweep_with, Axis, SweepPoint, SweepRun};
+use hb_core::branch::sweep::{sweep_with, SweepPoint, SweepRun};
 
 use crate::cli::{GlobalArgs, SweepArgs};
 use crate::commands::{check_files, overrides, warn};
@@ -16,11 +16,7 @@ use crate::output::sweep_resume::{read_done, Done};
 use crate::output::{print_stdout, write_file, OutFormat};
 use crate::progress::Progress;
 use hb_cli::error::CliError;
-use hb_cli::load::{load, Purpose, SweepAxis};
-
-fn axis(a: &SweepAxis) -> Axis {
-    Axis::linspace(&a.parameter, a.from, a.to, a.count)
-}
+use hb_cli::load::{load, Purpose};
 
 /// Runs `hb sweep`. Points that do not converge are left empty (a warning counts them); no
 /// converged point at all is a numerical failure (exit 1). Ctrl-C stops starting points:
@@ -49,8 +45,8 @@ pub fn run(a: &SweepArgs, g: &GlobalArgs) -> Result<(), Ended> {
         .into());
     };
     let problem = loaded.problem()?;
-    let rows = axis(&spec.rows);
-    let columns = spec.columns.as_ref().map(axis);
+    let rows = spec.rows.clone();
+    let columns = spec.columns.clone();
     let outputs: Vec<&str> = spec.outputs.iter().map(String::as_str).collect();
     let two = columns.is_some();
     let header = out::csv_header(&rows, columns.as_ref(), &spec.outputs);

@@ -1,0 +1,36 @@
+//! Output names (`amplitude(x)`, a system's own `v_net`, ...) as `[target]`, `--output` and
+//! `[sweep] outputs` give them.
+
+use std::ops::Range;
+
+use hb_core::{Dynamics, Output};
+
+use super::{list, Checker};
+use crate::error::CliError;
+
+impl Checker<'_> {
+    /// Checks that `name` is an output of `sys`: one of its own or a generic functional of a
+    /// state (`prefix` starts the message, e.g. the flag).
+    pub(super) fn output_name(
+        &self,
+        name: &str,
+        span: &Range<usize>,
+        sys: &dyn Dynamics,
+        prefix: &str,
+    ) -> Result<(), CliError> {
+        if Output::parse(name, sys).is_ok() {
+            return Ok(());
+        }
+        let own = sys.output_names();
+        Err(self.at(
+            span,
+            format!(
+                "{prefix}system `{}` has no output `{name}` (its own outputs: {}; for any state \
+                 x of {}: mean(x), amplitude(x), harmonic(x, k), rms(x), max(x), min(x))",
+                sys.name(),
+                list(&own),
+                list(&sys.state_names())
+            ),
+        ))
+    }
+}
