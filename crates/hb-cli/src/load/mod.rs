@@ -58,7 +58,7 @@ pub struct Overrides {
     pub output: Vec<String>,
     /// `--value V` (target; repeatable).
     pub value: Vec<f64>,
-    /// `--force`: skip the memory check ([`MEMORY_LIMIT_ENV`]).
+    /// `--force`: skip the memory check ([`MEMORY_LIMIT_ENV`](crate::memory::MEMORY_LIMIT_ENV)).
     pub force: bool,
 }
 

@@ -1,7 +1,7 @@
 //! Memory estimates of a harmonic-balance computation from its sizes alone, so that a harmonic
 //! or sample count that cannot fit is refused before anything big is allocated.
 //!
-//! [`estimate`] needs only the system's dimension and Jacobian pattern (a list of entries),
+//! [`estimate()`] needs only the system's dimension and Jacobian pattern (a list of entries),
 //! the harmonic count, the per-state selections (which harmonics each state keeps, as
 //! [`crate::SpectralBasis`] resolves them) and the sample count: it never builds the time
 //! samples, the Jacobian pattern or a matrix. Its arithmetic is in `f64`, so sizes far beyond
@@ -21,7 +21,7 @@
 //! | --- | --- |
 //! | FFT buffers of each [`crate::Balance`] (Newton's, and Hill's on the full basis) | `8 N (2 n + E + 8)`: `n` states, `E` Jacobian pattern entries |
 //! | Jacobian structure and values | `56` per non-zero of `dR/dX` (the block layout with its construction), `40` more per non-zero for a bordered system, `8` per non-zero of Newton's values |
-//! | dense LU ([`LinearSolverKind::Dense`]) | `8 M^2` for the matrix, `8` per non-zero for the solver's copy of the pattern |
+//! | dense LU ([`LinearSolverKind::Dense`](crate::LinearSolverKind::Dense)) | `8 M^2` for the matrix, `8` per non-zero for the solver's copy of the pattern |
 //! | sparse LU | `14` per factor entry (`L + U`: values, indices, numeric workspace), `16` per non-zero of the pattern |
 //! | Hill stability ([`crate::hill_stability`]) | `48 M_f^2`, six dense `M_f x M_f` real matrices (the dense Jacobian, the Hill matrix, the Schur form and its vectors, the complex eigenvectors), and `64` per non-zero of the full basis' Jacobian; `M_f = n (2H + 1)` |
 //! | warm start of an autonomous system | `16 (n + aux) + 100` per time sample, up to [`WARM_START_SAMPLES`] ([`crate::time::warmstart`]) |
@@ -31,8 +31,8 @@
 //! faer also keeps a one-time workspace of a few tens of MiB after its first dense
 //! factorisation and eigendecomposition; it does not grow with the problem and is not counted.
 //!
-//! Which LU is used is the rule of [`LinearSolverKind::Auto`] applied to the sizes
-//! ([`LinearSolverKind::resolve_size`]). The sparse fill is estimated on the blocks: the
+//! Which LU is used is the rule of [`LinearSolverKind::Auto`](crate::LinearSolverKind::Auto) applied to the sizes
+//! ([`LinearSolverKind::resolve_size`](crate::LinearSolverKind::resolve_size)). The sparse fill is estimated on the blocks: the
 //! HB Jacobian has one block per pattern entry, full (`n_i x n_j`) for an entry that varies
 //! over the orbit and diagonal for a constant one. A symbolic Cholesky factorisation of the
 //! block structure of `A^T A` (the column elimination graph that bounds the LU factors under
