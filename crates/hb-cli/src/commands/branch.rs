@@ -8,10 +8,7 @@
 //! journal `FILE.journal` (see [`crate::journal`]) lets `--resume` go on from the last one.
 
 use hb_cli::plot::{self, Figure};
-use hb_core::{
-    continuation_from, resume_continuation, BranchEnd, BranchPoint, ContinuationOptions, Event,
-    HbError,
-};
+use hb_core::{continuation_from, resume_continuation, BranchEnd, BranchPoint, Event, HbError};
 
 use crate::cli::{ContinueArgs, GlobalArgs};
 use crate::commands::{check_files, overrides, warn, warn_unused_guess};
@@ -71,7 +68,8 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
     };
     let core = |e| CliError::from_core(file, e);
     let problem = loaded.problem()?;
-    let index = problem.parameter_index(&c.parameter).map_err(core)?;
+    let index = c.parameter;
+    let name = problem.parameter_name(index).map_err(core)?.to_string();
     let autonomous = problem.is_autonomous();
     warn_unused_guess(&loaded, autonomous);
     interrupt::catch();
@@ -106,7 +104,7 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
             if !first.converged() {
                 warn(&[format!(
                     "{file}: no periodic solution found at the start of the branch, {} = {}",
-                    c.parameter, c.from
+                    name, c.from
                 )]);
                 return Err(CliError::NotConverged {
                     iterations: first.report.iterations,
@@ -126,21 +124,13 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
                 Some((path, _)) => Some(Journal::create(
                     &journal::path_for(path),
                     &fingerprint,
-                    &c.parameter,
+                    &name,
                 )?),
                 None => None,
             };
             (problem, Some(first), journal, None)
         }
     };
-
-    let mut options = ContinuationOptions::new(index, c.from, c.to);
-    options.step = c.step;
-    options.min_step = c.min_step;
-    options.max_step = c.max_step;
-    if let Some(m) = c.max_points {
-        options.max_points = m;
-    }
 
     let system = problem.system();
     let state_names = system.info().state_names().to_vec();
@@ -166,7 +156,7 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
     let mut on_point = |bp: &BranchPoint, events: &[Event]| -> bool {
         let p = PointReport::new(&problem, bp);
         let i = points.len();
-        progress.show(&progress_text(&c.parameter, i, &p));
+        progress.show(&progress_text(&name, i, &p));
         // The journal first: a CSV row never exists without its journal record.
         let written = journal
             .as_mut()
@@ -186,8 +176,8 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
         .as_ref()
         .is_some_and(|h| h.end == BranchEnd::ReachedEnd);
     let result = match (history, &first) {
-        (Some(h), _) => resume_continuation(&problem, &options, h, &mut on_point),
-        (None, Some(first)) => continuation_from(&problem, first, &options, &mut on_point),
+        (Some(h), _) => resume_continuation(&problem, &c, h, &mut on_point),
+        (None, Some(first)) => continuation_from(&problem, first, &c, &mut on_point),
         (None, None) => Err(HbError::InvalidInput(
             "a branch needs a first point or a journal".into(),
         )),
@@ -214,7 +204,7 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
     };
     let report = BranchReport {
         system: system.info().name().to_string(),
-        parameter: c.parameter.clone(),
+        parameter: name.clone(),
         from: c.from,
         to: c.to,
         harmonics: problem.basis().harmonics(),
@@ -270,7 +260,7 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
             ),
         })),
         EndReport::StepTooSmall(value) => Err(CliError::BranchStopped {
-            parameter: c.parameter,
+            parameter: name,
             value,
             reason: format!(
                 "the corrector failed down to the smallest step (before reaching {} = {})",

@@ -33,7 +33,7 @@ pub struct EquationSystemBuilder {
 
 impl EquationSystem {
     /// A builder of the system called `name` (used in messages and as
-    /// [`hb_core::Dynamics::name`]), with no states, no parameters and no frequency rule yet.
+    /// [`hb_core::SystemInfo::name`]), with no states, no parameters and no frequency rule yet.
     pub fn builder(name: impl Into<String>) -> EquationSystemBuilder {
         EquationSystemBuilder {
             name: name.into(),
