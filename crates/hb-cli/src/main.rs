@@ -1,5 +1,5 @@
-//! `hb`: harmonic balance from TOML system specs. See ../shared/CLI.md (the contract) and
-//! `hb --help`.
+//! `hb`: harmonic balance from TOML system specs. See docs/cli.md (commands, JSON keys, exit
+//! codes), docs/spec.md (every spec key) and `hb --help`.
 
 mod cli;
 mod commands;
