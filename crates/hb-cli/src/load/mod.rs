@@ -180,17 +180,17 @@ impl Loaded {
     pub fn problem(&self) -> Result<HbProblem<'_>, CliError> {
         let core = |e| CliError::from_core(&self.source.name, e);
         let system = self.system.as_ref();
-        let mut p = HbProblem::new(system, self.harmonics).map_err(core)?;
+        // The basis is built once, from the system's selections with the spec's applied.
+        let mut selections = system.info().hints().selections(system.info().dim());
+        for (i, sel) in &self.selections {
+            if let Some(s) = selections.get_mut(*i) {
+                *s = sel.clone();
+            }
+        }
+        let mut p = HbProblem::discretised(system, self.harmonics, selections, self.samples)
+            .map_err(core)?;
         for (name, value) in &self.parameters {
             p = p.with_parameter(name, *value).map_err(core)?;
-        }
-        if let Some(n) = self.samples {
-            p = p.with_samples(n).map_err(core)?;
-        }
-        let states = system.info().state_names();
-        for (i, sel) in &self.selections {
-            let name = states.get(*i).map_or("", String::as_str);
-            p = p.with_selection(name, sel.clone()).map_err(core)?;
         }
         let p = p.with_newton(self.newton.clone());
         match self.frequency_guess {

@@ -50,15 +50,27 @@ impl<'a> HbProblem<'a> {
     /// A problem for `system` with `harmonics` harmonics, the system's default parameters and
     /// harmonic selections, and the default (alias-free) sample count.
     pub fn new(system: &'a dyn Dynamics, harmonics: usize) -> Result<Self, HbError> {
+        let selections = system.info().hints().selections(system.info().dim());
+        Self::discretised(system, harmonics, selections, None)
+    }
+
+    /// A problem for `system` with the system's default parameters and the whole
+    /// discretisation given at once: `harmonics` harmonics, one selection per state, and a
+    /// sample count (`None`: the alias-free default). The basis is built once, where
+    /// [`HbProblem::new`] followed by [`HbProblem::with_samples`] and
+    /// [`HbProblem::with_selection`] builds it at every step.
+    pub fn discretised(
+        system: &'a dyn Dynamics,
+        harmonics: usize,
+        selections: Vec<HarmonicSelection>,
+        samples: Option<usize>,
+    ) -> Result<Self, HbError> {
         let parameters = system.info().parameters();
-        let selections: Vec<HarmonicSelection> = (0..system.info().dim())
-            .map(|i| system.info().hints().harmonics(i))
-            .collect();
         let basis = Arc::new(SpectralBasis::new(
             harmonics,
             &selections,
             system.info().hints().polynomial_degree,
-            None,
+            samples,
         )?);
         Ok(Self {
             system,
@@ -66,7 +78,7 @@ impl<'a> HbProblem<'a> {
             parameters: parameters.iter().map(|p| p.default).collect(),
             selections,
             harmonics,
-            samples: None,
+            samples,
             basis,
             frequency_guess: None,
             newton: NewtonOptions::default(),
@@ -238,5 +250,32 @@ impl<'a> HbProblem<'a> {
                 self.system.info().name()
             ))),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::test_models::Ring;
+
+    #[test]
+    fn a_problem_discretised_at_once_has_the_basis_of_one_built_step_by_step() {
+        let ring = Ring::new(3);
+        let stepwise = HbProblem::new(&ring, 4)
+            .and_then(|p| p.with_samples(23))
+            .and_then(|p| p.with_selection("x1", HarmonicSelection::Odd))
+            .unwrap();
+        let sels = vec![
+            HarmonicSelection::All,
+            HarmonicSelection::Odd,
+            HarmonicSelection::All,
+        ];
+        let at_once = HbProblem::discretised(&ring, 4, sels, Some(23)).unwrap();
+        assert_eq!(at_once.basis(), stepwise.basis());
+        assert_eq!(at_once.basis().samples(), 23);
+        assert_eq!(at_once.parameters(), stepwise.parameters());
+        // The checks are SpectralBasis::new's: too few samples is refused.
+        let few = HbProblem::discretised(&ring, 4, vec![HarmonicSelection::All; 3], Some(5));
+        assert!(matches!(few, Err(HbError::InvalidInput(_))));
     }
 }
