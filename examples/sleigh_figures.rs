@@ -190,7 +190,11 @@ fn feedforward_table() -> Result<(), HbError> {
         let problem = HbProblem::new(&Sleigh, h)?.with_parameter("A", -1.0)?;
         let t = problem.solve_target(
             &[problem.parameter_index("A")?],
-            &[(Output::parse("v_net", &Sleigh)?, 0.2)],
+            &[(
+                Output::named(&Sleigh, "v_net")
+                    .ok_or_else(|| HbError::InvalidInput("the sleigh has no v_net".into()))?,
+                0.2,
+            )],
             None,
         )?;
         let a = t.free[0].1;

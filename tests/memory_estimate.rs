@@ -129,7 +129,7 @@ fn estimates_bound_the_measured_peaks() {
         problem
             .solve_target(
                 &[problem.parameter_index("F").unwrap()],
-                &[(Output::parse("amplitude(x)", &Duffing).unwrap(), 1.0)],
+                &[(Output::Amplitude(problem.state_index("x").unwrap()), 1.0)],
                 None,
             )
             .unwrap()

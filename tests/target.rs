@@ -20,7 +20,7 @@ fn by_name(
         .collect();
     let goals = goals
         .iter()
-        .map(|&(g, v)| (Output::parse(g, problem.system()).unwrap(), v))
+        .map(|&(g, v)| (hb_cli::output_name::parse(g, problem.system()).unwrap(), v))
         .collect();
     (free, goals)
 }
@@ -124,7 +124,10 @@ fn two_goals_at_once() {
     let (v, aw) = simulated(&t.solution.parameters, omega);
     assert!((v - 0.33).abs() < 1e-7, "simulated v_net {v}");
     assert!((aw - 0.6).abs() < 1e-7, "simulated amplitude of w {aw}");
-    let _ = Output::parse("amplitude(w)", &Sleigh).unwrap();
+    assert_eq!(
+        hb_cli::output_name::parse("amplitude(w)", &Sleigh),
+        Ok(Output::Amplitude(1))
+    );
     assert_eq!(hb::model::output::names(&Sleigh), ["v_net".to_string()]);
 }
 
@@ -139,7 +142,7 @@ fn an_unreachable_goal_reports_the_closest_reachable_value() {
     let closest = problem
         .closest_reachable(
             problem.parameter_index("A").unwrap(),
-            &Output::parse("v_net", &Sleigh).unwrap(),
+            &Output::named(&Sleigh, "v_net").unwrap(),
             5.0,
             (0.1, 10.0),
         )
@@ -174,9 +177,10 @@ fn an_unreachable_goal_reports_the_closest_reachable_value() {
 fn a_control_map_over_a_and_omega() {
     use hb::branch::sweep::{sweep, Axis};
     let problem = HbProblem::new(&Sleigh, 6).unwrap();
-    let rows = Axis::linspace("A", 0.5, 2.5, 5);
-    let cols = Axis::linspace("Omega", 0.5, 2.0, 4);
-    let map = sweep(&problem, &rows, Some(&cols), &["v_net"], (0, 1), &|_| {}).unwrap();
+    let rows = Axis::linspace(problem.parameter_index("A").unwrap(), 0.5, 2.5, 5);
+    let cols = Axis::linspace(problem.parameter_index("Omega").unwrap(), 0.5, 2.0, 4);
+    let v_net = [Output::named(&Sleigh, "v_net").unwrap()];
+    let map = sweep(&problem, &rows, Some(&cols), &v_net, (0, 1), &|_| {}).unwrap();
     assert_eq!(map.len(), 20);
     assert!(map.iter().all(|p| p.converged));
     // Each point equals an independent solve.
@@ -191,8 +195,8 @@ fn a_control_map_over_a_and_omega() {
         .unwrap();
     assert!((own.output("v_net").unwrap() - p.outputs[0]).abs() < 1e-10);
     // Shards partition the rows.
-    let a = sweep(&problem, &rows, Some(&cols), &["v_net"], (0, 2), &|_| {}).unwrap();
-    let b = sweep(&problem, &rows, Some(&cols), &["v_net"], (1, 2), &|_| {}).unwrap();
+    let a = sweep(&problem, &rows, Some(&cols), &v_net, (0, 2), &|_| {}).unwrap();
+    let b = sweep(&problem, &rows, Some(&cols), &v_net, (1, 2), &|_| {}).unwrap();
     assert_eq!(a.len() + b.len(), 20);
 }
 

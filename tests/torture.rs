@@ -340,7 +340,7 @@ fn an_unreachable_goal_reports_the_closest_value() {
         // Weak forcing: the response curve has a single smooth peak of about 0.97.
         let problem = HbProblem::new(&Duffing, 9)?.with_parameter("F", 0.1)?;
         let omega = problem.parameter_index("Omega")?;
-        let max_x = Output::parse("max(x)", &Duffing)?;
+        let max_x = Output::Max(problem.state_index("x")?);
         let target = problem.solve_target(&[omega], &[(max_x.clone(), goal)], None)?;
         let closest = problem.closest_reachable(omega, &max_x, goal, (0.6, 1.6))?;
         Ok::<_, HbError>((target, closest, problem.parameters().to_vec()))

@@ -9,7 +9,8 @@ use hb_cli::assignment::Assignment;
 use hb_cli::error::CliError;
 use hb_cli::load::{load_str, Loaded, Overrides, Purpose};
 use hb_cli::source::SourceFile;
-use hb_core::{Balance, FrequencyKind, Output};
+use hb_cli::output_name;
+use hb_core::{Balance, FrequencyKind};
 use libfuzzer_sys::fuzz_target;
 
 /// The most time samples for which the residual is evaluated (the sample count itself is
@@ -113,10 +114,10 @@ fn follow_up(loaded: &Loaded) {
     for name in loaded
         .sweep
         .iter()
-        .flat_map(|s| s.outputs.iter())
+        .flat_map(|s| s.output_names.iter())
         .chain(loaded.target.iter().flat_map(|t| t.output.iter()))
     {
-        assert!(Output::parse(name, sys).is_ok(), "accepted output `{name}`");
+        assert!(output_name::parse(name, sys).is_ok(), "accepted output `{name}`");
     }
     let problem = match loaded.problem() {
         Ok(p) => p,

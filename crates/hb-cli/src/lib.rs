@@ -1,6 +1,6 @@
 //! The library behind the `hb` command: reading and checking TOML system specs ([`load`]),
 //! which builds user-defined systems as [`hb_systems::equations::EquationSystem`], the figures
-//! ([`plot`]), sizes in bytes ([`size`]) and the memory limit with its refusals ([`memory`]).
+//! ([`plot`]), output names such as `amplitude(x)` ([`output_name`]), sizes in bytes ([`size`]) and the memory limit with its refusals ([`memory`]).
 //! The binary (src/main.rs) holds the commands; everything here is reachable from the fuzz
 //! targets and the tests.
 
@@ -10,6 +10,7 @@ pub mod assignment;
 pub mod error;
 pub mod load;
 pub mod memory;
+pub mod output_name;
 pub mod plot;
 pub mod size;
 pub mod source;

@@ -47,14 +47,20 @@ pub fn run(a: &SweepArgs, g: &GlobalArgs) -> Result<(), Ended> {
     let problem = loaded.problem()?;
     let rows = spec.rows.clone();
     let columns = spec.columns.clone();
-    let outputs: Vec<&str> = spec.outputs.iter().map(String::as_str).collect();
     let two = columns.is_some();
-    let header = out::csv_header(&rows, columns.as_ref(), &spec.outputs);
+    let header = out::csv_header(&rows, columns.as_ref(), &spec.output_names);
     interrupt::catch();
 
     let done = match resume_from {
         Some(path) => {
-            let d = read_done(path, &header, &rows, columns.as_ref(), outputs.len(), shard)?;
+            let d = read_done(
+                path,
+                &header,
+                &rows.axis,
+                columns.as_ref().map(|c| &c.axis),
+                spec.outputs.len(),
+                shard,
+            )?;
             if d.dropped > 0 {
                 warn(&[format!(
                     "{}: dropped {} lines of rows cut short by the interruption (they are \
@@ -79,7 +85,7 @@ pub fn run(a: &SweepArgs, g: &GlobalArgs) -> Result<(), Ended> {
         _ => None,
     };
     let write_error: Mutex<Option<CliError>> = Mutex::new(None);
-    let wanted = (0..rows.values.len())
+    let wanted = (0..rows.axis.values.len())
         .filter(|r| r % shard.1 == shard.0)
         .count();
     let progress = Mutex::new((Progress::new(), done.rows.len()));
@@ -105,8 +111,15 @@ pub fn run(a: &SweepArgs, g: &GlobalArgs) -> Result<(), Ended> {
         skip_rows: &done.rows,
         stop: Some(interrupt::flag()),
     };
-    let mut points = sweep_with(&problem, &rows, columns.as_ref(), &outputs, &run, &on_row)
-        .map_err(|e| loaded.core_error(e))?;
+    let mut points = sweep_with(
+        &problem,
+        &rows.axis,
+        columns.as_ref().map(|c| &c.axis),
+        &spec.outputs,
+        &run,
+        &on_row,
+    )
+    .map_err(|e| loaded.core_error(e))?;
     let interrupted = interrupt::interrupted();
     if let Ok(mut p) = progress.into_inner() {
         p.0.finish();
@@ -123,7 +136,7 @@ pub fn run(a: &SweepArgs, g: &GlobalArgs) -> Result<(), Ended> {
         system: loaded.system.info().name().to_string(),
         rows,
         columns,
-        outputs: spec.outputs.clone(),
+        outputs: spec.output_names.clone(),
         shard,
         points,
     };
@@ -149,7 +162,7 @@ pub fn run(a: &SweepArgs, g: &GlobalArgs) -> Result<(), Ended> {
         out::plot(&report, path)?;
     }
     if interrupted {
-        let n_cols = report.columns.as_ref().map_or(1, |c| c.values.len());
+        let n_cols = report.columns.as_ref().map_or(1, |c| c.axis.values.len());
         let finished = report.points.len() / n_cols.max(1);
         return Err(Ended::Interrupted(match out_file {
             Some((path, OutFormat::Csv)) => format!(

@@ -16,6 +16,7 @@ use crate::output::target::{self, ClosestReport, TargetReport};
 use crate::output::{plots, print_stdout, write_file, OutFormat};
 use hb_cli::error::CliError;
 use hb_cli::load::{load, Overrides, Purpose, Target};
+use hb_cli::output_name;
 
 /// Runs `hb target`. A goal not met prints and writes the last iterate (with the closest
 /// reachable value for a single goal), then exits 1.
@@ -51,11 +52,11 @@ pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
     let goals: Vec<(Output, f64)> = t
         .output
         .iter()
-        .map(|o| Output::parse(o, problem.system()))
+        .map(|o| output_name::parse(o, problem.system()))
         .zip(t.value.iter().copied())
         .map(|(o, v)| o.map(|o| (o, v)))
         .collect::<Result<_, _>>()
-        .map_err(core)?;
+        .map_err(|e| core(HbError::InvalidInput(e.to_string())))?;
     let found = problem
         .solve_target(&free, &goals, loaded.guess.as_deref())
         .map_err(|e| match e {
@@ -155,7 +156,7 @@ fn closest(problem: &HbProblem<'_>, t: &Target) -> Option<ClosestReport> {
     let range = search_range(problem, t)?;
     let start = problem.parameter(free).ok()?;
     let index = problem.parameter_index(free).ok()?;
-    let out = Output::parse(output, problem.system()).ok()?;
+    let out = output_name::parse(output, problem.system()).ok()?;
     let legs: Vec<(f64, f64)> = if start > range.0 && start < range.1 {
         vec![(start, range.1), (start, range.0)]
     } else {

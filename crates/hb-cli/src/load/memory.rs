@@ -38,8 +38,8 @@ impl Checker<'_> {
             Purpose::Target => Workload::target(target.map_or(1, |t| t.free.len()), default_points),
             Purpose::Sweep => match sweep {
                 Some(w) => Workload::sweep(
-                    w.rows.values.len(),
-                    w.columns.as_ref().map_or(1, |c| c.values.len()),
+                    w.rows.axis.values.len(),
+                    w.columns.as_ref().map_or(1, |c| c.axis.values.len()),
                     w.outputs.len(),
                 ),
                 None => Workload::sweep(1, 1, 1),

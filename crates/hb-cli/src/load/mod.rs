@@ -40,7 +40,7 @@ mod system;
 mod target;
 
 pub use simulate::Simulate;
-pub use sweep::{Sweep, MAX_SWEEP_COUNT};
+pub use sweep::{NamedAxis, Sweep, MAX_SWEEP_COUNT};
 pub use target::Target;
 
 /// What the command line adds to or overrides in a spec.

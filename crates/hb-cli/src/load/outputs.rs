@@ -1,5 +1,5 @@
 //! Output names (`amplitude(x)`, a system's own `v_net`, ...) as `[target]`, `--output` and
-//! `[sweep] outputs` give them.
+//! `[sweep] outputs` give them, read by [`crate::output_name::parse`].
 
 use std::ops::Range;
 
@@ -9,17 +9,17 @@ use super::{list, Checker};
 use crate::error::CliError;
 
 impl Checker<'_> {
-    /// Checks that `name` is an output of `sys`: one of its own or a generic functional of a
-    /// state (`prefix` starts the message, e.g. the flag).
+    /// The output `name` of `sys`: one of its own or a generic functional of a state
+    /// (`prefix` starts the message, e.g. the flag).
     pub(super) fn output_name(
         &self,
         name: &str,
         span: &Range<usize>,
         sys: &dyn Dynamics,
         prefix: &str,
-    ) -> Result<(), CliError> {
-        if Output::parse(name, sys).is_ok() {
-            return Ok(());
+    ) -> Result<Output, CliError> {
+        if let Ok(output) = crate::output_name::parse(name, sys) {
+            return Ok(output);
         }
         let own = hb_core::model::output::names(sys);
         Err(self.at(

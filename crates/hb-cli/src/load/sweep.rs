@@ -1,8 +1,8 @@
-//! `[sweep]`: one or two parameter axes (hb-core's [`Axis`]) and the outputs at every grid
-//! point.
+//! `[sweep]`: one or two parameter axes (hb-core's [`Axis`], named) and the outputs at every
+//! grid point.
 
 use hb_core::branch::sweep::Axis;
-use hb_core::Dynamics;
+use hb_core::{Dynamics, Output};
 use toml::Spanned;
 
 use super::Checker;
@@ -12,21 +12,26 @@ use crate::spec::{AxisSpec, SweepSpec};
 /// The most values an axis of `[sweep]` may have.
 pub const MAX_SWEEP_COUNT: usize = 100_000;
 
+/// An axis with the name of its parameter (for headers, JSON and figures).
+#[derive(Clone, Debug, PartialEq)]
+pub struct NamedAxis {
+    /// The parameter's name.
+    pub name: String,
+    /// The parameter index and values, as hb-core takes them.
+    pub axis: Axis,
+}
+
 /// `[sweep]`, checked.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sweep {
     /// The row axis.
-    pub rows: Axis,
+    pub rows: NamedAxis,
     /// The column axis, if any.
-    pub columns: Option<Axis>,
-    /// The outputs (valid output names of the system).
-    pub outputs: Vec<String>,
-}
-
-/// The axis of `count` values from `from` to `to` in parameter `index` (named `name`): the one
-/// place the loader makes an [`Axis`] (where hb-core takes an index, this line changes).
-fn axis(_index: usize, name: &str, from: f64, to: f64, count: usize) -> Axis {
-    Axis::linspace(name, from, to, count)
+    pub columns: Option<NamedAxis>,
+    /// The output names as the spec gives them.
+    pub output_names: Vec<String>,
+    /// The same outputs, typed (as hb-core's sweep takes them).
+    pub outputs: Vec<Output>,
 }
 
 impl Checker<'_> {
@@ -36,7 +41,7 @@ impl Checker<'_> {
         a: &Spanned<AxisSpec>,
         sys: &dyn Dynamics,
         names: &[String],
-    ) -> Result<(usize, Axis), CliError> {
+    ) -> Result<NamedAxis, CliError> {
         let spec = a.get_ref();
         let index = self.param_index(&spec.parameter, names, sys)?;
         self.interval(&spec.from, &spec.to, false, sys, index, names)?;
@@ -48,7 +53,10 @@ impl Checker<'_> {
             ));
         }
         let (from, to) = (*spec.from.get_ref(), *spec.to.get_ref());
-        Ok((index, axis(index, &names[index], from, to, count)))
+        Ok(NamedAxis {
+            name: names[index].clone(),
+            axis: Axis::linspace(index, from, to, count),
+        })
     }
 
     pub(super) fn sweep(
@@ -57,16 +65,16 @@ impl Checker<'_> {
         sys: &dyn Dynamics,
         names: &[String],
     ) -> Result<Sweep, CliError> {
-        let (row_index, rows) = self.sweep_axis(&w.rows, sys, names)?;
+        let rows = self.sweep_axis(&w.rows, sys, names)?;
         let columns = match &w.columns {
             Some(c) => {
-                let (index, axis) = self.sweep_axis(c, sys, names)?;
-                if index == row_index {
+                let axis = self.sweep_axis(c, sys, names)?;
+                if axis.axis.parameter == rows.axis.parameter {
                     return Err(self.at(
                         &c.get_ref().parameter.span(),
                         format!(
                             "`columns` sweeps `{}` like `rows`: choose another parameter",
-                            names[index]
+                            axis.name
                         ),
                     ));
                 }
@@ -86,13 +94,15 @@ impl Checker<'_> {
             ));
         }
         let mut outputs = Vec::new();
+        let mut output_names = Vec::new();
         for o in w.outputs.get_ref() {
-            self.output_name(o.get_ref(), &o.span(), sys, "")?;
-            outputs.push(o.get_ref().clone());
+            outputs.push(self.output_name(o.get_ref(), &o.span(), sys, "")?);
+            output_names.push(o.get_ref().clone());
         }
         Ok(Sweep {
             rows,
             columns,
+            output_names,
             outputs,
         })
     }

@@ -106,7 +106,7 @@ impl Checker<'_> {
             } else {
                 String::new()
             };
-            self.output_name(name, span, sys, &flag)?;
+            let _ = self.output_name(name, span, sys, &flag)?;
         }
         for (v, span) in &value {
             if !v.is_finite() {

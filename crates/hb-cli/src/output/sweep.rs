@@ -4,9 +4,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use hb_cli::load::NamedAxis;
 use hb_cli::plot::heatmap::{self, HeatMap};
 use hb_cli::plot::{Figure, Series};
-use hb_core::branch::sweep::{Axis, SweepPoint};
+use hb_core::branch::sweep::SweepPoint;
 use serde::Serialize;
 
 use crate::output::csv::field;
@@ -20,9 +21,9 @@ pub struct SweepReport {
     /// The system name.
     pub system: String,
     /// The row axis.
-    pub rows: Axis,
+    pub rows: NamedAxis,
     /// The column axis (`None`: a one-parameter sweep).
-    pub columns: Option<Axis>,
+    pub columns: Option<NamedAxis>,
     /// The output names.
     pub outputs: Vec<String>,
     /// `(i, n)`: the rows `r % n == i` were computed.
@@ -32,10 +33,10 @@ pub struct SweepReport {
 }
 
 /// The CSV header: `row,col,<row parameter>[,<column parameter>],converged,<outputs...>`.
-pub fn csv_header(rows: &Axis, columns: Option<&Axis>, outputs: &[String]) -> String {
-    let mut names = vec!["row".to_string(), "col".to_string(), field(&rows.parameter)];
+pub fn csv_header(rows: &NamedAxis, columns: Option<&NamedAxis>, outputs: &[String]) -> String {
+    let mut names = vec!["row".to_string(), "col".to_string(), field(&rows.name)];
     if let Some(c) = columns {
-        names.push(field(&c.parameter));
+        names.push(field(&c.name));
     }
     names.push("converged".to_string());
     names.extend(outputs.iter().map(|o| field(o)));
@@ -80,10 +81,10 @@ struct AxisJson<'a> {
 }
 
 impl<'a> AxisJson<'a> {
-    fn new(a: &'a Axis) -> Self {
+    fn new(a: &'a NamedAxis) -> Self {
         Self {
-            parameter: &a.parameter,
-            values: &a.values,
+            parameter: &a.name,
+            values: &a.axis.values,
         }
     }
 }
@@ -115,9 +116,9 @@ pub fn json(r: &SweepReport) -> Result<String, serde_json::Error> {
         .points
         .iter()
         .map(|p| {
-            let mut v = vec![(r.rows.parameter.clone(), p.parameters.0)];
+            let mut v = vec![(r.rows.name.clone(), p.parameters.0)];
             if let Some(c) = &r.columns {
-                v.push((c.parameter.clone(), p.parameters.1));
+                v.push((c.name.clone(), p.parameters.1));
             }
             v
         })
@@ -165,12 +166,12 @@ pub fn summary(r: &SweepReport, path: &Path) -> String {
     let grid = match &r.columns {
         Some(c) => format!(
             "{} x {} grid of {} x {}",
-            r.rows.values.len(),
-            c.values.len(),
-            r.rows.parameter,
-            c.parameter
+            r.rows.axis.values.len(),
+            c.axis.values.len(),
+            r.rows.name,
+            c.name
         ),
-        None => format!("{} values of {}", r.rows.values.len(), r.rows.parameter),
+        None => format!("{} values of {}", r.rows.axis.values.len(), r.rows.name),
     };
     let shard = if r.shard.1 > 1 {
         format!(" (shard {}/{})", r.shard.0, r.shard.1)
@@ -198,7 +199,7 @@ pub fn plot(r: &SweepReport, path: &Path) -> Result<(), CliError> {
     };
     match &r.columns {
         Some(c) => {
-            let mut values = vec![vec![f64::NAN; c.values.len()]; r.rows.values.len()];
+            let mut values = vec![vec![f64::NAN; c.axis.values.len()]; r.rows.axis.values.len()];
             for p in &r.points {
                 if let Some(cell) = values
                     .get_mut(p.index.0)
@@ -209,11 +210,11 @@ pub fn plot(r: &SweepReport, path: &Path) -> Result<(), CliError> {
             }
             let map = HeatMap {
                 title: format!("{output} of {}", r.system),
-                x_label: c.parameter.clone(),
-                y_label: r.rows.parameter.clone(),
+                x_label: c.name.clone(),
+                y_label: r.rows.name.clone(),
                 value_label: output.clone(),
-                x: c.values.clone(),
-                y: r.rows.values.clone(),
+                x: c.axis.values.clone(),
+                y: r.rows.axis.values.clone(),
                 values,
             };
             heatmap::render_heatmap(&map, path, (1000, 800)).map_err(|e| plots::plot_error(e, path))
@@ -221,7 +222,7 @@ pub fn plot(r: &SweepReport, path: &Path) -> Result<(), CliError> {
         None => {
             let figure = Figure {
                 title: format!("{output} of {}", r.system),
-                x_label: r.rows.parameter.clone(),
+                x_label: r.rows.name.clone(),
                 y_label: output.clone(),
                 series: vec![Series {
                     label: String::new(),
@@ -239,11 +240,18 @@ pub fn plot(r: &SweepReport, path: &Path) -> Result<(), CliError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use hb_core::branch::sweep::Axis;
 
     #[test]
     fn csv_lines_leave_unconverged_outputs_empty() {
-        let rows = Axis::linspace("A", 0.0, 1.0, 2);
-        let cols = Axis::linspace("Omega", 1.0, 2.0, 2);
+        let rows = NamedAxis {
+            name: "A".into(),
+            axis: Axis::linspace(0, 0.0, 1.0, 2),
+        };
+        let cols = NamedAxis {
+            name: "Omega".into(),
+            axis: Axis::linspace(1, 1.0, 2.0, 2),
+        };
         let points = vec![
             SweepPoint {
                 index: (0, 1),

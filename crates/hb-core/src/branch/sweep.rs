@@ -18,15 +18,17 @@ use crate::problem::HbProblem;
 /// One axis of the grid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Axis {
-    /// The parameter.
-    pub parameter: String,
+    /// The parameter's index in the system's order (from a name by
+    /// [`HbProblem::parameter_index`]).
+    pub parameter: usize,
     /// Its values.
     pub values: Vec<f64>,
 }
 
 impl Axis {
-    /// `count` evenly spaced values from `from` to `to` (both included).
-    pub fn linspace(parameter: &str, from: f64, to: f64, count: usize) -> Self {
+    /// `count` evenly spaced values of parameter `parameter` (an index) from `from` to `to`
+    /// (both included).
+    pub fn linspace(parameter: usize, from: f64, to: f64, count: usize) -> Self {
         let values = match count {
             0 => Vec::new(),
             1 => vec![from],
@@ -34,10 +36,7 @@ impl Axis {
                 .map(|k| from + (to - from) * k as f64 / (count - 1) as f64)
                 .collect(),
         };
-        Self {
-            parameter: parameter.to_string(),
-            values,
-        }
+        Self { parameter, values }
     }
 }
 
@@ -55,13 +54,13 @@ pub struct SweepPoint {
 }
 
 /// Solves `problem` at every point of `rows x columns` (`columns` may be `None` for a line)
-/// and evaluates `outputs` there. `shard = (i, n)` keeps rows `r` with `r % n == i`.
+/// and evaluates `outputs` there (typed [`Output`]s; the CLI reads them from names). `shard = (i, n)` keeps rows `r` with `r % n == i`.
 /// `on_row` sees every finished row (e.g. to stream it to a file) in completion order.
 pub fn sweep(
     problem: &HbProblem<'_>,
     rows: &Axis,
     columns: Option<&Axis>,
-    outputs: &[&str],
+    outputs: &[Output],
     shard: (usize, usize),
     on_row: &(dyn Fn(&[SweepPoint]) + Sync),
 ) -> Result<Vec<SweepPoint>, HbError> {
@@ -103,7 +102,7 @@ pub fn sweep_with(
     problem: &HbProblem<'_>,
     rows: &Axis,
     columns: Option<&Axis>,
-    outputs: &[&str],
+    outputs: &[Output],
     run: &SweepRun<'_>,
     on_row: &(dyn Fn(&[SweepPoint]) + Sync),
 ) -> Result<Vec<SweepPoint>, HbError> {
@@ -113,14 +112,10 @@ pub fn sweep_with(
             "shard {i}/{n}: expected i/n with 0 <= i < n"
         )));
     }
-    problem.parameter_index(&rows.parameter)?;
+    problem.parameter_name(rows.parameter)?;
     if let Some(c) = columns {
-        problem.parameter_index(&c.parameter)?;
+        problem.parameter_name(c.parameter)?;
     }
-    let outs: Vec<Output> = outputs
-        .iter()
-        .map(|o| Output::parse(o, problem.system()))
-        .collect::<Result<_, _>>()?;
     let skip: HashSet<usize> = run.skip_rows.iter().copied().collect();
     let row_ids: Vec<usize> = (0..rows.values.len())
         .filter(|r| r % n == i && !skip.contains(r))
@@ -129,7 +124,7 @@ pub fn sweep_with(
     let results: Result<Vec<Option<Vec<SweepPoint>>>, HbError> = row_ids
         .par_iter()
         .map(|&r| {
-            let row = sweep_row(problem, rows, columns, &outs, r, &stopped)?;
+            let row = sweep_row(problem, rows, columns, outputs, r, &stopped)?;
             if let Some(row) = &row {
                 on_row(row);
             }
@@ -150,7 +145,7 @@ fn sweep_row(
     stopped: &dyn Fn() -> bool,
 ) -> Result<Option<Vec<SweepPoint>>, HbError> {
     let p1 = rows.values[r];
-    let base = problem.clone().with_parameter(&rows.parameter, p1)?;
+    let base = problem.clone().with_parameter_index(rows.parameter, p1)?;
     let cols: Vec<f64> = columns.map_or(vec![f64::NAN], |c| c.values.clone());
     let mut guess: Option<Vec<f64>> = None;
     let mut prev_omega: Option<f64> = None;
@@ -160,7 +155,7 @@ fn sweep_row(
             return Ok(None);
         }
         let at = match columns {
-            Some(axis) => base.clone().with_parameter(&axis.parameter, p2)?,
+            Some(axis) => base.clone().with_parameter_index(axis.parameter, p2)?,
             None => base.clone(),
         };
         // An autonomous neighbour also lends its frequency.

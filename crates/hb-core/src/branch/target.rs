@@ -115,8 +115,8 @@ impl TargetSolution {
 impl HbProblem<'_> {
     /// Frees the parameters `free` (indices in the system's order, from names by
     /// [`HbProblem::parameter_index`]; starting from their current values) and solves for the
-    /// periodic solution whose outputs `goals` (output, wanted value; from names by
-    /// [`Output::parse`]) are met. `start` is a guess of the coefficients at the starting
+    /// periodic solution whose outputs `goals` (output, wanted value; hb-cli reads outputs
+    /// from names such as `amplitude(x)`, [`Output::named`] finds a system's own) are met. `start` is a guess of the coefficients at the starting
     /// parameters (as for [`HbProblem::solve`]).
     ///
     /// The forward problem is solved first at the starting parameters; then Newton runs on the

@@ -1,14 +1,14 @@
 //! Output functionals: named scalars computed from a periodic solution, with their gradients
 //! with respect to the coefficients.
 //!
-//! Generic functionals exist for every state: `mean(x)`, `amplitude(x)` (of the first kept
-//! harmonic `k >= 1`), `harmonic(x, k)` (amplitude of harmonic `k`), `rms(x)`, `max(x)`,
-//! `min(x)`. A system adds its own by implementing [`Outputs`] and returning it from
+//! Generic functionals exist for every state: [`Output::Mean`], [`Output::Amplitude`] (of the
+//! first kept harmonic `k >= 1`), [`Output::Harmonic`] (amplitude of harmonic `k`),
+//! [`Output::Rms`], [`Output::Max`], [`Output::Min`] (hb-cli reads them from names such as
+//! `amplitude(x)`). A system adds its own by implementing [`Outputs`] and returning it from
 //! [`Dynamics::outputs`] (e.g. the sleigh's `v_net`). Gradients are exact for the generic ones (for `max`/`min` by the envelope
 //! theorem: the derivative of an extremum is the basis evaluated at the extremal time) and by
 //! central differences for system outputs.
 
-use crate::error::HbError;
 use crate::model::dynamics::Dynamics;
 use crate::spectral::basis::Coefficient;
 use crate::spectral::orbit::Orbit;
@@ -57,48 +57,14 @@ pub enum Output {
 }
 
 impl Output {
-    /// Parses `mean(x)`, `amplitude(x)`, `harmonic(x, k)`, `rms(x)`, `max(x)`, `min(x)` or one
-    /// of the system's output names.
-    pub fn parse(name: &str, system: &dyn Dynamics) -> Result<Self, HbError> {
-        let name = name.trim();
-        if let Some(i) = names(system).iter().position(|n| n == name) {
-            return Ok(Output::System(i));
-        }
-        let states = system.info().state_names();
-        let allowed = || {
-            let mut all: Vec<String> = names(system).to_vec();
-            all.push("mean(STATE), amplitude(STATE), harmonic(STATE, k), rms(STATE), max(STATE), min(STATE)".into());
-            all.join(", ")
-        };
-        let bad = || {
-            HbError::InvalidInput(format!(
-                "unknown output `{name}`: expected one of {} with STATE in {}",
-                allowed(),
-                states.join(", ")
-            ))
-        };
-        let open = name.find('(').ok_or_else(bad)?;
-        if !name.ends_with(')') {
-            return Err(bad());
-        }
-        let func = name[..open].trim();
-        let args: Vec<&str> = name[open + 1..name.len() - 1]
-            .split(',')
-            .map(str::trim)
-            .collect();
-        let state = |s: &str| states.iter().position(|n| n == s).ok_or_else(bad);
-        match (func, args.as_slice()) {
-            ("mean", [s]) => Ok(Output::Mean(state(s)?)),
-            ("amplitude", [s]) => Ok(Output::Amplitude(state(s)?)),
-            ("rms", [s]) => Ok(Output::Rms(state(s)?)),
-            ("max", [s]) => Ok(Output::Max(state(s)?)),
-            ("min", [s]) => Ok(Output::Min(state(s)?)),
-            ("harmonic", [s, k]) => {
-                let k: usize = k.parse().map_err(|_| bad())?;
-                Ok(Output::Harmonic(state(s)?, k))
-            }
-            _ => Err(bad()),
-        }
+    /// The system's own output `name` (e.g. the sleigh's `v_net`), looked up in
+    /// [`Outputs::output_names`]; `None` when the system has no output of that name. (The
+    /// `amplitude(x)`-style names of the generic functionals are the CLI's to parse.)
+    pub fn named(system: &dyn Dynamics, name: &str) -> Option<Self> {
+        names(system)
+            .iter()
+            .position(|n| n == name)
+            .map(Output::System)
     }
 
     /// The value on `orbit` at parameters `p`.

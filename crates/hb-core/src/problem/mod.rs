@@ -193,8 +193,8 @@ impl<'a> HbProblem<'a> {
     }
 
     /// The index of parameter `name`: where parameter names become the typed indices that
-    /// continuation ([`crate::ContinuationOptions::parameter`]) and inverse problems
-    /// ([`HbProblem::solve_target`]) take.
+    /// continuation ([`crate::ContinuationOptions::parameter`]), inverse problems
+    /// ([`HbProblem::solve_target`]) and sweep axes ([`crate::branch::sweep::Axis`]) take.
     pub fn parameter_index(&self, name: &str) -> Result<usize, HbError> {
         self.names.iter().position(|n| n == name).ok_or_else(|| {
             HbError::InvalidInput(format!(
