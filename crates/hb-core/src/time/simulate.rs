@@ -25,6 +25,41 @@ pub struct SimulationOptions {
     pub max_steps: u32,
 }
 
+impl SimulationOptions {
+    /// A DOP853 stepper for `rhs` from `(t0, y0)` to `t_end` with these tolerances and step cap,
+    /// output step `dt`, steps at most `h_max` long, and `output` (dense for uniform samples,
+    /// sparse for the integrator's own last step). The step controller keeps Hairer's defaults
+    /// (safety 0.9, no stabilisation, step ratios in [0.333, 6], a stiffness test every 1000
+    /// steps, the initial step chosen by the integrator), the same for every use in hb.
+    pub(crate) fn stepper<F: System<f64, DVector<f64>>>(
+        &self,
+        rhs: F,
+        (t0, t_end, dt): (f64, f64, f64),
+        y0: DVector<f64>,
+        h_max: f64,
+        output: OutputType,
+    ) -> Dop853<f64, DVector<f64>, F> {
+        Dop853::from_param(
+            rhs,
+            t0,
+            t_end,
+            dt,
+            y0,
+            self.rtol,
+            self.atol,
+            0.9,
+            0.0,
+            0.333,
+            6.0,
+            h_max,
+            0.0,
+            self.max_steps,
+            1000,
+            output,
+        )
+    }
+}
+
 impl Default for SimulationOptions {
     fn default() -> Self {
         Self {
@@ -148,22 +183,11 @@ pub fn simulate(
     // ode_solvers' dense output at the very end of the span is less accurate than inside it
     // (the last, shortened step is interpolated with the previous step length): integrate one
     // output step further and drop the samples past `t_end`.
-    let mut stepper = Dop853::from_param(
+    let mut stepper = options.stepper(
         rhs,
-        t0,
-        t_end + dt,
-        dt,
+        (t0, t_end + dt, dt),
         y0,
-        options.rtol,
-        options.atol,
-        0.9,
-        0.0,
-        0.333,
-        6.0,
         t_end - t0 + dt,
-        0.0,
-        options.max_steps,
-        1000,
         OutputType::Dense,
     );
     stepper

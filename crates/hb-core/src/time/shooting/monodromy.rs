@@ -5,7 +5,7 @@ use std::cell::RefCell;
 
 use faer::Mat;
 use num_complex::Complex64;
-use ode_solvers::{DVector, Dop853, OutputType, System};
+use ode_solvers::{DVector, OutputType, System};
 
 use super::check_system;
 use crate::error::{HbError, Stage};
@@ -157,22 +157,11 @@ pub fn monodromy(
     };
     // Sparse output records the solution after every accepted step; the last step is shortened
     // to end exactly at `t0 + period`, so its value is the integrator's own, not interpolated.
-    let mut stepper = Dop853::from_param(
+    let mut stepper = options.stepper(
         rhs,
-        t0,
-        t0 + period,
-        period,
+        (t0, t0 + period, period),
         y0,
-        options.rtol,
-        options.atol,
-        0.9,
-        0.0,
-        0.333,
-        6.0,
         period,
-        0.0,
-        options.max_steps,
-        1000,
         OutputType::Sparse,
     );
     stepper.integrate().map_err(|e| {
