@@ -1,9 +1,10 @@
 //! `[harmonics]` and `--harmonics`: the harmonic count, the sample count and the per-state
-//! selections.
+//! selections, read here and checked once, by hb-core's [`SpectralBasis::build`], whose typed
+//! [`BasisError`] this file turns into a message at the value to change.
 
 use std::ops::Range;
 
-use hb_core::spectral::basis::{MAX_HARMONICS, MAX_SAMPLES};
+use hb_core::spectral::basis::{BasisError, SpectralBasis, MAX_HARMONICS, MAX_SAMPLES};
 use hb_core::HarmonicSelection;
 use toml::Spanned;
 
@@ -11,73 +12,45 @@ use super::Checker;
 use crate::error::CliError;
 use crate::spec::{HarmonicsSpec, SelectionSpec};
 
+/// The discretisation as written: values, and where each came from.
+pub(super) struct Discretisation {
+    /// `H`, from `--harmonics` or `max` (not yet checked).
+    pub harmonics: usize,
+    /// `samples`, if given (not yet checked).
+    pub samples: Option<usize>,
+    /// The selections the spec sets, by state index, with the span of each.
+    pub selections: Vec<(usize, HarmonicSelection, Range<usize>)>,
+    /// The span of `max` (or of `[harmonics]`, or of `[system]` when `--harmonics` gave `H`).
+    harmonics_span: Range<usize>,
+    /// The span of `samples`.
+    samples_span: Option<Range<usize>>,
+}
+
 impl Checker<'_> {
-    #[allow(clippy::type_complexity)]
+    /// Reads `[harmonics]` and `--harmonics`. Only what needs the spec to say is checked here
+    /// (that `H` is given, that a selection name is known); the values are checked when the
+    /// basis is built ([`Checker::basis`]).
     pub(super) fn harmonics(
         &self,
         h: Option<&Spanned<HarmonicsSpec>>,
         states: &[String],
         system_span: &Range<usize>,
-    ) -> Result<(usize, Option<usize>, Vec<(usize, HarmonicSelection)>), CliError> {
-        let range = format!("between 1 and {MAX_HARMONICS}");
+    ) -> Result<Discretisation, CliError> {
         let spec = h.map(Spanned::get_ref);
-        let harmonics = match (self.overrides.harmonics, spec.and_then(|s| s.max.as_ref())) {
-            (Some(n), _) => {
-                if n == 0 || n > MAX_HARMONICS {
+        let (harmonics, harmonics_span) =
+            match (self.overrides.harmonics, spec.and_then(|s| s.max.as_ref())) {
+                (Some(n), _) => (n, system_span.clone()),
+                (None, Some(max)) => (*max.get_ref(), max.span()),
+                (None, None) => {
+                    let span = h.map_or(system_span.clone(), Spanned::span);
                     return Err(self.at(
-                        system_span,
-                        format!("--harmonics {n}: the harmonic count H must be {range}"),
+                        &span,
+                        "the harmonic count is not given: set `max = H` in [harmonics] or pass \
+                         --harmonics H",
                     ));
                 }
-                n
-            }
-            (None, Some(max)) => {
-                let n = *max.get_ref();
-                if n == 0 || n > MAX_HARMONICS {
-                    return Err(self.at(
-                        &max.span(),
-                        format!("the harmonic count H (`max`) must be {range}, got {n}"),
-                    ));
-                }
-                n
-            }
-            (None, None) => {
-                let span = h.map_or(system_span.clone(), Spanned::span);
-                return Err(self.at(
-                    &span,
-                    "the harmonic count is not given: set `max = H` in [harmonics] or pass --harmonics H",
-                ));
-            }
-        };
-        let samples = match spec.and_then(|s| s.samples.as_ref()) {
-            Some(n) if *n.get_ref() < 2 * harmonics + 1 => {
-                let from_flag = if self.overrides.harmonics.is_some() {
-                    " (H from --harmonics)"
-                } else {
-                    ""
-                };
-                return Err(self.at(
-                    &n.span(),
-                    format!(
-                        "{} samples cannot resolve H = {harmonics}{from_flag}: at least 2H + 1 = {} \
-                         are needed",
-                        n.get_ref(),
-                        2 * harmonics + 1
-                    ),
-                ));
-            }
-            Some(n) if *n.get_ref() > MAX_SAMPLES => {
-                return Err(self.at(
-                    &n.span(),
-                    format!(
-                        "`samples` must be at most {MAX_SAMPLES}, got {}",
-                        n.get_ref()
-                    ),
-                ));
-            }
-            Some(n) => Some(*n.get_ref()),
-            None => None,
-        };
+            };
+        let samples = spec.and_then(|s| s.samples.as_ref());
         let mut selections = Vec::new();
         if let Some(select) = spec.and_then(|s| s.select.as_ref()) {
             for (k, v) in select {
@@ -94,25 +67,91 @@ impl Checker<'_> {
                             )
                         })?
                     }
-                    SelectionSpec::List(ks) => {
-                        if ks.is_empty() {
-                            return Err(self.at(
-                                &v.span(),
-                                "an empty list keeps no harmonic; list at least one k (0 is the mean)",
-                            ));
-                        }
-                        if let Some(bad) = ks.iter().find(|&&q| q > MAX_HARMONICS) {
-                            return Err(self.at(
-                                &v.span(),
-                                format!("harmonic index {bad} is above the limit {MAX_HARMONICS}"),
-                            ));
-                        }
-                        HarmonicSelection::List(ks.clone())
-                    }
+                    SelectionSpec::List(ks) => HarmonicSelection::List(ks.clone()),
                 };
-                selections.push((i, sel));
+                selections.push((i, sel, v.span()));
             }
         }
-        Ok((harmonics, samples, selections))
+        Ok(Discretisation {
+            harmonics,
+            samples: samples.map(|n| *n.get_ref()),
+            selections,
+            harmonics_span,
+            samples_span: samples.map(Spanned::span),
+        })
+    }
+
+    /// The basis of `d` with every state's selection in `kept`, or the reason it cannot be
+    /// built, at the value to change.
+    pub(super) fn basis(
+        &self,
+        d: &Discretisation,
+        kept: &[HarmonicSelection],
+        degree: Option<u32>,
+    ) -> Result<SpectralBasis, CliError> {
+        SpectralBasis::build(d.harmonics, kept, degree, d.samples)
+            .map_err(|e| self.basis_error(d, e))
+    }
+
+    fn basis_error(&self, d: &Discretisation, e: BasisError) -> CliError {
+        let from_flag = self.overrides.harmonics.is_some();
+        let samples_span = d.samples_span.clone().unwrap_or(d.harmonics_span.clone());
+        let selection_span = |state: usize| {
+            d.selections
+                .iter()
+                .find(|(i, _, _)| *i == state)
+                .map_or(d.harmonics_span.clone(), |(_, _, span)| span.clone())
+        };
+        let range = format!("between 1 and {MAX_HARMONICS}");
+        match e {
+            BasisError::Harmonics { h } if from_flag => self.at(
+                &d.harmonics_span,
+                format!("--harmonics {h}: the harmonic count H must be {range}"),
+            ),
+            BasisError::Harmonics { h } => self.at(
+                &d.harmonics_span,
+                format!("the harmonic count H (`max`) must be {range}, got {h}"),
+            ),
+            BasisError::TooFewSamples { samples, h } => {
+                self.at(
+                    &samples_span,
+                    format!(
+                    "{samples} samples cannot resolve H = {h}{}: at least 2H + 1 = {} are needed",
+                    if from_flag { " (H from --harmonics)" } else { "" },
+                    2 * h + 1
+                ),
+                )
+            }
+            BasisError::TooManySamples {
+                samples,
+                by_default: false,
+                ..
+            } => self.at(
+                &samples_span,
+                format!("`samples` must be at most {MAX_SAMPLES}, got {samples}"),
+            ),
+            BasisError::IndexAboveLimit { state, k } => self.at(
+                &selection_span(state),
+                format!("harmonic index {k} is above the limit {MAX_HARMONICS}"),
+            ),
+            BasisError::EmptyState { state, h } => {
+                let empty_list = d
+                    .selections
+                    .iter()
+                    .any(|(i, s, _)| *i == state && *s == HarmonicSelection::List(Vec::new()));
+                let msg = if empty_list {
+                    "an empty list keeps no harmonic; list at least one k (0 is the mean)"
+                        .to_string()
+                } else {
+                    format!(
+                        "every harmonic listed is above H = {h}{}, so this state would keep \
+                         nothing and be pinned to zero; list at least one k <= {h} (0 is the mean)",
+                        if from_flag { " (from --harmonics)" } else { "" }
+                    )
+                };
+                self.at(&selection_span(state), msg)
+            }
+            other => self.at(&d.harmonics_span, other.to_string()),
+        }
     }
 }

@@ -18,7 +18,7 @@ use std::path::Path;
 
 use hb_core::{
     ContinuationOptions, Dynamics, FrequencyKind, HarmonicSelection, HbError, HbProblem,
-    NewtonOptions, SpectralBasis,
+    NewtonOptions,
 };
 use toml::Spanned;
 
@@ -269,8 +269,7 @@ impl Checker<'_> {
         let state_names = sys.info().state_names();
         let parameters = self.parameters(spec, sys, &system_span)?;
         let frequency_guess = self.frequency(spec, sys, &system_span, &parameters)?;
-        let (harmonics, samples, selections) =
-            self.harmonics(spec.harmonics.as_ref(), state_names, &system_span)?;
+        let discretisation = self.harmonics(spec.harmonics.as_ref(), state_names, &system_span)?;
         let (newton, guesses) =
             self.solve(spec.solve.as_ref().map(Spanned::get_ref), state_names)?;
 
@@ -317,11 +316,20 @@ impl Checker<'_> {
         let mut kept: Vec<HarmonicSelection> = (0..sys.info().dim())
             .map(|i| sys.info().hints().harmonics(i))
             .collect();
-        for (i, sel) in &selections {
+        for (i, sel, _) in &discretisation.selections {
             if let Some(s) = kept.get_mut(*i) {
                 *s = sel.clone();
             }
         }
+        // The basis, built once: what the guess is laid out on; hb-core checks the harmonic
+        // count, the sample count and the selections, and the refusal points at the value.
+        let basis = self.basis(&discretisation, &kept, sys.info().hints().polynomial_degree)?;
+        let (harmonics, samples) = (discretisation.harmonics, discretisation.samples);
+        let selections: Vec<(usize, HarmonicSelection)> = discretisation
+            .selections
+            .into_iter()
+            .map(|(i, sel, _)| (i, sel))
+            .collect();
 
         // Refuse what cannot fit before anything of the problem's size is allocated.
         if purpose != Purpose::Simulate && !self.overrides.force {
@@ -338,21 +346,6 @@ impl Checker<'_> {
             )?;
         }
 
-        // The basis, built once: what the guess is laid out on (and anything hb-core rejects).
-        let basis = SpectralBasis::new(
-            harmonics,
-            &kept,
-            sys.info().hints().polynomial_degree,
-            samples,
-        )
-        .map_err(|e| CliError::from_core(&self.source.name, e))?;
-        if basis.is_empty() {
-            let span = spec
-                .harmonics
-                .as_ref()
-                .map_or(system_span.clone(), Spanned::span);
-            return Err(self.at(&span, "the harmonic selections keep no coefficient at all"));
-        }
         let guess = self.guess_vector(&basis, &guesses, state_names);
 
         Ok(Loaded {

@@ -95,6 +95,56 @@ pub enum Coefficient {
     Sin(usize),
 }
 
+/// Why a [`SpectralBasis`] cannot be built. Each case names the value at fault.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum BasisError {
+    /// The harmonic count is 0 or above [`MAX_HARMONICS`].
+    #[error("the harmonic count H must be between 1 and {MAX_HARMONICS}, got {h}")]
+    Harmonics {
+        /// The harmonic count given.
+        h: usize,
+    },
+    /// Fewer samples than `2H + 1`, which cannot resolve harmonic `H`.
+    #[error("{samples} samples cannot resolve H = {h}: at least 2H + 1 = {} are needed", 2 * h + 1)]
+    TooFewSamples {
+        /// The sample count given.
+        samples: usize,
+        /// The harmonic count.
+        h: usize,
+    },
+    /// More samples than [`MAX_SAMPLES`], given or by default.
+    #[error(
+        "{samples} samples per period for H = {h} are above the limit of {MAX_SAMPLES}{}",
+        if *by_default { " (the default for the polynomial degree of the system: set fewer samples)" } else { "" }
+    )]
+    TooManySamples {
+        /// The sample count, given or by default.
+        samples: usize,
+        /// The harmonic count.
+        h: usize,
+        /// Whether the count is the default for the system's polynomial degree.
+        by_default: bool,
+    },
+    /// A listed harmonic index is above [`MAX_HARMONICS`].
+    #[error("harmonic index {k} of state {state} is above the limit {MAX_HARMONICS}")]
+    IndexAboveLimit {
+        /// The state (0-based) whose list holds it.
+        state: usize,
+        /// The index listed.
+        k: usize,
+    },
+    /// A state's selection keeps no harmonic at this `H` (an empty list, or one whose entries
+    /// are all above `H`): the state would be pinned to zero without a word.
+    #[error("the harmonic selection of state {state} keeps no harmonic at H = {h}")]
+    EmptyState {
+        /// The state (0-based).
+        state: usize,
+        /// The harmonic count.
+        h: usize,
+    },
+}
+
 /// The spectral basis of a whole system.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SpectralBasis {
@@ -107,38 +157,73 @@ pub struct SpectralBasis {
 impl SpectralBasis {
     /// A basis with `h` harmonics, the given per-state selections and `samples` time samples
     /// (`None`: the alias-free default for polynomial degree `degree`, see the module docs).
+    ///
+    /// Errors: [`HbError::InvalidInput`] with the message of the [`BasisError`] that
+    /// [`SpectralBasis::build`] returns.
     pub fn new(
         h: usize,
         selections: &[HarmonicSelection],
         degree: Option<u32>,
         samples: Option<usize>,
     ) -> Result<Self, HbError> {
+        Self::build(h, selections, degree, samples)
+            .map_err(|e| HbError::InvalidInput(e.to_string()))
+    }
+
+    /// [`SpectralBasis::new`] with the reason for a refusal as a [`BasisError`], which names
+    /// the value at fault (the harmonic count, the sample count, or the selection of one
+    /// state), so that a front end that read the values from a file can point at the one to
+    /// change.
+    ///
+    /// ```
+    /// use hb_core::spectral::basis::{BasisError, SpectralBasis};
+    /// use hb_core::HarmonicSelection;
+    ///
+    /// // Only harmonics above H = 3 are listed for the second state: it would keep nothing.
+    /// let sel = [HarmonicSelection::All, HarmonicSelection::List(vec![5, 7])];
+    /// let err = SpectralBasis::build(3, &sel, Some(3), None).unwrap_err();
+    /// assert_eq!(err, BasisError::EmptyState { state: 1, h: 3 });
+    /// ```
+    pub fn build(
+        h: usize,
+        selections: &[HarmonicSelection],
+        degree: Option<u32>,
+        samples: Option<usize>,
+    ) -> Result<Self, BasisError> {
         if h == 0 || h > MAX_HARMONICS {
-            return Err(HbError::InvalidInput(format!(
-                "the harmonic count H must be between 1 and {MAX_HARMONICS}, got {h}"
-            )));
+            return Err(BasisError::Harmonics { h });
         }
         let samples = match samples {
-            Some(n) => {
-                if n < 2 * h + 1 {
-                    return Err(HbError::InvalidInput(format!(
-                        "{n} samples cannot resolve H = {h}: at least 2H + 1 = {} are needed",
-                        2 * h + 1
-                    )));
+            Some(n) if n < 2 * h + 1 => return Err(BasisError::TooFewSamples { samples: n, h }),
+            Some(n) if n > MAX_SAMPLES => {
+                return Err(BasisError::TooManySamples {
+                    samples: n,
+                    h,
+                    by_default: false,
+                })
+            }
+            Some(n) => n,
+            None => {
+                let n = default_samples(h, degree);
+                if n > MAX_SAMPLES {
+                    return Err(BasisError::TooManySamples {
+                        samples: n,
+                        h,
+                        by_default: true,
+                    });
                 }
                 n
             }
-            None => default_samples(h, degree),
         };
-        if samples > MAX_SAMPLES {
-            return Err(HbError::InvalidInput(format!(
-                "{samples} samples per period for H = {h} are above the limit of {MAX_SAMPLES}{}",
-                if degree.is_some_and(|d| d > 3) {
-                    " (the default for the polynomial degree of the system: set fewer samples)"
-                } else {
-                    ""
+        for (state, sel) in selections.iter().enumerate() {
+            if let HarmonicSelection::List(ks) = sel {
+                if let Some(&k) = ks.iter().find(|&&k| k > MAX_HARMONICS) {
+                    return Err(BasisError::IndexAboveLimit { state, k });
                 }
-            )));
+            }
+            if sel.resolve(h).is_empty() {
+                return Err(BasisError::EmptyState { state, h });
+            }
         }
         let mut states = Vec::with_capacity(selections.len());
         let mut offset = 0;
