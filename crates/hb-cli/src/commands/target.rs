@@ -16,7 +16,6 @@ use crate::output::target::{self, ClosestReport, TargetReport};
 use crate::output::{plots, print_stdout, write_file, OutFormat};
 use hb_cli::error::CliError;
 use hb_cli::load::{load, Overrides, Purpose, Target};
-use hb_cli::output_name;
 
 /// Runs `hb target`. A goal not met prints and writes the last iterate (with the closest
 /// reachable value for a single goal), then exits 1.
@@ -39,24 +38,16 @@ pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
     };
     let core = |e| loaded.core_error(e);
     let mut problem = loaded.problem()?;
-    for (f, v) in t.free.iter().zip(&t.guess) {
-        problem = problem.with_parameter(f, *v).map_err(core)?;
+    for ((i, _), v) in t.free.iter().zip(&t.guess) {
+        problem = problem.with_parameter_index(*i, *v).map_err(core)?;
     }
-    // The names of [target] become hb-core's typed parameter indices and outputs here.
-    let free: Vec<usize> = t
-        .free
-        .iter()
-        .map(|f| problem.parameter_index(f))
-        .collect::<Result<_, _>>()
-        .map_err(core)?;
+    let free: Vec<usize> = t.free.iter().map(|(i, _)| *i).collect();
     let goals: Vec<(Output, f64)> = t
         .output
         .iter()
-        .map(|o| output_name::parse(o, problem.system()))
+        .map(|(o, _)| o.clone())
         .zip(t.value.iter().copied())
-        .map(|(o, v)| o.map(|o| (o, v)))
-        .collect::<Result<_, _>>()
-        .map_err(|e| core(HbError::InvalidInput(e.to_string())))?;
+        .collect();
     let found = problem
         .solve_target(&free, &goals, loaded.guess.as_deref())
         .map_err(|e| match e {
@@ -86,13 +77,13 @@ pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
             .free
             .iter()
             .zip(&found.free)
-            .map(|(name, &(_, v))| (name.clone(), v))
+            .map(|((_, name), &(_, v))| (name.clone(), v))
             .collect(),
         goals: t
             .output
             .iter()
             .zip(&found.goals)
-            .map(|(name, (_, goal, reached))| (name.clone(), *goal, *reached))
+            .map(|((_, name), (_, goal, reached))| (name.clone(), *goal, *reached))
             .collect(),
         closest,
     };
@@ -132,12 +123,12 @@ pub fn search_range(problem: &HbProblem<'_>, t: &Target) -> Option<(f64, f64)> {
     if let Some(r) = t.range {
         return Some(r);
     }
-    let name = t.free.first()?;
-    let start = problem.parameter(name).ok()?;
+    let (index, _) = t.free.first()?;
+    let start = problem.parameters().get(*index).copied()?;
     let half = 10.0 * (1.0 + start.abs());
     let (mut lo, hi) = (start - half, start + half);
     let is_frequency = matches!(problem.system().info().frequency(), FrequencyKind::Parameter(i)
-        if problem.parameter_names().get(i) == Some(name));
+        if i == *index);
     if is_frequency {
         // omega must stay positive: go down to a hundredth of the start.
         lo = lo.max(start / 100.0);
@@ -152,11 +143,10 @@ pub fn search_range(problem: &HbProblem<'_>, t: &Target) -> Option<(f64, f64)> {
 /// value, and is followed from there to each end of the range (a start inside the range) or
 /// across it (a start outside); the two halves are merged.
 fn closest(problem: &HbProblem<'_>, t: &Target) -> Option<ClosestReport> {
-    let (free, output, goal) = (t.free.first()?, t.output.first()?, *t.value.first()?);
+    let ((index, free), (out, output), goal) =
+        (t.free.first()?, t.output.first()?, *t.value.first()?);
     let range = search_range(problem, t)?;
-    let start = problem.parameter(free).ok()?;
-    let index = problem.parameter_index(free).ok()?;
-    let out = output_name::parse(output, problem.system()).ok()?;
+    let start = problem.parameters().get(*index).copied()?;
     let legs: Vec<(f64, f64)> = if start > range.0 && start < range.1 {
         vec![(start, range.1), (start, range.0)]
     } else {
@@ -165,7 +155,7 @@ fn closest(problem: &HbProblem<'_>, t: &Target) -> Option<ClosestReport> {
     let mut best: Option<Closest> = None;
     let mut errors = Vec::new();
     for leg in legs {
-        match problem.closest_reachable(index, &out, goal, leg) {
+        match problem.closest_reachable(*index, out, goal, leg) {
             Ok(c) => {
                 best = Some(match best {
                     None => c,

@@ -2,7 +2,7 @@
 
 use std::ops::Range;
 
-use hb_core::Dynamics;
+use hb_core::{Dynamics, Output};
 use toml::Spanned;
 
 use super::{list, Checker};
@@ -20,14 +20,16 @@ fn one_or_many<T: Clone>(v: &Spanned<OneOrMany<T>>) -> Entries<T> {
     }
 }
 
-/// `[target]` merged with `--free/--output/--value`, checked: for `hb target` the three lists
-/// are complete and of equal length (one entry per goal); otherwise they may be empty.
+/// `[target]` merged with `--free/--output/--value`, checked and resolved: parameters are
+/// indices in the system's order and outputs are typed, each with its name as written (for
+/// the report). For `hb target` the three lists are complete and of equal length (one entry
+/// per goal); otherwise they may be empty.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Target {
-    /// The parameters set free.
-    pub free: Vec<String>,
-    /// The outputs to match.
-    pub output: Vec<String>,
+    /// The parameters set free: index in the system's order, and name.
+    pub free: Vec<(usize, String)>,
+    /// The outputs to match, and their names as written.
+    pub output: Vec<(Output, String)>,
     /// The demanded output values.
     pub value: Vec<f64>,
     /// First guesses of the free parameters (empty, or one per free parameter).
@@ -79,13 +81,14 @@ impl Checker<'_> {
         let (guess, guess_span) =
             self.merged(&[], spec.and_then(|s| s.guess.as_ref()), system_span);
         // free: parameters, each once
+        let mut free_indices = Vec::with_capacity(free.len());
         for (n, (f, span)) in free.iter().enumerate() {
             let flag = if free_span.is_none() {
                 format!("--free {f}: ")
             } else {
                 String::new()
             };
-            if !names.contains(f) {
+            let Some(index) = names.iter().position(|p| p == f) else {
                 return Err(self.at(
                     span,
                     format!(
@@ -94,19 +97,21 @@ impl Checker<'_> {
                         list(names)
                     ),
                 ));
-            }
+            };
             if free[..n].iter().any(|(g, _)| g == f) {
                 return Err(self.at(span, format!("{flag}parameter `{f}` is freed twice")));
             }
+            free_indices.push((index, f.clone()));
         }
         // output: a system output or a generic functional of a state
+        let mut outputs = Vec::with_capacity(output.len());
         for (name, span) in &output {
             let flag = if output_span.is_none() {
                 format!("--output {name}: ")
             } else {
                 String::new()
             };
-            let _ = self.output_name(name, span, sys, &flag)?;
+            outputs.push((self.output_name(name, span, sys, &flag)?, name.clone()));
         }
         for (v, span) in &value {
             if !v.is_finite() {
@@ -211,10 +216,9 @@ impl Checker<'_> {
         if t.is_none() && free.is_empty() && output.is_empty() && value.is_empty() {
             return Ok(None);
         }
-        let firsts = |v: Vec<(_, Range<usize>)>| v.into_iter().map(|(x, _)| x).collect();
         Ok(Some(Target {
-            free: firsts(free),
-            output: firsts(output),
+            free: free_indices,
+            output: outputs,
             value: value.into_iter().map(|(x, _)| x).collect(),
             guess: guess.into_iter().map(|(x, _)| x).collect(),
             range,
