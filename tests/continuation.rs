@@ -312,3 +312,62 @@ fn a_resumed_branch_is_the_uninterrupted_branch() {
     assert_eq!(resumed.points, whole.points);
     assert_eq!(resumed.end, BranchEnd::ReachedEnd);
 }
+
+/// The two-well Duffing's period doubling lies where a multiplier is exactly -1: the event's
+/// parameter against the root of `mu_min(F) + 1 = 0` found by shooting (monodromy matrices of
+/// DOP853 runs, independent of Hill's method), to 1e-9. The count of unstable multipliers
+/// changes where `|mu| = 1 + 1e-6`, some 4e-8 earlier in F: the located event must not stop
+/// there.
+#[test]
+fn period_doubling_is_located_on_the_unit_circle() {
+    let problem = two_well(20);
+    let mut guess = vec![0.0; problem.basis().len()];
+    guess[0] = 1.0;
+    let opts = ContinuationOptions {
+        step: Some(0.01),
+        ..ContinuationOptions::new(problem.parameter_index("F").unwrap(), 0.05, 0.4)
+    };
+    let branch = continuation(&problem, &opts, Some(&guess), &mut |_, _| true).unwrap();
+    let pd: Vec<_> = branch
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::PeriodDoubling)
+        .collect();
+    assert_eq!(pd.len(), 1, "{:?}", branch.events);
+    let (f_hb, orbit) = (pd[0].parameter, pd[0].orbit.clone());
+    assert!((pd[0].multiplier.unwrap() + 1.0).norm() < 1e-10);
+
+    let period = TWO_PI / 1.2;
+    let options = ShootingOptions {
+        tolerance: 1e-12,
+        ..ShootingOptions::default()
+    };
+    let x_start: Vec<f64> = (0..2).map(|i| orbit.eval(i, 0.0, 0)).collect();
+    let g = |f: f64| {
+        let p = vec![0.15, 1.0, f, 1.2, -1.0];
+        let r = shoot_forced(&Duffing, &p, &x_start, period, &options).unwrap();
+        let min = r
+            .monodromy
+            .multipliers
+            .iter()
+            .map(|m| m.re)
+            .fold(f64::INFINITY, f64::min);
+        min + 1.0
+    };
+    let (mut a, mut b) = (f_hb - 1e-4, f_hb + 1e-4);
+    let (mut ga, mut gb) = (g(a), g(b));
+    assert!(ga * gb < 0.0, "no crossing of -1 around {f_hb}: {ga} {gb}");
+    for _ in 0..20 {
+        let c = b - gb * (b - a) / (gb - ga);
+        (a, ga) = (b, gb);
+        b = c;
+        gb = g(b);
+        if gb.abs() < 1e-13 || (b - a).abs() < 1e-14 {
+            break;
+        }
+    }
+    assert!(
+        (f_hb - b).abs() < 1e-9,
+        "period doubling at F = {f_hb} by HB, {b} by shooting"
+    );
+}

@@ -1,11 +1,13 @@
 //! Events between two branch points: detection and location.
 //!
-//! A fold is where the tangent's `lambda` component changes sign; a stability change is where
-//! the number of multipliers outside the unit circle changes. Each is located by bisection on
-//! the arclength between the two points (every trial point corrected), to `1e-10` in
-//! arclength, and classified by the multiplier nearest the unit circle at the located point:
-//! real positive at a fold (reported as the fold) or elsewhere (branch point), real negative
-//! (period doubling), complex (Neimark-Sacker).
+//! A fold is where the tangent's `lambda` component changes sign, located by bisection on the
+//! arclength between the two points (every trial point corrected) to `1e-10` in arclength. A
+//! stability change is where the number of multipliers outside the unit circle changes: the
+//! count brackets it, and the continuous test function `|mu| - 1` of the crossing multiplier
+//! locates it on the circle by the secant method (see `Tracer::locate_crossing`). Each is
+//! classified by the multiplier nearest the unit circle at the located point: real positive
+//! at a fold (reported as the fold) or elsewhere (branch point), real negative (period
+//! doubling), complex (Neimark-Sacker).
 
 use num_complex::Complex64;
 
@@ -28,10 +30,25 @@ pub(super) fn bisect<T, Y>(
     point_at: &dyn Fn(&mut T, f64) -> Option<Y>,
     test: &dyn Fn(&mut T, &Y) -> Option<bool>,
 ) -> Option<Y> {
+    bisect_to(state, sigma_b, side_a, 1e-10, point_at, test).and_then(|(_, _, y)| y)
+}
+
+/// [`bisect`] to the relative width `width` of the bracket, returning the bracket `(lo, hi)`
+/// (`test` is `side_a` at `lo`, not at `hi`) with the last trial point, or the midpoint when
+/// no trial was made.
+#[allow(clippy::type_complexity)]
+fn bisect_to<T, Y>(
+    state: &mut T,
+    sigma_b: f64,
+    side_a: bool,
+    width: f64,
+    point_at: &dyn Fn(&mut T, f64) -> Option<Y>,
+    test: &dyn Fn(&mut T, &Y) -> Option<bool>,
+) -> Option<(f64, f64, Option<Y>)> {
     let (mut lo, mut hi) = (0.0, sigma_b);
     let mut best = None;
     for _ in 0..60 {
-        if (hi - lo).abs() <= 1e-10 * (1.0 + sigma_b.abs()) {
+        if (hi - lo).abs() <= width * (1.0 + sigma_b.abs()) {
             break;
         }
         let mid = 0.5 * (lo + hi);
@@ -44,7 +61,48 @@ pub(super) fn bisect<T, Y>(
         }
         best = Some(trial);
     }
-    best.or_else(|| point_at(state, 0.5 * (lo + hi)))
+    let best = best.or_else(|| point_at(state, 0.5 * (lo + hi)));
+    Some((lo, hi, best))
+}
+
+/// The zero of a smooth test function `g(sigma)` near the bracket `(a, b)` by the secant
+/// method, kept within `[0, sigma_b]`: regula falsi while `g` changes sign on the bracket
+/// (Illinois' halving of the stale end keeps it superlinear), secant steps otherwise (the
+/// count-based bracket of a stability change ends where `|mu| = 1 + 1e-6`, so the zero of
+/// `|mu| - 1` usually lies just outside it). `g` returns `None` where a trial point fails.
+/// Ends when `|g|` is at round-off or the step below `1e-14` of the arclength; returns the
+/// last `(sigma, g)`.
+pub(super) fn secant_root<T>(
+    state: &mut T,
+    (a, b): (f64, f64),
+    sigma_b: f64,
+    g: &dyn Fn(&mut T, f64) -> Option<f64>,
+) -> Option<(f64, f64)> {
+    let (mut s0, mut s1) = (a, b);
+    let (mut g0, mut g1) = (g(state, s0)?, g(state, s1)?);
+    let scale = 1.0 + sigma_b.abs();
+    for _ in 0..30 {
+        if g1 == 0.0 || g0 == g1 {
+            break;
+        }
+        let bracketed = g0 * g1 < 0.0;
+        let next = (s1 - g1 * (s1 - s0) / (g1 - g0)).clamp(0.0, sigma_b);
+        if (next - s1).abs() <= 1e-14 * scale {
+            break;
+        }
+        let gn = g(state, next)?;
+        if bracketed && gn * g1 > 0.0 {
+            // `next` replaces `s1`'s side: keep `s0`, halve its value (Illinois).
+            g0 *= 0.5;
+        } else {
+            (s0, g0) = (s1, g1);
+        }
+        (s1, g1) = (next, gn);
+        if g1.abs() <= 1e-13 {
+            break;
+        }
+    }
+    Some((s1, g1))
 }
 
 /// The multiplier nearest the unit circle (excluding the trivial one).
@@ -103,6 +161,74 @@ impl<'p, 'a> Tracer<'p, 'a> {
         )
     }
 
+    /// A change of the unstable count from `count_a` within `[0, sigma_b]` along `(y0, t0)`,
+    /// located where it happens: on the unit circle, not at the counting threshold.
+    ///
+    /// The unstable count (multipliers with `|mu| > 1 + 1e-6`) is a step function; bisection
+    /// on it brackets the change to `1e-4` of the step, where the critical multiplier `mu_c`
+    /// (nearest the circle) is the one crossing. Then the continuous test function
+    /// `g(sigma) = |mu(sigma)| - 1`, with `mu(sigma)` the multiplier nearest the previous
+    /// trial's (followed by continuity), is solved by the secant method ([`secant_root`]) to
+    /// round-off: `|mu| = 1` to about `1e-13`, so the event's parameter is exact to the
+    /// corrector's and the eigensolver's accuracy. Returns the located point and its critical
+    /// multiplier, or the bracket's point when the refinement fails.
+    fn locate_crossing(
+        &mut self,
+        y0: &[f64],
+        t0: &[f64],
+        sigma_b: f64,
+        count_a: usize,
+    ) -> Option<(Vec<f64>, Option<Complex64>)> {
+        let (lo, hi, coarse) = bisect_to(
+            self,
+            sigma_b,
+            true,
+            1e-4,
+            &|tr: &mut Self, sigma| tr.point_at(y0, t0, sigma),
+            &|tr: &mut Self, (yy, _): &(Vec<f64>, Vec<f64>)| {
+                tr.stability_at(yy)
+                    .ok()
+                    .flatten()
+                    .map(|s| s.unstable == count_a)
+            },
+        )?;
+        let (ye, _) = coarse?;
+        let reference = self
+            .stability_at(&ye)
+            .ok()
+            .flatten()
+            .as_ref()
+            .and_then(critical);
+        let Some(reference) = reference else {
+            return Some((ye, None));
+        };
+        // The multiplier followed from trial to trial, and the last trial's point.
+        let followed = std::cell::Cell::new(reference);
+        let last: std::cell::RefCell<Option<Vec<f64>>> = std::cell::RefCell::new(None);
+        let g = |tr: &mut Self, sigma: f64| -> Option<f64> {
+            let (yy, _) = tr.point_at(y0, t0, sigma)?;
+            let st = tr.stability_at(&yy).ok().flatten()?;
+            let prev = followed.get();
+            let mu = st
+                .multipliers
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| Some(*i) != st.trivial)
+                .map(|(_, m)| *m)
+                .min_by(|a, b| (a - prev).norm().total_cmp(&(b - prev).norm()))?;
+            followed.set(mu);
+            *last.borrow_mut() = Some(yy);
+            Some(mu.norm() - 1.0)
+        };
+        match secant_root(self, (lo, hi), sigma_b, &g) {
+            Some(_) => match last.into_inner() {
+                Some(yy) => Some((yy, Some(followed.get()))),
+                None => Some((ye, Some(reference))),
+            },
+            None => Some((ye, Some(reference))),
+        }
+    }
+
     /// The events between the branch point `prev` (index `k`, at `y` with tangent `t`) and
     /// the next one, `point` at `y_new`: a fold where the tangent's `lambda` component
     /// changes sign, a stability event where the unstable count changes, each located by
@@ -149,15 +275,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
             });
             if sa.unstable != sb.unstable && !fold_explains {
                 let count_a = sa.unstable;
-                let located = self.locate(y, t, sigma_b, true, &|tr, yy, _| {
-                    tr.stability_at(yy)
-                        .ok()
-                        .flatten()
-                        .map(|s| s.unstable == count_a)
-                });
-                if let Some((ye, _)) = located {
-                    let st = self.stability_at(&ye)?;
-                    let mu = st.as_ref().and_then(critical);
+                if let Some((ye, mu)) = self.locate_crossing(y, t, sigma_b, count_a) {
                     let kind = match mu {
                         Some(mu) if !is_real(mu) => EventKind::NeimarkSacker,
                         Some(mu) if mu.re < 0.0 => EventKind::PeriodDoubling,
@@ -201,6 +319,28 @@ mod tests {
             assert!((s - root).abs() <= 2e-10 * (1.0 + sigma_b), "{s} vs {root}");
             assert!(trials <= 60);
         }
+    }
+
+    #[test]
+    fn the_secant_finds_a_smooth_zero_inside_or_just_outside_the_bracket() {
+        // g = sigma^2 - 0.3: a bracket around the zero, and one beside it (as the counting
+        // threshold leaves it), both to round-off; every trial counted.
+        let root = 0.3f64.sqrt();
+        for bracket in [(0.5, 0.6), (0.56, 0.57), (0.548, 0.5478)] {
+            let mut trials = 0usize;
+            let (s, g) = secant_root(&mut trials, bracket, 1.0, &|n: &mut usize, s| {
+                *n += 1;
+                Some(s * s - 0.3)
+            })
+            .unwrap_or((f64::NAN, f64::NAN));
+            assert!((s - root).abs() < 1e-14, "{s} vs {root} from {bracket:?}");
+            assert!(g.abs() < 1e-13 && trials <= 12, "{g}, {trials} trials");
+        }
+        // A failed trial abandons the refinement.
+        assert_eq!(
+            secant_root(&mut (), (0.5, 0.6), 1.0, &|_, s| (s > 0.55).then_some(s)),
+            None
+        );
     }
 
     #[test]
