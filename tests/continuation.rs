@@ -180,22 +180,30 @@ fn two_well(h: usize) -> HbProblem<'static> {
         .unwrap()
 }
 
-#[test]
-fn two_well_duffing_period_doubles_as_simulation_shows() {
-    let problem = two_well(15);
+/// The period doublings on the two-well Duffing's branch in F from 0.05 to `to`, at H = `h`
+/// with steps `step`, from an orbit in the right well; exactly one is expected.
+fn two_well_period_doublings(h: usize, step: f64, to: f64) -> Vec<hb::Event> {
+    let problem = two_well(h);
     let mut guess = vec![0.0; problem.basis().len()];
     guess[0] = 1.0; // in the right well
     let opts = ContinuationOptions {
-        step: Some(0.005),
-        ..ContinuationOptions::new(problem.parameter_index("F").unwrap(), 0.05, 0.45)
+        step: Some(step),
+        ..ContinuationOptions::new(problem.parameter_index("F").unwrap(), 0.05, to)
     };
     let branch = continuation(&problem, &opts, Some(&guess), &mut |_, _| true).unwrap();
     let pd: Vec<_> = branch
         .events
         .iter()
         .filter(|e| e.kind == EventKind::PeriodDoubling)
+        .cloned()
         .collect();
     assert_eq!(pd.len(), 1, "{:?}", branch.events);
+    pd
+}
+
+#[test]
+fn two_well_duffing_period_doubles_as_simulation_shows() {
+    let pd = two_well_period_doublings(15, 0.005, 0.45);
     let f_pd = pd[0].parameter;
     let mu = pd[0].multiplier.unwrap();
     assert!((mu + 1.0).norm() < 1e-4, "critical multiplier {mu}");
@@ -320,20 +328,7 @@ fn a_resumed_branch_is_the_uninterrupted_branch() {
 /// there.
 #[test]
 fn period_doubling_is_located_on_the_unit_circle() {
-    let problem = two_well(20);
-    let mut guess = vec![0.0; problem.basis().len()];
-    guess[0] = 1.0;
-    let opts = ContinuationOptions {
-        step: Some(0.01),
-        ..ContinuationOptions::new(problem.parameter_index("F").unwrap(), 0.05, 0.4)
-    };
-    let branch = continuation(&problem, &opts, Some(&guess), &mut |_, _| true).unwrap();
-    let pd: Vec<_> = branch
-        .events
-        .iter()
-        .filter(|e| e.kind == EventKind::PeriodDoubling)
-        .collect();
-    assert_eq!(pd.len(), 1, "{:?}", branch.events);
+    let pd = two_well_period_doublings(20, 0.01, 0.4);
     let (f_hb, orbit) = (pd[0].parameter, pd[0].orbit.clone());
     assert!((pd[0].multiplier.unwrap() + 1.0).norm() < 1e-10);
 
