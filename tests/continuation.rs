@@ -2,6 +2,7 @@
 //! frequency-response curve through its folds, Hill multipliers against monodromy matrices,
 //! and a period doubling of the two-well Duffing oscillator checked by simulation.
 
+use hb::systems::equations::EquationSystem;
 use hb::systems::{Duffing, VanDerPol};
 use hb::time::shooting::{monodromy, shoot_forced, ShootingOptions};
 use hb::{
@@ -349,9 +350,18 @@ fn period_doubling_is_located_on_the_unit_circle() {
             .fold(f64::INFINITY, f64::min);
         min + 1.0
     };
-    let (mut a, mut b) = (f_hb - 1e-4, f_hb + 1e-4);
+    let b = secant(&g, f_hb - 1e-4, f_hb + 1e-4);
+    assert!(
+        (f_hb - b).abs() < 1e-9,
+        "period doubling at F = {f_hb} by HB, {b} by shooting"
+    );
+}
+
+/// The root of `g` by the secant method from `a` and `b`, which must bracket a sign change.
+fn secant(g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    let (mut a, mut b) = (a, b);
     let (mut ga, mut gb) = (g(a), g(b));
-    assert!(ga * gb < 0.0, "no crossing of -1 around {f_hb}: {ga} {gb}");
+    assert!(ga * gb < 0.0, "no sign change on [{a}, {b}]: {ga} {gb}");
     for _ in 0..20 {
         let c = b - gb * (b - a) / (gb - ga);
         (a, ga) = (b, gb);
@@ -361,8 +371,57 @@ fn period_doubling_is_located_on_the_unit_circle() {
             break;
         }
     }
+    b
+}
+
+/// A forced Van der Pol oscillator x'' - mu (1 - x^2) x' + x = F cos(Omega t) at mu = 0.2,
+/// Omega = 1.15 loses its entrained orbit to a torus as F falls: a Neimark-Sacker event, located
+/// where the complex pair has modulus exactly 1. Reference: the root in F of `max |mu| - 1`
+/// of the monodromy matrix from shooting, to 1e-9.
+#[test]
+fn neimark_sacker_is_located_on_the_unit_circle() {
+    let vdp = EquationSystem::builder("forced-vdp")
+        .state("x", "v")
+        .state("v", "mu*(1 - x^2)*v - x + F*cos(Omega*t)")
+        .parameter("mu", 0.2)
+        .parameter("F", 1.0)
+        .parameter("Omega", 1.15)
+        .forced_by("Omega")
+        .build()
+        .unwrap();
+    let problem = HbProblem::new(&vdp, 15).unwrap();
+    let opts = ContinuationOptions {
+        step: Some(0.02),
+        ..ContinuationOptions::new(1, 1.0, 0.2)
+    };
+    let branch = continuation(&problem, &opts, None, &mut |_, _| true).unwrap();
+    let ns: Vec<_> = branch
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::NeimarkSacker)
+        .collect();
+    assert_eq!(ns.len(), 1, "{:?}", branch.events);
+    let (f_hb, orbit) = (ns[0].parameter, ns[0].orbit.clone());
+    assert!((ns[0].multiplier.unwrap().norm() - 1.0).abs() < 1e-10);
+
+    let period = TWO_PI / 1.15;
+    let options = ShootingOptions {
+        tolerance: 1e-12,
+        ..ShootingOptions::default()
+    };
+    let x_start: Vec<f64> = (0..2).map(|i| orbit.eval(i, 0.0, 0)).collect();
+    let g = |f: f64| {
+        let r = shoot_forced(&vdp, &[0.2, f, 1.15], &x_start, period, &options).unwrap();
+        r.monodromy
+            .multipliers
+            .iter()
+            .map(|m| m.norm())
+            .fold(0.0, f64::max)
+            - 1.0
+    };
+    let f_ref = secant(&g, f_hb - 1e-4, f_hb + 1e-4);
     assert!(
-        (f_hb - b).abs() < 1e-9,
-        "period doubling at F = {f_hb} by HB, {b} by shooting"
+        (f_hb - f_ref).abs() < 1e-9,
+        "Neimark-Sacker at F = {f_hb} by HB, {f_ref} by shooting"
     );
 }
