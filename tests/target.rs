@@ -227,3 +227,53 @@ fn a_frequency_pushed_off_the_positive_axis_is_a_numerical_failure_in_newton() {
         "{e}"
     );
 }
+
+/// Phase resonance written directly as goals: the Duffing oscillator (defaults) forced at the
+/// frequency and amplitude where its response is in quadrature with the forcing
+/// (`cos(x, 1) = 0`) with a peak of 1.5 (`max(x) = 1.5`). The answer is checked against the
+/// exact periodic orbit of the same parameters, found by shooting from the HB orbit's start
+/// and sampled by DOP853 (independent of HB): its first cosine coefficient and its maximum.
+#[test]
+fn phase_resonance_is_a_target_written_directly() {
+    use hb::systems::Duffing;
+    use hb::time::shooting::{shoot_forced, ShootingOptions};
+    let problem = HbProblem::new(&Duffing, 9).unwrap();
+    let (free, goals) = by_name(
+        &problem,
+        &["F", "Omega"],
+        &[("max(x)", 1.5), ("cos(x, 1)", 0.0)],
+    );
+    let found = problem.solve_target(&free, &goals, None).unwrap();
+    assert!(found.converged());
+    let p = found.solution.parameters.clone();
+    let (f, omega) = (p[free[0]], p[free[1]]);
+    // The backbone of x'' + 0.1 x' + x + 0.1 x^3: quadrature at 1.5 is near
+    // omega^2 = 1 + 0.75 gamma A^2 = 1.17 and F = 2 zeta omega A.
+    assert!((omega - 1.17f64.sqrt()).abs() < 0.02, "Omega = {omega}");
+    assert!((f - 0.1 * omega * 1.5).abs() < 0.02, "F = {f}");
+
+    let period = 2.0 * std::f64::consts::PI / omega;
+    let x0: Vec<f64> = (0..2)
+        .map(|i| found.solution.orbit.eval(i, 0.0, 0))
+        .collect();
+    let shot = shoot_forced(&Duffing, &p, &x0, period, &ShootingOptions::default()).unwrap();
+    let traj = simulate(
+        &Duffing,
+        &p,
+        &shot.x0,
+        &[],
+        0.0,
+        period,
+        period / SAMPLES as f64,
+        &SimulationOptions::default(),
+    )
+    .unwrap();
+    let measured = last_period(&traj, 0, SAMPLES, 9).unwrap();
+    let (_, cos_1, _) = measured.harmonics[0];
+    assert!(cos_1.abs() < 1e-9, "cos(x, 1) = {cos_1} by shooting");
+    assert!(
+        (measured.max - 1.5).abs() < 1e-9,
+        "max(x) = {} by shooting",
+        measured.max
+    );
+}

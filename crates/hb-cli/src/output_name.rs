@@ -1,5 +1,6 @@
 //! Output names as specs and flags spell them: `mean(x)`, `amplitude(x)`, `harmonic(x, k)`,
-//! `rms(x)`, `max(x)`, `min(x)` for any state `x`, or one of the system's own outputs (the
+//! `cos(x, k)`, `sin(x, k)`, `phase(x, k)` (`k >= 1`), `rms(x)`, `max(x)`, `min(x)` for any
+//! state `x`, or one of the system's own outputs (the
 //! sleigh's `v_net`), read into hb-core's typed [`Output`].
 
 use hb_core::model::output::names;
@@ -29,7 +30,8 @@ pub fn parse(name: &str, system: &dyn Dynamics) -> Result<Output, UnknownOutput>
     let bad = || {
         let mut expected: Vec<String> = names(system).to_vec();
         expected.push(
-            "mean(STATE), amplitude(STATE), harmonic(STATE, k), rms(STATE), max(STATE), min(STATE)"
+            "mean(STATE), amplitude(STATE), harmonic(STATE, k), cos(STATE, k), sin(STATE, k), \
+             phase(STATE, k), rms(STATE), max(STATE), min(STATE)"
                 .into(),
         );
         UnknownOutput {
@@ -58,6 +60,15 @@ pub fn parse(name: &str, system: &dyn Dynamics) -> Result<Output, UnknownOutput>
             let k: usize = k.parse().map_err(|_| bad())?;
             Ok(Output::Harmonic(state(s)?, k))
         }
+        ("cos" | "sin" | "phase", [s, k]) => {
+            let k: usize = k.parse().ok().filter(|&k| k >= 1).ok_or_else(bad)?;
+            let i = state(s)?;
+            Ok(match func {
+                "cos" => Output::Cos(i, k),
+                "sin" => Output::Sin(i, k),
+                _ => Output::Phase(i, k),
+            })
+        }
         _ => Err(bad()),
     }
 }
@@ -81,6 +92,9 @@ mod tests {
         assert_eq!(parse("rms(v)", &Duffing), Ok(Output::Rms(1)));
         assert_eq!(parse("max(x)", &Duffing), Ok(Output::Max(0)));
         assert_eq!(parse("min(x)", &Duffing), Ok(Output::Min(0)));
+        assert_eq!(parse("cos(x, 1)", &Duffing), Ok(Output::Cos(0, 1)));
+        assert_eq!(parse("sin(v,3)", &Duffing), Ok(Output::Sin(1, 3)));
+        assert_eq!(parse("phase(x, 2)", &Duffing), Ok(Output::Phase(0, 2)));
     }
 
     #[test]
@@ -99,6 +113,9 @@ mod tests {
             "harmonic(x)",
             "harmonic(x, -1)",
             "median(x)",
+            "cos(x)",
+            "sin(x, 0)",
+            "phase(x, 1.5)",
         ] {
             assert!(parse(bad, &Duffing).is_err(), "{bad}");
         }
@@ -106,7 +123,8 @@ mod tests {
         assert_eq!(
             e.to_string(),
             "unknown output `speed`: expected one of v_net, mean(STATE), amplitude(STATE), \
-             harmonic(STATE, k), rms(STATE), max(STATE), min(STATE) with STATE in u, w"
+             harmonic(STATE, k), cos(STATE, k), sin(STATE, k), phase(STATE, k), rms(STATE), \
+             max(STATE), min(STATE) with STATE in u, w"
         );
     }
 }

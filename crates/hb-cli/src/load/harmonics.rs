@@ -1,6 +1,7 @@
 //! `[harmonics]` and `--harmonics`: the harmonic count, the sample count and the per-state
-//! selections, read here and checked once, by hb-core's [`SpectralBasis::build`], whose typed
-//! [`BasisError`] this file turns into a message at the value to change.
+//! selections, read here and checked by hb-core ([`SpectralBasis::check`], before the memory
+//! estimate, and [`SpectralBasis::build`]), whose typed [`BasisError`] this file turns into a
+//! message at the value to change.
 
 use std::ops::Range;
 
@@ -90,6 +91,18 @@ impl Checker<'_> {
         degree: Option<u32>,
     ) -> Result<SpectralBasis, CliError> {
         SpectralBasis::build(d.harmonics, kept, degree, d.samples)
+            .map_err(|e| self.basis_error(d, e))
+    }
+
+    /// [`Checker::basis`]'s checks without building the basis, before the memory estimate.
+    pub(super) fn check_discretisation(
+        &self,
+        d: &Discretisation,
+        kept: &[HarmonicSelection],
+        degree: Option<u32>,
+    ) -> Result<(), CliError> {
+        SpectralBasis::check(d.harmonics, kept, degree, d.samples)
+            .map(|_| ())
             .map_err(|e| self.basis_error(d, e))
     }
 

@@ -229,6 +229,7 @@ pub fn load_str(
         source: &source,
         overrides,
         warnings: Vec::new(),
+        kept: None,
     }
     .check(&spec, purpose)?;
     loaded.source = source;
@@ -239,6 +240,9 @@ struct Checker<'s> {
     source: &'s SourceFile,
     overrides: &'s Overrides,
     warnings: Vec<String>,
+    /// `H` and every state's harmonic selection, once read (outputs are checked against
+    /// them).
+    kept: Option<(usize, Vec<HarmonicSelection>)>,
 }
 
 /// `a, b, c` for messages.
@@ -270,6 +274,26 @@ impl Checker<'_> {
         let parameters = self.parameters(spec, sys, &system_span)?;
         let frequency_guess = self.frequency(spec, sys, &system_span, &parameters)?;
         let discretisation = self.harmonics(spec.harmonics.as_ref(), state_names, &system_span)?;
+        // Every state's selection: the system's, or the spec's where it sets one.
+        let mut kept: Vec<HarmonicSelection> = (0..sys.info().dim())
+            .map(|i| sys.info().hints().harmonics(i))
+            .collect();
+        for (i, sel, _) in &discretisation.selections {
+            if let Some(s) = kept.get_mut(*i) {
+                *s = sel.clone();
+            }
+        }
+        // hb-core checks the harmonic count, the sample count and the selections; a refusal
+        // points at the value.
+        self.check_discretisation(&discretisation, &kept, sys.info().hints().polynomial_degree)?;
+        self.kept = Some((discretisation.harmonics, kept.clone()));
+        let (harmonics, samples) = (discretisation.harmonics, discretisation.samples);
+        let selections: Vec<(usize, HarmonicSelection)> = discretisation
+            .selections
+            .iter()
+            .map(|(i, sel, _)| (*i, sel.clone()))
+            .collect();
+
         let (newton, guesses) =
             self.solve(spec.solve.as_ref().map(Spanned::get_ref), state_names)?;
 
@@ -312,25 +336,6 @@ impl Checker<'_> {
             &system_span,
         )?;
 
-        // Every state's selection: the system's, or the spec's where it sets one.
-        let mut kept: Vec<HarmonicSelection> = (0..sys.info().dim())
-            .map(|i| sys.info().hints().harmonics(i))
-            .collect();
-        for (i, sel, _) in &discretisation.selections {
-            if let Some(s) = kept.get_mut(*i) {
-                *s = sel.clone();
-            }
-        }
-        // The basis, built once: what the guess is laid out on; hb-core checks the harmonic
-        // count, the sample count and the selections, and the refusal points at the value.
-        let basis = self.basis(&discretisation, &kept, sys.info().hints().polynomial_degree)?;
-        let (harmonics, samples) = (discretisation.harmonics, discretisation.samples);
-        let selections: Vec<(usize, HarmonicSelection)> = discretisation
-            .selections
-            .into_iter()
-            .map(|(i, sel, _)| (i, sel))
-            .collect();
-
         // Refuse what cannot fit before anything of the problem's size is allocated.
         if purpose != Purpose::Simulate && !self.overrides.force {
             self.check_memory(
@@ -346,6 +351,8 @@ impl Checker<'_> {
             )?;
         }
 
+        // The basis, built once: what the guess is laid out on.
+        let basis = self.basis(&discretisation, &kept, sys.info().hints().polynomial_degree)?;
         let guess = self.guess_vector(&basis, &guesses, state_names);
 
         Ok(Loaded {

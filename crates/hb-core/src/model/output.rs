@@ -3,8 +3,10 @@
 //!
 //! Generic functionals exist for every state: [`Output::Mean`], [`Output::Amplitude`] (of the
 //! first kept harmonic `k >= 1`), [`Output::Harmonic`] (amplitude of harmonic `k`),
-//! [`Output::Rms`], [`Output::Max`], [`Output::Min`] (hb-cli reads them from names such as
-//! `amplitude(x)`). A system adds its own by implementing [`Outputs`] and returning it from
+//! [`Output::Cos`], [`Output::Sin`] (its coefficients), [`Output::Phase`]
+//! (`atan2(sin_k, cos_k)`), [`Output::Rms`], [`Output::Max`], [`Output::Min`] (hb-cli reads
+//! them from names such as `amplitude(x)`). The functionals of one harmonic read 0 when the
+//! basis does not keep it; [`Output::reads_harmonic`] lets a front end refuse them. A system adds its own by implementing [`Outputs`] and returning it from
 //! [`Dynamics::outputs`] (e.g. the sleigh's `v_net`). Gradients are exact for the generic ones (for `max`/`min` by the envelope
 //! theorem: the derivative of an extremum is the basis evaluated at the extremal time) and by
 //! central differences for system outputs.
@@ -12,6 +14,8 @@
 use crate::model::dynamics::Dynamics;
 use crate::spectral::basis::Coefficient;
 use crate::spectral::orbit::Orbit;
+#[cfg(doc)]
+use crate::spectral::selection::HarmonicSelection;
 
 /// A system's own named scalar functionals of a periodic solution (a capability found through
 /// [`Dynamics::outputs`]).
@@ -46,6 +50,13 @@ pub enum Output {
     Amplitude(usize),
     /// The amplitude `sqrt(cos_k^2 + sin_k^2)` of harmonic `k` of a state.
     Harmonic(usize, usize),
+    /// The coefficient `cos_k` of harmonic `k >= 1` of a state.
+    Cos(usize, usize),
+    /// The coefficient `sin_k` of harmonic `k >= 1` of a state.
+    Sin(usize, usize),
+    /// The phase `atan2(sin_k, cos_k)` of harmonic `k >= 1` of a state, in radians in
+    /// `(-pi, pi]`: the state's harmonic is `A cos(k omega t - phase)`.
+    Phase(usize, usize),
     /// The root mean square of a state over one period.
     Rms(usize),
     /// The maximum of a state over one period.
@@ -67,9 +78,34 @@ impl Output {
             .map(Output::System)
     }
 
+    /// The `(state, k)` of the one harmonic this output reads (`k = 0`: the mean), for the
+    /// functionals of one harmonic; `None` for the others. A front end refuses such an output
+    /// when the basis does not keep that harmonic ([`HarmonicSelection::keeps`]), since it
+    /// would read 0 whatever the orbit.
+    ///
+    /// ```
+    /// use hb_core::{HarmonicSelection, Output};
+    ///
+    /// assert_eq!(Output::Phase(0, 2).reads_harmonic(), Some((0, 2)));
+    /// assert_eq!(Output::Max(0).reads_harmonic(), None);
+    /// assert!(!HarmonicSelection::Odd.keeps(2, 5));
+    /// ```
+    pub fn reads_harmonic(&self) -> Option<(usize, usize)> {
+        match *self {
+            Output::Harmonic(i, k)
+            | Output::Cos(i, k)
+            | Output::Sin(i, k)
+            | Output::Phase(i, k) => Some((i, k)),
+            _ => None,
+        }
+    }
+
     /// The value on `orbit` at parameters `p`.
     pub fn eval(&self, system: &dyn Dynamics, orbit: &Orbit, p: &[f64]) -> f64 {
         match *self {
+            Output::Cos(i, k) => orbit.harmonic(i, k).map_or(0.0, |(c, _)| c),
+            Output::Sin(i, k) => orbit.harmonic(i, k).map_or(0.0, |(_, s)| s),
+            Output::Phase(i, k) => orbit.harmonic(i, k).map_or(0.0, |(c, s)| s.atan2(c)),
             Output::Mean(i) => orbit.mean(i),
             Output::Amplitude(i) => orbit
                 .harmonics(i)
@@ -134,6 +170,27 @@ impl Output {
                         }
                     }
                     None => {}
+                }
+            }
+            Output::Cos(i, k) => {
+                if let Some(a) = unit(i, Coefficient::Cos(k)) {
+                    grad[a] = 1.0;
+                }
+            }
+            Output::Sin(i, k) => {
+                if let Some(a) = unit(i, Coefficient::Sin(k)) {
+                    grad[a] = 1.0;
+                }
+            }
+            Output::Phase(i, k) => {
+                if let (Some(a), Some(b)) =
+                    (unit(i, Coefficient::Cos(k)), unit(i, Coefficient::Sin(k)))
+                {
+                    let r2 = x[a] * x[a] + x[b] * x[b];
+                    if r2 > 0.0 {
+                        grad[a] = -x[b] / r2;
+                        grad[b] = x[a] / r2;
+                    }
                 }
             }
             Output::Rms(i) => {
@@ -213,4 +270,77 @@ fn extremal_tau(orbit: &Orbit, i: usize, value: f64) -> f64 {
         tau = next;
     }
     tau
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::test_models::LinearOscillator;
+    use crate::spectral::basis::SpectralBasis;
+    use crate::spectral::selection::HarmonicSelection;
+
+    /// Every generic functional's gradient against central differences of its value, on a
+    /// two-state orbit with three harmonics (values away from kinks: no coefficient is zero).
+    #[test]
+    fn gradients_match_central_differences() {
+        let basis = SpectralBasis::new(
+            3,
+            &[HarmonicSelection::All, HarmonicSelection::All],
+            None,
+            None,
+        )
+        .unwrap();
+        let x: Vec<f64> = (0..basis.len())
+            .map(|j| 0.3 + 0.7 * ((j as f64) * 1.3).sin())
+            .collect();
+        let orbit = Orbit::new(basis.clone(), x.clone(), 1.4);
+        let system = LinearOscillator;
+        let outputs = [
+            Output::Mean(1),
+            Output::Amplitude(0),
+            Output::Harmonic(1, 2),
+            Output::Cos(0, 3),
+            Output::Sin(1, 1),
+            Output::Phase(0, 2),
+            Output::Rms(1),
+            Output::Max(0),
+            Output::Min(1),
+        ];
+        let mut grad = vec![0.0; x.len()];
+        for out in &outputs {
+            out.gradient(&system, &orbit, &[], &mut grad);
+            for j in 0..x.len() {
+                let h = 1e-6;
+                let mut xp = x.clone();
+                xp[j] += h;
+                let mut xm = x.clone();
+                xm[j] -= h;
+                let fp = out.eval(&system, &Orbit::new(basis.clone(), xp, 1.4), &[]);
+                let fm = out.eval(&system, &Orbit::new(basis.clone(), xm, 1.4), &[]);
+                let fd = (fp - fm) / (2.0 * h);
+                assert!(
+                    (grad[j] - fd).abs() < 1e-7,
+                    "{out:?}, coefficient {j}: {} vs {fd}",
+                    grad[j]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_coefficients_and_phase_of_a_known_orbit() {
+        // x = 2 cos(tau - 0.5): cos_1 = 2 cos 0.5, sin_1 = 2 sin 0.5, phase 0.5.
+        let basis = SpectralBasis::new(1, &[HarmonicSelection::All], None, None).unwrap();
+        let orbit = Orbit::new(
+            basis,
+            vec![0.0, 2.0 * 0.5f64.cos(), 2.0 * 0.5f64.sin()],
+            1.0,
+        );
+        let system = LinearOscillator;
+        let v = |o: Output| o.eval(&system, &orbit, &[]);
+        assert!((v(Output::Cos(0, 1)) - 2.0 * 0.5f64.cos()).abs() < 1e-15);
+        assert!((v(Output::Sin(0, 1)) - 2.0 * 0.5f64.sin()).abs() < 1e-15);
+        assert!((v(Output::Phase(0, 1)) - 0.5).abs() < 1e-15);
+        assert!((v(Output::Max(0)) - 2.0).abs() < 1e-14);
+    }
 }

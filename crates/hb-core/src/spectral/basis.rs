@@ -170,26 +170,15 @@ impl SpectralBasis {
             .map_err(|e| HbError::InvalidInput(e.to_string()))
     }
 
-    /// [`SpectralBasis::new`] with the reason for a refusal as a [`BasisError`], which names
-    /// the value at fault (the harmonic count, the sample count, or the selection of one
-    /// state), so that a front end that read the values from a file can point at the one to
-    /// change.
-    ///
-    /// ```
-    /// use hb_core::spectral::basis::{BasisError, SpectralBasis};
-    /// use hb_core::HarmonicSelection;
-    ///
-    /// // Only harmonics above H = 3 are listed for the second state: it would keep nothing.
-    /// let sel = [HarmonicSelection::All, HarmonicSelection::List(vec![5, 7])];
-    /// let err = SpectralBasis::build(3, &sel, Some(3), None).unwrap_err();
-    /// assert_eq!(err, BasisError::EmptyState { state: 1, h: 3 });
-    /// ```
-    pub fn build(
+    /// The checks of [`SpectralBasis::build`] without building anything (no allocation):
+    /// the sample count the basis would have, or why it cannot be built. A front end can
+    /// check a discretisation before estimating its memory.
+    pub fn check(
         h: usize,
         selections: &[HarmonicSelection],
         degree: Option<u32>,
         samples: Option<usize>,
-    ) -> Result<Self, BasisError> {
+    ) -> Result<usize, BasisError> {
         if h == 0 || h > MAX_HARMONICS {
             return Err(BasisError::Harmonics { h });
         }
@@ -220,11 +209,36 @@ impl SpectralBasis {
                 if let Some(&k) = ks.iter().find(|&&k| k > MAX_HARMONICS) {
                     return Err(BasisError::IndexAboveLimit { state, k });
                 }
-            }
-            if sel.resolve(h).is_empty() {
-                return Err(BasisError::EmptyState { state, h });
+                // "all", "even" and "odd" keep something at every H >= 1.
+                if !ks.iter().any(|&k| k <= h) {
+                    return Err(BasisError::EmptyState { state, h });
+                }
             }
         }
+        Ok(samples)
+    }
+
+    /// [`SpectralBasis::new`] with the reason for a refusal as a [`BasisError`], which names
+    /// the value at fault (the harmonic count, the sample count, or the selection of one
+    /// state), so that a front end that read the values from a file can point at the one to
+    /// change.
+    ///
+    /// ```
+    /// use hb_core::spectral::basis::{BasisError, SpectralBasis};
+    /// use hb_core::HarmonicSelection;
+    ///
+    /// // Only harmonics above H = 3 are listed for the second state: it would keep nothing.
+    /// let sel = [HarmonicSelection::All, HarmonicSelection::List(vec![5, 7])];
+    /// let err = SpectralBasis::build(3, &sel, Some(3), None).unwrap_err();
+    /// assert_eq!(err, BasisError::EmptyState { state: 1, h: 3 });
+    /// ```
+    pub fn build(
+        h: usize,
+        selections: &[HarmonicSelection],
+        degree: Option<u32>,
+        samples: Option<usize>,
+    ) -> Result<Self, BasisError> {
+        let samples = Self::check(h, selections, degree, samples)?;
         let mut states = Vec::with_capacity(selections.len());
         let mut offset = 0;
         for sel in selections {

@@ -32,6 +32,18 @@ impl HarmonicSelection {
         ks
     }
 
+    /// Whether harmonic `k` (`0`: the mean) is kept at harmonic count `h`, without listing
+    /// the kept ones (`O(1)`, or the list's length).
+    pub fn keeps(&self, k: usize, h: usize) -> bool {
+        k <= h
+            && match self {
+                HarmonicSelection::All => true,
+                HarmonicSelection::Even => k % 2 == 0,
+                HarmonicSelection::Odd => k % 2 == 1,
+                HarmonicSelection::List(list) => list.contains(&k),
+            }
+    }
+
     /// Parses `"all"`, `"even"` or `"odd"`.
     pub fn from_name(name: &str) -> Option<Self> {
         match name {
@@ -56,5 +68,23 @@ mod tests {
             HarmonicSelection::List(vec![4, 1, 1, 9]).resolve(5),
             vec![1, 4]
         );
+    }
+
+    #[test]
+    fn keeps_agrees_with_resolve() {
+        let kinds = [
+            HarmonicSelection::All,
+            HarmonicSelection::Even,
+            HarmonicSelection::Odd,
+            HarmonicSelection::List(vec![4, 1, 9]),
+        ];
+        for sel in &kinds {
+            for h in 0..7 {
+                let kept = sel.resolve(h);
+                for k in 0..10 {
+                    assert_eq!(sel.keeps(k, h), kept.contains(&k), "{sel:?} {k} {h}");
+                }
+            }
+        }
     }
 }
