@@ -94,3 +94,56 @@ fn mu_10_solves_from_the_spec_alone() {
         sol.orbit.period()
     );
 }
+
+/// The Brusselator x' = a - (b + 1) x + x^2 y, y' = b x - x^2 y has its Hopf bifurcation at
+/// b = 1 + a^2 (exact): below it the equilibrium (a, b / a) attracts everything and there is no
+/// cycle; above it a stable cycle is born.
+fn brusselator() -> hb::systems::equations::EquationSystem {
+    hb::systems::equations::EquationSystem::builder("brusselator")
+        .state("x", "a - (b + 1)*x + x^2*y")
+        .state("y", "b*x - x^2*y")
+        .parameter("a", 1.0)
+        .parameter("b", 1.5)
+        .autonomous()
+        .build()
+        .unwrap()
+}
+
+#[test]
+fn an_equilibrium_is_not_reported_as_a_limit_cycle() {
+    let system = brusselator();
+    // Below the Hopf point (b = 1.5 < 2), from a guess near the equilibrium with a small
+    // oscillation: Newton collapses the harmonics, which is a failure, not a cycle.
+    let problem = HbProblem::new(&system, 5)
+        .unwrap()
+        .with_frequency_guess(1.0)
+        .unwrap();
+    let mut guess = vec![0.0; problem.basis().len()];
+    let (x, y) = (
+        problem.basis().state(0).offset,
+        problem.basis().state(1).offset,
+    );
+    guess[x] = 1.0;
+    guess[x + 1] = 0.3;
+    guess[y] = 1.5;
+    guess[y + 2] = 0.3;
+    let err = problem.solve(Some(&guess)).unwrap_err();
+    assert!(!err.is_input(), "{err}");
+    assert!(err.to_string().contains("equilibrium"), "{err}");
+    // Without a guess, the warm start's integration comes to rest: said so, as a failure.
+    let err = problem.solve(None).unwrap_err();
+    assert!(!err.is_input(), "{err}");
+    assert!(
+        err.to_string().contains("settled on an equilibrium"),
+        "{err}"
+    );
+    // Above it (b = 2.5), the same start finds the cycle.
+    let sol = problem
+        .with_parameter("b", 2.5)
+        .unwrap()
+        .solve(None)
+        .unwrap();
+    assert!(sol.converged());
+    let (lo, hi) = sol.orbit.extremes(0);
+    assert!(hi - lo > 0.5, "x spans [{lo}, {hi}]");
+}

@@ -1,7 +1,7 @@
 //! `HbProblem::solve`: Newton on the forced equations `R(X) = 0`, or on the autonomous ones
 //! with `omega` unknown, and the packing of the result into an [`HbSolution`].
 
-use crate::error::HbError;
+use crate::error::{HbError, Stage};
 use crate::model::output;
 use crate::problem::autonomous::AutonomousBalance;
 use crate::problem::forced::ForcedBalance;
@@ -73,8 +73,21 @@ impl HbProblem<'_> {
             let report = newton.solve(&mut sys, &mut y)?;
             let omega = layout.omega(&y).unwrap_or(omega0);
             y.truncate(layout.coefficient_count());
-            Ok(self.solution(y, omega, report))
+            let sol = self.solution(y, omega, report);
+            match sol.converged().then(|| equilibrium(&sol.orbit)).flatten() {
+                Some((amplitude, mean)) => Err(HbError::numerical(
+                    Stage::new(AUTONOMOUS),
+                    format!(
+                        "Newton converged onto an equilibrium, not a limit cycle: every harmonic \
+                         is at round-off (largest amplitude {amplitude:.1e} against states of \
+                         size {mean:.3}), so there is no cycle near this start"
+                    ),
+                )),
+                None => Ok(sol),
+            }
         };
+        // A failure from the given guess, reported if the warm start fails too.
+        let mut from_guess: Option<HbError> = None;
         if let (Some(g), Some(w)) = (guess, self.frequency_guess()) {
             if g.len() != m {
                 return Err(HbError::InvalidInput(format!(
@@ -82,24 +95,29 @@ impl HbProblem<'_> {
                     g.len()
                 )));
             }
-            if let Ok(sol) = attempt(g, w) {
-                if sol.converged() {
-                    return Ok(sol);
-                }
+            match attempt(g, w) {
+                Ok(sol) if sol.converged() => return Ok(sol),
+                Ok(_) => {}
+                Err(e) if !e.is_input() => from_guess = Some(e),
+                Err(e) => return Err(e),
             }
         }
         let x0 = vec![0.1; self.system().info().dim()];
         let hint = self
             .frequency_guess()
             .map(|w| 2.0 * std::f64::consts::PI / w);
-        let (g, w) = crate::time::warmstart::guess_from_simulation(
+        let warm = crate::time::warmstart::guess_from_simulation(
             self.system(),
             self.parameters(),
             &x0,
             self.basis(),
             hint,
-        )?;
-        attempt(&g, w)
+        );
+        match (warm, from_guess) {
+            (Ok((g, w)), _) => attempt(&g, w),
+            (Err(_), Some(e)) => Err(e),
+            (Err(e), None) => Err(e),
+        }
     }
 
     /// Packs coefficients, frequency and a report into an [`HbSolution`], evaluating outputs.
@@ -123,6 +141,22 @@ impl HbProblem<'_> {
             report,
         }
     }
+}
+
+/// The stage of the autonomous solve.
+const AUTONOMOUS: &str = "the autonomous solve";
+
+/// `(largest harmonic amplitude, largest |mean|)` of `orbit` when every harmonic `k >= 1` is
+/// at round-off against the states' size (`1e-9` relative): the orbit is an equilibrium.
+fn equilibrium(orbit: &Orbit) -> Option<(f64, f64)> {
+    let (mut amplitude, mut mean): (f64, f64) = (0.0, 0.0);
+    for i in 0..orbit.dim() {
+        mean = mean.max(orbit.mean(i).abs());
+        for (_, c, s) in orbit.harmonics(i) {
+            amplitude = amplitude.max(c.hypot(s));
+        }
+    }
+    (amplitude <= 1e-9 * (1.0 + mean)).then_some((amplitude, mean))
 }
 
 /// A zero coefficient vector for `basis`.

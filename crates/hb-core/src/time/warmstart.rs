@@ -81,6 +81,7 @@ pub fn guess_from_simulation(
     };
     let mut span = period_hint.map_or(300.0, |t| 60.0 * t);
     let mut start = x0.to_vec();
+    let mut settled_at: Option<(f64, f64)> = None;
     for _attempt in 0..5 {
         let dt = period_hint.map_or(0.02, |t| t / 200.0).min(span / 2000.0);
         let traj = simulate(system, p, &start, &vec![0.0; n_aux], 0.0, span, dt, &opts)?;
@@ -114,13 +115,46 @@ pub fn guess_from_simulation(
             }
             return Ok((x, 2.0 * PI / t));
         }
+        settled_at = equilibrium_spread(&traj, n)
+            .map(|spread| (spread, traj.times.last().copied().unwrap_or(span)));
         if let Some(last) = traj.last() {
             start = last[..n].to_vec();
         }
         span *= 2.0;
     }
-    Err(HbError::integration(
-        Stage::new(WARM_START),
-        "the time integration did not settle on a periodic motion: give [frequency] guess",
-    ))
+    let advice = if period_hint.is_some() {
+        "give [solve] guess, a starting orbit near the cycle"
+    } else {
+        "give [frequency] guess (and [solve] guess, a starting orbit near the cycle)"
+    };
+    let message = match settled_at {
+        Some((spread, t)) => format!(
+            "the time integration settled on an equilibrium (every state varies by at most \
+             {spread:.1e} over the second half of {t:.0} time units): no limit cycle attracts this \
+             start, and there may be none at these parameters; if one exists, {advice}"
+        ),
+        None => format!("the time integration did not settle on a periodic motion: {advice}"),
+    };
+    Err(HbError::integration(Stage::new(WARM_START), message))
+}
+
+/// The largest variation of any state over the second half of `traj` when it is within
+/// `1e-6` of the states' size, else `None`. Only asked when no period was found: the motion
+/// has come to rest. (At rest, the warm start's dense output at tolerance `1e-9` still
+/// wanders by some `1e-7`, so the bound sits well above that.)
+fn equilibrium_spread(traj: &Trajectory, n: usize) -> Option<f64> {
+    let tail = &traj.values[traj.values.len() / 2..];
+    let mut spread: f64 = 0.0;
+    let mut size: f64 = 0.0;
+    for i in 0..n {
+        let (lo, hi) = tail
+            .iter()
+            .map(|v| v[i])
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            });
+        spread = spread.max(hi - lo);
+        size = size.max(lo.abs()).max(hi.abs());
+    }
+    (!tail.is_empty() && spread <= 1e-6 * (1.0 + size)).then_some(spread)
 }
