@@ -147,3 +147,37 @@ fn an_equilibrium_is_not_reported_as_a_limit_cycle() {
     let (lo, hi) = sol.orbit.extremes(0);
     assert!(hi - lo > 0.5, "x spans [{lo}, {hi}]");
 }
+
+/// Followed down in b, the Brusselator's cycle (a = 1) shrinks onto the equilibrium at the
+/// exact Hopf point b = 1 + a^2 = 2, where the equilibrium's eigenvalues are +- i a: a `hopf`
+/// event there, and the branch ends (past the vertex the same cycles would come back).
+#[test]
+fn a_branch_that_shrinks_onto_an_equilibrium_ends_at_the_hopf_point() {
+    use hb::{continuation, BranchEnd, ContinuationOptions, EventKind};
+    let system = brusselator();
+    let problem = HbProblem::new(&system, 10)
+        .unwrap()
+        .with_parameter("b", 3.0)
+        .unwrap();
+    let opts = ContinuationOptions {
+        step: Some(0.05),
+        ..ContinuationOptions::new(1, 3.0, 1.5)
+    };
+    let branch = continuation(&problem, &opts, None, &mut |_, _| true).unwrap();
+    let last = branch.events.last().expect("an event");
+    assert_eq!(last.kind, EventKind::Hopf, "{:?}", branch.events);
+    assert!(
+        (last.parameter - 2.0).abs() < 1e-9,
+        "b_H = {}",
+        last.parameter
+    );
+    assert!(
+        (last.orbit.omega() - 1.0).abs() < 1e-9,
+        "omega_H = {}",
+        last.orbit.omega()
+    );
+    assert!((last.orbit.mean(0) - 1.0).abs() < 1e-9 && (last.orbit.mean(1) - 2.0).abs() < 1e-9);
+    assert_eq!(branch.end, BranchEnd::Hopf(last.parameter));
+    // Every point before it is a cycle on the b > 2 side.
+    assert!(branch.points.iter().all(|p| p.parameter > 2.0));
+}

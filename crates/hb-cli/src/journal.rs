@@ -219,6 +219,7 @@ fn kind_of(name: &str) -> Option<EventKind> {
         EventKind::PeriodDoubling,
         EventKind::NeimarkSacker,
         EventKind::BranchPoint,
+        EventKind::Hopf,
     ]
     .into_iter()
     .find(|k| k.name() == name)

@@ -172,9 +172,7 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
         }
         !interrupt::interrupted()
     };
-    let was_ended = history
-        .as_ref()
-        .is_some_and(|h| h.end == BranchEnd::ReachedEnd);
+    let was_ended = history.as_ref().is_some_and(|h| h.end.is_complete());
     let result = match (history, &first) {
         (Some(h), _) => resume_continuation(&problem, &c, h, &mut on_point),
         (None, Some(first)) => continuation_from(&problem, first, &c, &mut on_point),
@@ -187,7 +185,7 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
 
     let (events, end, failure) = match result {
         Ok(b) => {
-            if b.end == BranchEnd::ReachedEnd && !was_ended {
+            if b.end.is_complete() && !was_ended {
                 if let Some(j) = journal.as_mut() {
                     if let Err(e) = j.reached_end() {
                         write_error.get_or_insert(e);

@@ -113,6 +113,10 @@ impl EventReport {
 pub enum EndReport {
     /// It reached the end of the interval.
     ReachedEnd,
+    /// It turned back and left the interval through `from`.
+    LeftThroughStart,
+    /// Its cycle shrank onto an equilibrium at a Hopf point, at this parameter value.
+    Hopf(f64),
     /// `max_points` points were computed.
     PointBudget,
     /// The step fell below `min_step` at this parameter value.
@@ -130,6 +134,8 @@ impl EndReport {
     pub fn new(end: &BranchEnd) -> Self {
         match end {
             BranchEnd::ReachedEnd => EndReport::ReachedEnd,
+            BranchEnd::LeftThroughStart => EndReport::LeftThroughStart,
+            BranchEnd::Hopf(v) => EndReport::Hopf(*v),
             BranchEnd::PointBudget => EndReport::PointBudget,
             BranchEnd::StepTooSmall(v) => EndReport::StepTooSmall(*v),
             BranchEnd::Stopped => EndReport::Stopped,
@@ -140,6 +146,8 @@ impl EndReport {
     pub fn name(&self) -> &'static str {
         match self {
             EndReport::ReachedEnd => "reached_end",
+            EndReport::LeftThroughStart => "left_through_start",
+            EndReport::Hopf(_) => "hopf",
             EndReport::PointBudget => "point_budget",
             EndReport::StepTooSmall(_) => "step_too_small",
             EndReport::Stopped => "stopped",
@@ -152,6 +160,12 @@ impl EndReport {
     pub fn describe(&self, parameter: &str) -> String {
         match self {
             EndReport::ReachedEnd => "reached the end of the interval".to_string(),
+            EndReport::LeftThroughStart => {
+                "turned back and left the interval through `from`".to_string()
+            }
+            EndReport::Hopf(v) => {
+                format!("the cycle shrank onto an equilibrium at a Hopf point, {parameter} = {v}")
+            }
             EndReport::PointBudget => "the point budget (`max_points`) ran out".to_string(),
             EndReport::StepTooSmall(v) => format!(
                 "the step fell below `min_step` at {parameter} = {v} (the corrector failed)"

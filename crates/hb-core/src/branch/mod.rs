@@ -3,6 +3,7 @@
 //! parameter grids ([`sweep`]) and inverse problems ([`target`]).
 
 pub mod continuation;
+pub mod hopf;
 pub mod stability;
 pub mod sweep;
 pub mod target;

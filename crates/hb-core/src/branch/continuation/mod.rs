@@ -25,6 +25,7 @@
 //! located point: real positive at a fold (reported as the fold) or elsewhere (branch point),
 //! real negative (period doubling), complex (Neimark-Sacker).
 
+mod collapse;
 pub mod events;
 pub mod options;
 pub mod steps;
@@ -75,16 +76,22 @@ pub enum EventKind {
     NeimarkSacker,
     /// A real multiplier crosses +1 away from a fold.
     BranchPoint,
+    /// An autonomous branch's cycle shrinks onto an equilibrium: the parameter where its
+    /// amplitude vanishes, located on the equilibrium (a pair of eigenvalues `+- i omega` of
+    /// `df/dx`). The branch ends there ([`BranchEnd::Hopf`]).
+    Hopf,
 }
 
 impl EventKind {
-    /// The name used in JSON and CSV (`fold`, `period_doubling`, `neimark_sacker`, `branch_point`).
+    /// The name used in JSON and CSV (`fold`, `period_doubling`, `neimark_sacker`,
+    /// `branch_point`, `hopf`).
     pub fn name(self) -> &'static str {
         match self {
             EventKind::Fold => "fold",
             EventKind::PeriodDoubling => "period_doubling",
             EventKind::NeimarkSacker => "neimark_sacker",
             EventKind::BranchPoint => "branch_point",
+            EventKind::Hopf => "hopf",
         }
     }
 }
@@ -110,14 +117,31 @@ pub struct Event {
 /// Why a branch ended.
 #[derive(Clone, Debug, PartialEq)]
 pub enum BranchEnd {
-    /// It reached the end of the interval (or left it).
+    /// It reached the end of the interval `to`.
     ReachedEnd,
+    /// It turned back and left the interval through its start `from`.
+    LeftThroughStart,
+    /// Its cycle shrank onto an equilibrium at a Hopf point (the last event), at this
+    /// parameter value.
+    Hopf(f64),
     /// The point budget ran out.
     PointBudget,
     /// The step fell below its minimum at this parameter value.
     StepTooSmall(f64),
     /// The caller's callback asked to stop.
     Stopped,
+}
+
+impl BranchEnd {
+    /// Whether the branch ended where it naturally ends ([`BranchEnd::ReachedEnd`],
+    /// [`BranchEnd::LeftThroughStart`], [`BranchEnd::Hopf`]), not on a budget, a failure or a
+    /// request.
+    pub fn is_complete(&self) -> bool {
+        matches!(
+            self,
+            BranchEnd::ReachedEnd | BranchEnd::LeftThroughStart | BranchEnd::Hopf(_)
+        )
+    }
 }
 
 /// A computed branch.

@@ -6,6 +6,7 @@
 //! `t_k . (y - y_pred) = 0`. The new tangent solves `[F_y; t_k] t = e_lambda`, normalised, its
 //! sign following `t_k`.
 
+use crate::branch::continuation::collapse::cycle_amplitude;
 use crate::branch::continuation::options::ContinuationOptions;
 use crate::branch::continuation::steps::Steps;
 use crate::branch::continuation::{Branch, BranchEnd, BranchPoint, OnPoint};
@@ -38,6 +39,8 @@ pub(super) struct Tracer<'p, 'a> {
     values: Vec<f64>,
     /// The Hill set-up, when stability is computed.
     hill: Option<Hill<'a>>,
+    /// The free parameter's index, in the system's order.
+    parameter: usize,
 }
 
 impl<'p, 'a> Tracer<'p, 'a> {
@@ -65,6 +68,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
             newton,
             values,
             hill,
+            parameter: options.parameter,
         })
     }
 
@@ -80,6 +84,16 @@ impl<'p, 'a> Tracer<'p, 'a> {
             self.layout.coefficients(y).to_vec(),
             self.sys.omega_at(y),
         )
+    }
+
+    /// The problem the branch belongs to.
+    pub fn problem(&self) -> &'p HbProblem<'a> {
+        self.problem
+    }
+
+    /// The free parameter's index, in the system's order.
+    pub fn parameter_index(&self) -> usize {
+        self.parameter
     }
 
     /// Hill stability of `orbit` at parameters `p`, when computed.
@@ -252,6 +266,17 @@ impl<'p, 'a> Tracer<'p, 'a> {
             ds = steps.after(ds, it);
             let point = self.point(&y_new, t_new.clone(), it, ds)?;
             let k = branch.points.len() - 1;
+            let largest = branch
+                .points
+                .iter()
+                .map(|q| cycle_amplitude(&q.orbit))
+                .fold(0.0, f64::max);
+            if let Some(hopf) = self.hopf_between(&branch.points[k], k, &point, largest) {
+                // Past the vertex the same cycles come back: the branch ends at the Hopf point.
+                branch.end = BranchEnd::Hopf(hopf.parameter);
+                branch.events.push(hopf);
+                return Ok(branch);
+            }
             let found = self.events_between(&branch.points[k], k, &y, &t, &y_new, &point)?;
             let keep_going = on_point(&point, &found);
             branch.events.extend(found);
@@ -263,7 +288,12 @@ impl<'p, 'a> Tracer<'p, 'a> {
                 return Ok(branch);
             }
             if passed_end || left {
-                branch.end = BranchEnd::ReachedEnd;
+                let through_start = !passed_end && (lam - options.from) * dir < 0.0;
+                branch.end = if through_start {
+                    BranchEnd::LeftThroughStart
+                } else {
+                    BranchEnd::ReachedEnd
+                };
                 return Ok(branch);
             }
         }

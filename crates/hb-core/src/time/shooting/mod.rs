@@ -116,7 +116,12 @@ fn max_norm(v: &[f64]) -> f64 {
 }
 
 /// Solves the dense system `a x = b` (row-major `a`) by LU with partial pivoting.
-fn dense_solve(size: usize, a: &[f64], b: &[f64], iteration: usize) -> Result<Vec<f64>, HbError> {
+pub(crate) fn dense_solve(
+    size: usize,
+    a: &[f64],
+    b: &[f64],
+    iteration: usize,
+) -> Result<Vec<f64>, HbError> {
     let a = Mat::<f64>::from_fn(size, size, |i, j| a[i * size + j]);
     let b = Mat::<f64>::from_fn(size, 1, |i, _| b[i]);
     let x = a.partial_piv_lu().solve(&b);
@@ -140,7 +145,7 @@ fn not_converged(stage: &str, max_iterations: usize, residual: f64, tolerance: f
 }
 
 /// The Jacobian of `system` at `(t, x)` as a dense row-major `n x n` matrix.
-fn dense_jacobian(
+pub(crate) fn dense_jacobian(
     system: &dyn Dynamics,
     pattern: &[JacobianEntry],
     t: f64,
