@@ -304,7 +304,11 @@ mod tests {
         for sels in &selections {
             for h in [1, 2, 5, 8] {
                 for samples in [None, Some(4 * h + 7)] {
-                    let basis = crate::SpectralBasis::new(h, sels, None, samples).unwrap();
+                    // A list can keep nothing at a low H: such a basis is refused.
+                    let Ok(basis) = crate::SpectralBasis::new(h, sels, None, samples) else {
+                        assert!(sels.iter().any(|s| s.resolve(h).is_empty()));
+                        continue;
+                    };
                     let balance = Balance::new(&system, basis.clone()).unwrap();
                     let e = estimate(
                         &system,

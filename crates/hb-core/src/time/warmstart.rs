@@ -60,7 +60,8 @@ pub fn estimate_period(traj: &Trajectory) -> Option<f64> {
 /// relative (doubling the span up to a cap), then returns the coefficients of one period
 /// projected on `basis` and the angular frequency `2 pi / T`.
 ///
-/// `period_hint` sets the initial span (60 periods); without it, 300 time units.
+/// `period_hint` sets the initial span (12 periods); without it, 40 time units. Each further
+/// attempt continues from the last one's end over twice the span, eight attempts at most.
 pub fn guess_from_simulation(
     system: &dyn Dynamics,
     p: &[f64],
@@ -70,19 +71,24 @@ pub fn guess_from_simulation(
 ) -> Result<(Vec<f64>, f64), HbError> {
     let n = system.info().dim();
     let n_aux = simulation::auxiliary_names(system).len();
-    // A step budget per integration: the longest attempt spans 4800 time units, so 5e6
+    // A step budget per integration: the longest attempt spans 5120 time units, so 5e6
     // steps allow steps down to 1e-3 on average, far below what a non-stiff self-excited
     // system needs; a stiffer one fails with a typed error in seconds, not after the
     // default 5e7 steps of each of the five attempts.
+    // Tolerances of 1e-8: the guess only has to bring Newton into its quadratic range, and
+    // the period test asks for 1e-4.
     let opts = SimulationOptions {
-        rtol: 1e-9,
-        atol: 1e-9,
+        rtol: 1e-8,
+        atol: 1e-8,
         max_steps: WARM_START_MAX_STEPS,
     };
-    let mut span = period_hint.map_or(300.0, |t| 60.0 * t);
+    // Short spans first, each continuing from the last one's end and doubling, so that a
+    // transient that dies fast costs little: 12 periods of the hint (or 40 time units), up to
+    // 256 times that in all.
+    let mut span = period_hint.map_or(40.0, |t| 12.0 * t);
     let mut start = x0.to_vec();
     let mut settled_at: Option<(f64, f64)> = None;
-    for _attempt in 0..5 {
+    for _attempt in 0..8 {
         let dt = period_hint.map_or(0.02, |t| t / 200.0).min(span / 2000.0);
         let traj = simulate(system, p, &start, &vec![0.0; n_aux], 0.0, span, dt, &opts)?;
         if let Some(t) = estimate_period(&traj) {
@@ -139,9 +145,9 @@ pub fn guess_from_simulation(
 }
 
 /// The largest variation of any state over the second half of `traj` when it is within
-/// `1e-6` of the states' size, else `None`. Only asked when no period was found: the motion
-/// has come to rest. (At rest, the warm start's dense output at tolerance `1e-9` still
-/// wanders by some `1e-7`, so the bound sits well above that.)
+/// `1e-5` of the states' size, else `None`. Only asked when no period was found: the motion
+/// has come to rest. (At rest, the warm start's dense output at tolerance `1e-8` still
+/// wanders by some `1e-7` to `1e-6`, so the bound sits above that.)
 fn equilibrium_spread(traj: &Trajectory, n: usize) -> Option<f64> {
     let tail = &traj.values[traj.values.len() / 2..];
     let mut spread: f64 = 0.0;
@@ -156,5 +162,5 @@ fn equilibrium_spread(traj: &Trajectory, n: usize) -> Option<f64> {
         spread = spread.max(hi - lo);
         size = size.max(lo.abs()).max(hi.abs());
     }
-    (!tail.is_empty() && spread <= 1e-6 * (1.0 + size)).then_some(spread)
+    (!tail.is_empty() && spread <= 1e-5 * (1.0 + size)).then_some(spread)
 }

@@ -362,7 +362,10 @@ mod tests {
         let opts = options(&problem);
         let branch =
             continuation(&problem, &opts, Some(&start(&problem)), &mut |_, _| true).unwrap();
-        assert_eq!(branch.end, BranchEnd::ReachedEnd);
+        // The branch turns at the fold (lambda = 0) and comes back to lambda = 1 on the
+        // unstable side: it leaves through `from`, never reaching `to = -1`.
+        assert_eq!(branch.end, BranchEnd::LeftThroughStart);
+        assert!(branch.end.is_complete());
         assert_eq!(branch.parameter, opts.parameter);
         // One event: the fold, which also explains the stability change.
         assert_eq!(branch.events.len(), 1, "{:?}", branch.events);
