@@ -39,7 +39,7 @@ pub struct Cli {
 }
 
 /// Flags every command takes (where they apply).
-#[derive(Debug, Args)]
+#[derive(Clone, Debug, Args)]
 pub struct GlobalArgs {
     /// Override a parameter (repeatable), e.g. `--set A=2.5`.
     #[arg(long = "set", value_name = "NAME=VALUE", global = true, value_parser = parse_assignment)]
@@ -103,15 +103,16 @@ pub enum Command {
         the outputs), so an interrupted run keeps its points. --out FILE.json writes the JSON \
         object of --json (`parameter`, `points`, `events`, `end`).\n\n\
         Interrupted runs: with --out FILE, every point is also recorded in full in \
-        FILE.journal, flushed as it is computed. Ctrl-C stops after the current point, prints \
-        and writes the points so far (JSON `end.reason` = \"interrupted\") and exits 130; a \
-        second Ctrl-C ends at once. `hb continue SPEC --out FILE --resume` (same spec, same \
+        FILE.journal, flushed as it is computed. Ctrl-C (or SIGTERM, SIGHUP) stops after the \
+        current point, prints and writes the points so far (JSON `end.reason` = \
+        \"interrupted\") and exits 128 + the signal; a second signal ends at once. `hb continue SPEC --out FILE --resume` (same spec, same \
         --set/--harmonics) goes on from the journal's last point and completes the branch \
         with exactly the points of an uninterrupted run; a torn last record (a run killed \
         while writing it) is dropped.\n\n\
-        Exit codes: 0 the branch reached `to` (or `max_points`), 1 it stopped early (the \
-        points computed are still printed and written) or the first point did not converge, \
-        2 bad input, 130 interrupted by Ctrl-C.")]
+        Exit codes: 0 the branch reached `to`, 1 it stopped early (the step fell below \
+        `min_step`, the `max_points` budget ran out, a numerical failure; the points computed \
+        are still printed and written) or the first point did not converge, 2 bad input, \
+        128 + the signal when interrupted (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP).")]
     Continue(ContinueArgs),
     /// Time integration from `[simulate]`, with the measures of the last period.
     #[command(after_help = "Examples:\n  hb simulate examples/sleigh.toml\n  \
@@ -186,18 +187,34 @@ pub enum Command {
         CSV (stdout, or --out FILE.csv, written row by row as rows finish): header \
         `row,col,<row parameter>,<column parameter>,converged,<outputs...>`, one line per \
         point, sorted on stdout; a point that did not converge has empty outputs. \
-        --shard i/n computes only the rows r with r % n == i: the shards' files, with \
-        repeated headers dropped, make the whole map. --json prints { rows, columns, \
+        The CSV starts with the map's line `# hb map fingerprint=... rows=... columns=...` (the \
+        fingerprint of the spec text and --set/--harmonics; --resume and `hb merge` check it). \
+        --shard i/n computes only the rows r with r % n == i (the first line adds \
+        `shard=i/n`): `hb merge` makes the whole map of the shards' files. --json prints { rows, columns, \
         outputs, shard, points }. --plot FILE.svg|.png draws the first output as a heat map \
         (a line for a one-parameter sweep).\n\n\
-        Interrupted runs: Ctrl-C stops starting points; the rows finished are written in \
-        grid order and the run exits 130. `hb sweep SPEC --out FILE.csv --resume` keeps the \
+        Interrupted runs: Ctrl-C (or SIGTERM, SIGHUP) stops starting points; the rows \
+        finished are written in grid order and the run exits 128 + the signal. `hb sweep SPEC --out FILE.csv --resume` keeps the \
         complete rows of FILE.csv (a torn last line, and a row cut short by it, are computed \
         again) and computes the rest: the same file as an uninterrupted run.\n\n\
         Exit codes: 0 the map was computed (points that did not converge are left empty and \
-        counted in a warning), 1 no point converged, 2 bad input, 130 interrupted by Ctrl-C."
+        counted in a warning), 1 no point converged, 2 bad input, 128 + the signal when \
+        interrupted (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP)."
     )]
     Sweep(SweepArgs),
+    /// The shards of one `hb sweep --shard i/n` map into the whole map's file.
+    #[command(after_help = "Examples:\n  \
+        hb sweep examples/sleigh-map.toml --shard 0/2 --out part0.csv\n  \
+        hb sweep examples/sleigh-map.toml --shard 1/2 --out part1.csv\n  \
+        hb merge part0.csv part1.csv --out map.csv\n\n\
+        Writes the file the unsharded `hb sweep SPEC --out map.csv` writes, byte for byte. \
+        The shards must be of one map (the same first line `# hb map fingerprint=... rows=... \
+        columns=...`: the fingerprint of the spec text and the --set/--harmonics flags), every \
+        shard 0..n once and complete; otherwise nothing is written and the message names the \
+        file and line.\n\n\
+        Exit codes: 0 merged, 2 the shards do not make one complete map (or cannot be read or \
+        written).")]
+    Merge(MergeArgs),
     /// The builtin systems: states, parameters with defaults, outputs, frequency.
     #[command(after_help = "Examples:\n  hb systems\n  hb systems --json\n\n\
         Any other system is written in a spec as `states` with `equations` (see `hb --help` \
@@ -254,6 +271,29 @@ pub struct TargetArgs {
     /// Override `[target] value`: the demanded output value (repeatable).
     #[arg(long, value_name = "V", allow_negative_numbers = true)]
     pub value: Vec<f64>,
+}
+
+impl Command {
+    /// The files the command reads: an output must not be one of them.
+    pub fn inputs(&self) -> Vec<&std::path::Path> {
+        match self {
+            Command::Solve(a) => vec![a.spec.as_path()],
+            Command::Continue(a) => vec![a.spec.as_path()],
+            Command::Validate(a) | Command::Simulate(a) => vec![a.spec.as_path()],
+            Command::Target(a) => vec![a.spec.as_path()],
+            Command::Sweep(a) => vec![a.spec.as_path()],
+            Command::Merge(a) => a.parts.iter().map(PathBuf::as_path).collect(),
+            Command::Systems => Vec::new(),
+        }
+    }
+}
+
+/// `hb merge` arguments.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shards' CSV files (`hb sweep --shard i/n --out PART.csv`), in any order.
+    #[arg(value_name = "PART.csv", required = true)]
+    pub parts: Vec<PathBuf>,
 }
 
 /// `hb sweep` arguments.

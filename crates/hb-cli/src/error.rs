@@ -13,6 +13,11 @@ pub const EXIT_BAD_INPUT: u8 = 2;
 /// Exit code for a numerical failure.
 pub const EXIT_NUMERICAL: u8 = 1;
 
+/// ` (the temporary file for `TARGET`)`, or nothing.
+fn for_target(target: Option<&str>) -> String {
+    target.map_or_else(String::new, |t| format!(" (the temporary file for `{t}`)"))
+}
+
 /// An error of the `hb` command.
 #[derive(Debug, Error)]
 pub enum CliError {
@@ -37,11 +42,14 @@ pub enum CliError {
         /// Why.
         source: std::io::Error,
     },
-    /// An output file cannot be written.
-    #[error("cannot write `{path}`: {source}")]
+    /// An output file (`--out`, `--plot`, a journal, a lock, stdout) cannot be written: exit 2
+    /// whichever it is, the message naming the file that failed.
+    #[error("cannot write `{path}`{}: {source}", for_target(.target.as_deref()))]
     Write {
-        /// The path as given.
+        /// The file that failed (the output, or the temporary file beside it).
         path: String,
+        /// The output a temporary file was written for, when `path` is that temporary file.
+        target: Option<String>,
         /// Why.
         source: std::io::Error,
     },
@@ -92,6 +100,19 @@ impl CliError {
     pub fn writing(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> CliError + '_ {
         move |source| CliError::Write {
             path: path.display().to_string(),
+            target: None,
+            source,
+        }
+    }
+
+    /// The error of writing the temporary file `tmp` for the output `target`, for `map_err`.
+    pub fn writing_temporary<'p>(
+        tmp: &'p std::path::Path,
+        target: &'p std::path::Path,
+    ) -> impl FnOnce(std::io::Error) -> CliError + 'p {
+        move |source| CliError::Write {
+            path: tmp.display().to_string(),
+            target: Some(target.display().to_string()),
             source,
         }
     }

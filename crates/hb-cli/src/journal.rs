@@ -14,6 +14,7 @@
 use std::path::{Path, PathBuf};
 
 use hb_cli::error::CliError;
+use hb_core::problem::packed::PackedLayout;
 use hb_core::{Branch, BranchEnd, BranchPoint, Event, EventKind, HbProblem, Orbit, Stability};
 use num_complex::Complex64;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -96,6 +97,23 @@ fn from_pairs(v: &[[Num; 2]]) -> Vec<Complex64> {
     v.iter()
         .map(|[re, im]| Complex64::new(re.0, im.0))
         .collect()
+}
+
+/// What every record of a journal must fit: the problem's sizes and the branch's end.
+struct Expect {
+    /// Where the parts of a packed point (and its tangent) lie.
+    layout: PackedLayout,
+    /// The end of the branch's interval and its direction (the sign of `to - from`).
+    to: f64,
+    direction: f64,
+}
+
+/// `Err` naming `what` unless every value is finite.
+fn finite(values: &[Num], what: &str) -> Result<(), String> {
+    match values.iter().position(|v| !v.0.is_finite()) {
+        Some(i) => Err(format!("{what} {i} is {}", values[i].0)),
+        None => Ok(()),
+    }
 }
 
 #[derive(Serialize, Deserialize)]
@@ -193,6 +211,84 @@ impl PointRecord {
         }
     }
 
+    /// Checks the sizes and values of a point record against the problem.
+    fn check(&self, e: &Expect) -> Result<(), String> {
+        if self.coefficients.len() != e.layout.coefficient_count() {
+            return Err(format!(
+                "{} coefficients, the problem has {}",
+                self.coefficients.len(),
+                e.layout.coefficient_count()
+            ));
+        }
+        if self.tangent.len() != e.layout.len() {
+            return Err(format!(
+                "a tangent of {} components, the branch has {}",
+                self.tangent.len(),
+                e.layout.len()
+            ));
+        }
+        finite(
+            &[
+                self.parameter,
+                self.omega,
+                self.tangent_parameter,
+                self.next_step,
+            ],
+            "value",
+        )
+        .map_err(|_| "a parameter, frequency or step that is not finite".to_string())?;
+        finite(&self.coefficients, "coefficient")?;
+        finite(&self.tangent, "tangent component")?;
+        if !(self.omega.0 > 0.0 && self.next_step.0 > 0.0) {
+            return Err("a frequency or next step that is not positive".into());
+        }
+        let norm = self.tangent.iter().map(|v| v.0 * v.0).sum::<f64>().sqrt();
+        if (norm - 1.0).abs() > 1e-6 {
+            return Err(format!("a tangent of length {norm}, not a unit tangent"));
+        }
+        if let Some(s) = &self.stability {
+            let n = s.multipliers.len();
+            if s.exponents.len() != n || s.trivial.is_some_and(|t| t >= n) || s.unstable > n {
+                return Err("a stability record whose counts do not agree".into());
+            }
+        }
+        Ok(())
+    }
+
+    /// The packed unknowns of the point (coefficients, frequency, parameter).
+    fn packed(&self, e: &Expect) -> Vec<f64> {
+        e.layout.pack(
+            &floats(&self.coefficients),
+            self.omega.0,
+            &[self.parameter.0],
+        )
+    }
+
+    /// Checks that this point follows `previous` along the branch: a step forward along the
+    /// previous tangent no longer than the previous next step (the predictor moves `ds <=
+    /// next_step` along the tangent and the corrector keeps that component), except for the
+    /// point that lands on the end of the interval. A repeated record fails this.
+    fn follows(&self, previous: &PointRecord, e: &Expect) -> Result<(), String> {
+        let (y0, y1) = (previous.packed(e), self.packed(e));
+        let along: f64 = previous
+            .tangent
+            .iter()
+            .zip(y0.iter().zip(&y1))
+            .map(|(t, (a, b))| t.0 * (b - a))
+            .sum();
+        let at_end = (self.parameter.0 - e.to) * e.direction >= 0.0;
+        let limit = previous.next_step.0 * (1.0 + 1e-6) + 1e-12;
+        let forward = along > 0.0; // false for NaN too
+        if !forward || (along > limit && !at_end) {
+            return Err(format!(
+                "it is not the step after the previous point (a step of {along:e} along its \
+                 tangent, where 0 < step <= {:e}): a repeated, reordered or foreign record",
+                previous.next_step.0
+            ));
+        }
+        Ok(())
+    }
+
     fn point(&self, at: &Rebuild<'_, '_>) -> BranchPoint {
         BranchPoint {
             parameter: self.parameter.0,
@@ -234,6 +330,26 @@ impl EventRecord {
             coefficients: nums(e.orbit.coefficients()),
             multiplier: e.multiplier.map(|z| [Num(z.re), Num(z.im)]),
         }
+    }
+
+    /// Checks an event record against the problem and the `points` read before it.
+    fn check(&self, e: &Expect, points: usize) -> Result<(), String> {
+        if self.coefficients.len() != e.layout.coefficient_count() {
+            return Err(format!(
+                "an event with {} coefficients, the problem has {}",
+                self.coefficients.len(),
+                e.layout.coefficient_count()
+            ));
+        }
+        finite(&[self.parameter, self.omega], "event value")?;
+        finite(&self.coefficients, "event coefficient")?;
+        if self.point >= points {
+            return Err(format!(
+                "an event after point {} of {points} read so far",
+                self.point
+            ));
+        }
+        Ok(())
     }
 
     fn event(&self, at: &Rebuild<'_, '_>) -> Option<Event> {
@@ -304,18 +420,28 @@ impl Journal {
     }
 
     /// Reads the journal at `path` written for `fingerprint` and a branch of `problem` in its
-    /// parameter with index `index`, drops a torn last line (cutting the file back to its
-    /// complete records) and opens it for appending. The points and events read back carry
-    /// their orbits on `problem`'s shared basis.
+    /// parameter with index `index` towards `to` from `from`, drops a torn last line (cutting
+    /// the file back to its complete records) and opens it for appending. The points and
+    /// events read back carry their orbits on `problem`'s shared basis. Every record is
+    /// checked before use: its sizes against the problem, every number finite, each point
+    /// one step after the one before (no repeat, no gap, no reordering), events after a
+    /// point, and an end record only last and only at `to`; a record that fails is refused
+    /// with its line.
     pub fn resume(
         path: &Path,
         fingerprint: &str,
         problem: &HbProblem<'_>,
         index: usize,
+        (from, to): (f64, f64),
     ) -> Result<Resumed, CliError> {
         let at = Rebuild {
             problem,
             parameter: index,
+        };
+        let expect = Expect {
+            layout: PackedLayout::new(problem.shared_basis().len(), problem.is_autonomous(), 1),
+            to,
+            direction: (to - from).signum(),
         };
         let name = path.display().to_string();
         let parameter = problem
@@ -367,20 +493,49 @@ impl Journal {
             events: Vec::new(),
             end: BranchEnd::Stopped,
         };
+        let mut previous: Option<PointRecord> = None;
         for (i, l) in lines {
             let line: Line = serde_json::from_str(l)
                 .map_err(|e| damaged(i + 1, format!("not a journal record ({e})")))?;
-            if let Some(p) = line.point {
-                branch.points.push(p.point(&at));
+            if branch.end == BranchEnd::ReachedEnd {
+                return Err(damaged(
+                    i + 1,
+                    "a record after the end record of the branch".into(),
+                ));
             }
-            for e in &line.events {
-                let ev = e
-                    .event(&at)
-                    .ok_or_else(|| damaged(i + 1, format!("unknown event kind `{}`", e.kind)))?;
-                branch.events.push(ev);
-            }
-            if line.end.as_deref() == Some("reached_end") {
-                branch.end = BranchEnd::ReachedEnd;
+            let bad = |what: String| damaged(i + 1, what);
+            match (line.point, line.end.as_deref()) {
+                (Some(p), None) => {
+                    p.check(&expect).map_err(bad)?;
+                    if let Some(q) = &previous {
+                        p.follows(q, &expect).map_err(bad)?;
+                    }
+                    for e in &line.events {
+                        e.check(&expect, branch.points.len()).map_err(bad)?;
+                        let ev = e.event(&at).ok_or_else(|| {
+                            damaged(i + 1, format!("unknown event kind `{}`", e.kind))
+                        })?;
+                        branch.events.push(ev);
+                    }
+                    branch.points.push(p.point(&at));
+                    previous = Some(p);
+                }
+                (None, Some("reached_end")) if line.events.is_empty() => {
+                    let last = previous.as_ref().map_or(f64::NAN, |p| p.parameter.0);
+                    let margin = 1e-9 * (1.0 + (to - from).abs());
+                    let reached = (last - to) * expect.direction >= -margin; // false for NaN too
+                    if !reached {
+                        return Err(bad(format!(
+                            "an end record at {last}, before the end of the interval {to}"
+                        )));
+                    }
+                    branch.end = BranchEnd::ReachedEnd;
+                }
+                _ => {
+                    return Err(bad(
+                        "neither a point (with its events) nor the end record".into()
+                    ))
+                }
             }
         }
         if branch.points.is_empty() {
@@ -425,47 +580,141 @@ mod tests {
         assert!(nan[0].0.is_nan());
     }
 
+    /// A Duffing problem at H = 1 and two points of a branch in Omega, one step apart.
+    fn two_points() -> (HbProblem<'static>, usize, BranchPoint, BranchPoint) {
+        static SYSTEM: hb_systems::Duffing = hb_systems::Duffing;
+        let problem = HbProblem::new(&SYSTEM, 1).unwrap();
+        let omega = problem.parameter_index("Omega").unwrap();
+        let n = problem.shared_basis().len();
+        let point = |at: f64| {
+            let mut parameters = problem.parameters().to_vec();
+            parameters[omega] = at;
+            let mut tangent = vec![0.0; n + 1];
+            tangent[n] = 1.0;
+            BranchPoint {
+                parameter: at,
+                orbit: Orbit::new(problem.shared_basis().clone(), vec![-1.0 / 3.0; n], at),
+                parameters,
+                stability: None,
+                tangent_parameter: 1.0,
+                iterations: 3,
+                tangent,
+                next_step: 0.02,
+            }
+        };
+        let (a, b) = (point(0.5), point(0.51));
+        (problem, omega, a, b)
+    }
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("hb-journal-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir.join("b.csv.journal")
+    }
+
     #[test]
     fn a_torn_last_line_is_dropped_and_cut_off() {
-        let dir = std::env::temp_dir().join(format!("hb-journal-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("b.csv.journal");
-        let system = hb_systems::Duffing;
-        let problem = HbProblem::new(&system, 1).unwrap();
-        let omega = problem.parameter_index("Omega").unwrap();
-        let mut parameters = problem.parameters().to_vec();
-        parameters[omega] = 0.5;
-        let point = BranchPoint {
-            parameter: 0.5,
-            orbit: Orbit::new(problem.shared_basis().clone(), vec![0.25, -1.0 / 3.0], 0.5),
-            parameters,
-            stability: None,
-            tangent_parameter: 0.9,
-            iterations: 3,
-            tangent: vec![0.1, 0.2, 0.9],
-            next_step: 0.02,
-        };
+        let path = scratch("torn");
+        let (problem, omega, first, second) = two_points();
         {
             let mut j = Journal::create(&path, "f", "Omega").unwrap();
-            j.point(&point, &[]).unwrap();
-            j.point(&point, &[]).unwrap();
+            j.point(&first, &[]).unwrap();
+            j.point(&second, &[]).unwrap();
         }
         let full = std::fs::read_to_string(&path).unwrap();
         let torn_at = full.len() - 10;
         std::fs::write(&path, &full[..torn_at]).unwrap();
-        let r = Journal::resume(&path, "f", &problem, omega).unwrap();
+        let r = Journal::resume(&path, "f", &problem, omega, (0.5, 2.0)).unwrap();
         assert!(r.torn);
-        assert_eq!(r.branch.points, vec![point.clone()]);
+        assert_eq!(r.branch.points, vec![first.clone()]);
         drop(r);
         let cut = std::fs::read_to_string(&path).unwrap();
         assert!(cut.ends_with('\n') && cut.lines().count() == 2);
-        assert!(Journal::resume(&path, "other", &problem, omega).is_err());
+        assert!(Journal::resume(&path, "other", &problem, omega, (0.5, 2.0)).is_err());
         std::fs::write(&path, format!("{}garbage\n{}", cut, &full[cut.len()..])).unwrap();
-        let e = Journal::resume(&path, "f", &problem, omega)
+        let e = Journal::resume(&path, "f", &problem, omega, (0.5, 2.0))
             .err()
             .unwrap()
             .to_string();
         assert!(e.contains(":3:"), "{e}");
-        let _ = std::fs::remove_dir_all(&dir);
+        let _ = std::fs::remove_dir_all(path.parent().unwrap());
+    }
+
+    #[test]
+    fn every_record_is_checked_before_use() {
+        let path = scratch("records");
+        let (problem, omega, first, second) = two_points();
+        let line = |p: &BranchPoint| {
+            let mut l = serde_json::to_string(&Line {
+                point: Some(PointRecord::new(p)),
+                events: Vec::new(),
+                end: None,
+            })
+            .unwrap();
+            l.push('\n');
+            l
+        };
+        let end = "{\"end\":\"reached_end\"}\n";
+        let mut short = first.clone();
+        short.orbit = Orbit::new(problem.shared_basis().clone(), vec![0.0], 0.5);
+        let mut nan = second.clone();
+        nan.parameter = f64::NAN;
+        let mut far = second.clone();
+        far.parameter = 0.6;
+        let cases: Vec<(String, &str)> = vec![
+            (line(&short), "1 coefficients, the problem has"),
+            (
+                format!("{}{}", line(&first), line(&first)),
+                "not the step after",
+            ),
+            (
+                format!("{}{}", line(&second), line(&first)),
+                "not the step after",
+            ),
+            (
+                format!("{}{}", line(&first), line(&far)),
+                "not the step after",
+            ),
+            (format!("{}{}", line(&first), line(&nan)), "not finite"),
+            (
+                format!("{}{end}", line(&first)),
+                "before the end of the interval",
+            ),
+            (
+                format!("{}{end}{}", line(&first), line(&second)),
+                "before the end",
+            ),
+            ("{}\n".to_string(), "neither a point"),
+        ];
+        for (records, message) in cases {
+            {
+                let _ = Journal::create(&path, "f", "Omega").unwrap();
+            }
+            let header = std::fs::read_to_string(&path).unwrap();
+            std::fs::write(&path, format!("{header}{records}")).unwrap();
+            let e = Journal::resume(&path, "f", &problem, omega, (0.5, 2.0))
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default();
+            assert!(
+                e.contains(message) && e.contains("b.csv.journal:"),
+                "{records}: {e}"
+            );
+        }
+        // A branch that ends at `to` is read back as ended.
+        let mut last = second.clone();
+        last.parameter = 0.51;
+        {
+            let _ = Journal::create(&path, "f", "Omega").unwrap();
+        }
+        let header = std::fs::read_to_string(&path).unwrap();
+        std::fs::write(
+            &path,
+            format!("{header}{}{}{end}", line(&first), line(&last)),
+        )
+        .unwrap();
+        let r = Journal::resume(&path, "f", &problem, omega, (0.5, 0.51)).unwrap();
+        assert_eq!(r.branch.end, BranchEnd::ReachedEnd);
+        let _ = std::fs::remove_dir_all(path.parent().unwrap());
     }
 }

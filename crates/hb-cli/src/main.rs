@@ -7,6 +7,7 @@ mod interrupt;
 mod journal;
 mod output;
 mod progress;
+mod stderr;
 
 use std::process::ExitCode;
 
@@ -20,12 +21,15 @@ fn main() -> ExitCode {
     match commands::run(&cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(Ended::Failed(e)) => {
-            eprintln!("error: {e}");
+            stderr::line(&format!("error: {e}"));
             ExitCode::from(e.exit_code())
         }
         Err(Ended::Interrupted(how)) => {
-            eprintln!("interrupted: {how}");
-            ExitCode::from(interrupt::EXIT_INTERRUPTED)
+            stderr::line(&format!(
+                "interrupted by {}: {how}",
+                interrupt::signal_name()
+            ));
+            ExitCode::from(interrupt::exit_code())
         }
     }
 }

@@ -1,18 +1,22 @@
-//! Interrupted runs lose nothing: `hb continue` and `hb sweep` killed midway by SIGINT (exit
-//! 130, files complete) or SIGKILL (a torn last line at worst) keep every point flushed before
+//! Interrupted runs lose nothing: `hb continue` and `hb sweep` stopped midway by SIGINT,
+//! SIGTERM or SIGHUP (exit 128 + the signal, files complete, the summary and `--out
+//! FILE.json` written) or SIGKILL (a torn last line at worst) keep every point flushed before
 //! the signal, and `--resume` completes the branch or map with exactly the points of an
 //! uninterrupted run (byte-for-byte the same CSV).
+//!
+//! The signals are raised by the run itself after its N-th point or row, through the test
+//! hook `HB_TEST_INTERRUPT=SIGNAL:N` of the binary (see docs/reliability.md): where the
+//! signal lands does not depend on the machine's speed.
 
 mod common;
 
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Command, Output};
 
-use common::{json, spec_path, stderr, tmp};
+use common::{json, spec_path, stderr, stdout, tmp};
 
 /// A Duffing response curve with a small fixed step: about a thousand points with stability
-/// and both folds, long enough to be interrupted midway (about 2 s).
+/// and both folds.
 const BRANCH: &str = r#"
 [system]
 builtin = "duffing"
@@ -46,51 +50,25 @@ columns = { parameter = "Omega", from = 0.3, to = 2.5, count = 30 }
 outputs = ["v_net", "amplitude(w)"]
 "#;
 
-fn spawn(args: &[&str]) -> Child {
+/// Runs `hb args`, raising `signal` (`INT`, `TERM`, `HUP`, `KILL`) after the `n`-th point or
+/// row.
+fn hb_interrupted(signal: &str, n: usize, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_hb"))
         .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("hb starts")
+        .env("HB_TEST_INTERRUPT", format!("{signal}:{n}"))
+        .output()
+        .expect("hb runs")
 }
 
-fn lines_in(path: &Path) -> usize {
-    std::fs::read_to_string(path).map_or(0, |t| t.matches('\n').count())
-}
-
-/// Waits until `path` has at least `lines` complete lines, checking that `child` still runs
-/// (the run must be interrupted midway, not after it finished).
-fn wait_for_lines(child: &mut Child, path: &Path, lines: usize) {
-    let start = Instant::now();
-    while lines_in(path) < lines {
-        assert!(
-            child.try_wait().expect("hb can be polled").is_none(),
-            "hb finished before it could be interrupted"
-        );
-        assert!(
-            start.elapsed() < Duration::from_secs(120),
-            "no progress in {}",
-            path.display()
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-}
-
-fn sigint(child: &Child) {
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .expect("kill runs");
-    assert!(status.success());
-}
-
-/// The complete lines of a CSV file (a torn last line, without its newline, dropped), each
-/// checked to have the header's number of fields, every field empty, a boolean or a number.
+/// The complete lines of a map or branch CSV (a torn last line, without its newline,
+/// dropped), after the map's first line if there is one, each checked to have the header's
+/// number of fields, every field empty, a boolean or a number.
 fn complete_rows(path: &Path) -> (String, Vec<String>) {
     let text = std::fs::read_to_string(path).expect("the CSV exists");
     let complete = text.rfind('\n').map_or(0, |i| i + 1);
-    let mut lines = text[..complete].lines();
+    let mut lines = text[..complete]
+        .lines()
+        .skip_while(|l| l.starts_with("# hb map"));
     let header = lines.next().expect("a header").to_string();
     let width = header.split(',').count();
     let rows: Vec<String> = lines.map(str::to_string).collect();
@@ -138,10 +116,7 @@ fn an_interrupted_branch_resumes_to_the_uninterrupted_branch() {
     let csv = tmp("branch-int.csv");
     let out = csv.display().to_string();
     let _ = std::fs::remove_file(&csv);
-    let mut child = spawn(&["continue", &spec, "--json", "--out", &out]);
-    wait_for_lines(&mut child, &csv, 200);
-    sigint(&child);
-    let o = child.wait_with_output().expect("hb ends");
+    let o = hb_interrupted("INT", 200, &["continue", &spec, "--json", "--out", &out]);
     assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
     assert!(stderr(&o).contains("--resume"), "{}", stderr(&o));
     let (_, rows) = complete_rows(&csv);
@@ -149,7 +124,8 @@ fn an_interrupted_branch_resumes_to_the_uninterrupted_branch() {
         read(&csv).ends_with('\n'),
         "an interrupted run leaves no torn line"
     );
-    assert!(rows.len() >= 199 && rows.len() < whole_rows.len());
+    // The run stops after the point at which the signal arrived.
+    assert_eq!(rows.len(), 200);
     assert_eq!(rows[..], whole_rows[..rows.len()]);
     let part = json(&o);
     assert_eq!(part["end"]["reason"], "interrupted");
@@ -172,12 +148,10 @@ fn an_interrupted_branch_resumes_to_the_uninterrupted_branch() {
     // SIGKILL midway, then a torn last line (as a kill in the middle of a write leaves it):
     // the complete rows are intact, the torn record is dropped, and --resume completes it.
     let _ = std::fs::remove_file(&csv);
-    let mut child = spawn(&["continue", &spec, "--out", &out]);
-    wait_for_lines(&mut child, &csv, 200);
-    child.kill().expect("SIGKILL is sent");
-    let status = child.wait().expect("hb ends");
-    assert_eq!(status.code(), None, "killed by a signal");
+    let o = hb_interrupted("KILL", 200, &["continue", &spec, "--out", &out]);
+    assert_eq!(o.status.code(), None, "killed by a signal");
     let (_, rows) = complete_rows(&csv);
+    assert_eq!(rows.len(), 200);
     assert_eq!(rows[..], whole_rows[..rows.len()]);
     let journal = tmp("branch-int.csv.journal");
     cut_last_bytes(&journal, 25);
@@ -228,10 +202,7 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_map() {
     let csv = tmp("map-int.csv");
     let out = csv.display().to_string();
     let _ = std::fs::remove_file(&csv);
-    let mut child = spawn(&["sweep", &spec, "--out", &out]);
-    wait_for_lines(&mut child, &csv, 1 + 4 * 30);
-    sigint(&child);
-    let o = child.wait_with_output().expect("hb ends");
+    let o = hb_interrupted("INT", 4, &["sweep", &spec, "--out", &out]);
     assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
     let (_, rows) = complete_rows(&csv);
     assert!(rows.len() >= 4 * 30 && rows.len() < whole_rows.len());
@@ -247,13 +218,59 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_map() {
 
     // SIGKILL, then a row cut short by a torn line: the whole rows stay, the rest is redone.
     let _ = std::fs::remove_file(&csv);
-    let mut child = spawn(&["sweep", &spec, "--out", &out]);
-    wait_for_lines(&mut child, &csv, 1 + 4 * 30);
-    child.kill().expect("SIGKILL is sent");
-    child.wait().expect("hb ends");
+    let o = hb_interrupted("KILL", 4, &["sweep", &spec, "--out", &out]);
+    assert_eq!(o.status.code(), None, "killed by a signal");
+    assert!(complete_rows(&csv).1.len() >= 4 * 30);
     cut_last_bytes(&csv, 40);
     let r = common::hb(&["sweep", &spec, "--out", &out, "--resume"]);
     assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
     assert!(stderr(&r).contains("dropped"), "{}", stderr(&r));
     assert_eq!(read(&csv), read(&whole_csv));
+}
+
+#[test]
+fn sigterm_and_sighup_end_like_ctrl_c_with_128_plus_the_signal() {
+    // SIGTERM on a branch: exit 143, the summary on stdout, --out FILE.json complete with
+    // the points so far, the hint to resume.
+    let spec = spec_path("interrupt-term.toml", BRANCH);
+    let out = tmp("branch-term.json");
+    let _ = std::fs::remove_file(&out);
+    let o = hb_interrupted(
+        "TERM",
+        50,
+        &["continue", &spec, "--out", &out.display().to_string()],
+    );
+    assert_eq!(o.status.code(), Some(143), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("SIGTERM") && stderr(&o).contains("--resume"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(
+        stdout(&o).contains("Omega"),
+        "the summary table: {}",
+        stdout(&o)
+    );
+    let written: serde_json::Value =
+        serde_json::from_str(&read(&out)).expect("the JSON file is complete");
+    assert_eq!(written["end"]["reason"], "interrupted");
+    assert_eq!(written["points"].as_array().map(Vec::len), Some(50));
+
+    // SIGHUP on a map: exit 129, the summary, only whole rows in the CSV.
+    let spec = spec_path("interrupt-hup.toml", MAP);
+    let csv = tmp("map-hup.csv");
+    let _ = std::fs::remove_file(&csv);
+    let o = hb_interrupted(
+        "HUP",
+        3,
+        &["sweep", &spec, "--out", &csv.display().to_string()],
+    );
+    assert_eq!(o.status.code(), Some(129), "{}", stderr(&o));
+    assert!(stdout(&o).contains("written to"), "{}", stdout(&o));
+    let (_, rows) = complete_rows(&csv);
+    assert!(
+        rows.len() >= 3 * 30 && rows.len() % 30 == 0,
+        "{} lines",
+        rows.len()
+    );
 }

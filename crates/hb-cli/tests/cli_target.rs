@@ -1,4 +1,5 @@
-//! `hb target` (the inverse problem, one goal and two) and `hb sweep` (control maps, shards),
+//! `hb target` (the inverse problem, one goal and two) and `hb sweep` (control maps; shards
+//! and merging in cli_sweep.rs),
 //! run as the binary.
 
 mod common;
@@ -329,78 +330,6 @@ fn bad_targets_are_bad_input_with_a_location() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The lines of a CSV after the header, sorted by (row, col).
-fn sorted_rows(text: &str) -> (String, Vec<String>) {
-    let mut lines = text.lines();
-    let header = lines.next().unwrap_or("").to_string();
-    let mut rows: Vec<String> = lines.map(str::to_string).collect();
-    let key = |l: &String| -> (usize, usize) {
-        let mut f = l
-            .split(',')
-            .map(|v| v.parse::<usize>().unwrap_or(usize::MAX));
-        (f.next().unwrap_or(0), f.next().unwrap_or(0))
-    };
-    rows.sort_by_key(key);
-    (header, rows)
-}
-
-#[test]
-fn shards_concatenate_to_the_whole_map() {
-    let dir = scratch("shards");
-    let whole = dir.join("whole.csv");
-    let o = hb(&[
-        "sweep",
-        "examples/sleigh-map.toml",
-        "--out",
-        &whole.display().to_string(),
-    ]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    assert!(
-        stdout(&o).contains("2500 points (2500 converged)"),
-        "{}",
-        stdout(&o)
-    );
-    let whole = std::fs::read_to_string(&whole).expect("the map is written");
-    let mut parts = String::new();
-    for i in 0..2 {
-        let p = dir.join(format!("part{i}.csv"));
-        let o = hb(&[
-            "sweep",
-            "examples/sleigh-map.toml",
-            "--shard",
-            &format!("{i}/2"),
-            "--out",
-            &p.display().to_string(),
-        ]);
-        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-        let text = std::fs::read_to_string(&p).expect("the shard is written");
-        // Shard i has the rows r % 2 == i only, in grid order.
-        let (_, rows) = sorted_rows(&text);
-        assert_eq!(rows.len(), 25 * 50);
-        assert!(rows.iter().all(|l| l
-            .split(',')
-            .next()
-            .and_then(|r| r.parse::<usize>().ok())
-            .is_some_and(|r| r % 2 == i)));
-        let body: Vec<&str> = text.lines().collect();
-        if i == 0 {
-            parts.push_str(&body.join("\n"));
-        } else {
-            parts.push('\n');
-            parts.push_str(&body[1..].join("\n"));
-        }
-    }
-    let (h1, r1) = sorted_rows(&whole);
-    let (h2, r2) = sorted_rows(&parts);
-    assert_eq!(h1, "row,col,A,Omega,converged,v_net,amplitude(w)");
-    assert_eq!(h1, h2);
-    assert_eq!(r1.len(), 2500);
-    assert_eq!(r1, r2);
-    // The file is in grid order, as is the CSV printed without --out.
-    assert_eq!(whole.lines().skip(1).collect::<Vec<_>>(), r1);
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
 #[test]
 fn a_one_parameter_sweep_prints_csv_json_and_a_plot() {
     let dir = scratch("line");
@@ -416,9 +345,13 @@ fn a_one_parameter_sweep_prints_csv_json_and_a_plot() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let text = stdout(&o);
     let lines: Vec<&str> = text.lines().collect();
-    assert_eq!(lines[0], "row,col,A,converged,v_net,\"harmonic(w, 1)\"");
-    assert_eq!(lines.len(), 6);
-    assert!(lines[1].starts_with("0,0,0.5,true,"), "{text}");
+    assert!(
+        lines[0].starts_with("# hb map fingerprint=") && lines[0].ends_with(" rows=5 columns=1"),
+        "{text}"
+    );
+    assert_eq!(lines[1], "row,col,A,converged,v_net,\"harmonic(w, 1)\"");
+    assert_eq!(lines.len(), 7);
+    assert!(lines[2].starts_with("0,0,0.5,true,"), "{text}");
     let plot = dir.join("line.svg");
     let o = hb(&[
         "sweep",
@@ -460,7 +393,18 @@ fn a_heat_map_is_drawn_for_two_parameters() {
             &plot.display().to_string(),
         ]);
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-        assert_eq!(stdout(&o).lines().count(), 1 + 2 * 3);
+        // The map's line, the header, and the rows 1 and 3 of shard 1/2 only.
+        let text = stdout(&o);
+        assert!(
+            text.starts_with("# hb map ")
+                && text
+                    .lines()
+                    .next()
+                    .is_some_and(|l| l.ends_with("shard=1/2")),
+            "{text}"
+        );
+        let rows: Vec<&str> = text.lines().skip(2).map(|l| &l[..2]).collect();
+        assert_eq!(rows, ["1,", "1,", "1,", "3,", "3,", "3,"], "{text}");
         assert!(std::fs::metadata(&plot).is_ok_and(|m| m.len() > 100));
     }
     // The rows of the other shard are grey.

@@ -14,6 +14,17 @@ use std::fmt;
 
 use thiserror::Error;
 
+/// `v` for a message: the shortest round-trip decimal, in exponent form when it would
+/// otherwise be long (`1e-300`, not three hundred zeros; `0.01` stays `0.01`).
+pub fn number(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e15).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// Where in the method a numerical failure happened: what was being computed and, inside
 /// Newton's method, at which iteration.
 #[derive(Debug, Clone, PartialEq, Eq)]

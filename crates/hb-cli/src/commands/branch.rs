@@ -11,7 +11,7 @@ use hb_cli::plot::{self, Figure};
 use hb_core::{continuation_from, resume_continuation, BranchEnd, BranchPoint, Event, HbError};
 
 use crate::cli::{ContinueArgs, GlobalArgs};
-use crate::commands::{check_files, overrides, warn, warn_unused_guess};
+use crate::commands::{check_files, flags_text, overrides, warn, warn_unused_guess};
 use crate::interrupt::{self, Ended};
 use crate::journal::{self, Journal};
 use crate::output::branch::{self, BranchReport, EndReport, EventReport, PointReport};
@@ -32,15 +32,6 @@ fn progress_text(parameter: &str, index: usize, p: &PointReport) -> String {
         "point {index}, {parameter} = {:.6}, frequency = {:.6} {stable}",
         p.parameter, p.frequency
     )
-}
-
-/// The `--set` and `--harmonics` flags as text, for the journal's fingerprint.
-fn flags_text(g: &GlobalArgs) -> String {
-    let mut t = format!("harmonics={:?}", g.harmonics);
-    for a in &g.set {
-        t.push_str(&format!(";{}={:e}", a.name, a.value));
-    }
-    t
 }
 
 /// Runs `hb continue`. A branch that stops early prints and writes what was computed, then
@@ -77,7 +68,13 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
     let fingerprint = journal::fingerprint(&loaded.source.text, &flags_text(g));
     let resumed = match out {
         Some((path, _)) if a.resume => {
-            let r = Journal::resume(&journal::path_for(path), &fingerprint, &problem, index)?;
+            let r = Journal::resume(
+                &journal::path_for(path),
+                &fingerprint,
+                &problem,
+                index,
+                (c.from, c.to),
+            )?;
             if r.torn {
                 warn(&[format!(
                     "{}: dropped a torn last record (the run was killed while writing it)",
@@ -170,6 +167,7 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
             write_error = Some(e);
             return false;
         }
+        interrupt::finished_one();
         !interrupt::interrupted()
     };
     let was_ended = history
@@ -268,14 +266,16 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
             ),
         }
         .into()),
-        EndReport::PointBudget => {
-            warn(&[format!(
-                "the point budget ran out at {} = {last} before reaching {}; raise \
+        EndReport::PointBudget => Err(CliError::BranchStopped {
+            parameter: name,
+            value: last,
+            reason: format!(
+                "the point budget of {} points ran out before reaching {} = {}; raise \
                  [continuation] max_points",
-                report.parameter, c.to
-            )]);
-            Ok(())
+                c.max_points, report.parameter, c.to
+            ),
         }
+        .into()),
         _ => Ok(()),
     }
 }

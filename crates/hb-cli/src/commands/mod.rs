@@ -1,7 +1,9 @@
 //! The subcommands: [`solve`], [`branch`] (`hb continue`), [`simulate`], [`validate`],
-//! [`target`], [`sweep`] and [`systems`].
+//! [`target`], [`sweep`], [`merge`] and [`systems`].
 
 pub mod branch;
+pub mod merge;
+pub mod outputs;
 pub mod simulate;
 pub mod solve;
 pub mod sweep;
@@ -20,7 +22,10 @@ use hb_cli::load::{Loaded, Overrides};
 
 /// Runs the parsed command line.
 pub fn run(cli: &Cli) -> Result<(), Ended> {
-    let g = &cli.global;
+    let mut global = cli.global.clone();
+    // Held until the command ends: see [`outputs`].
+    let _claimed = outputs::claim(&mut global, &cli.command.inputs())?;
+    let g = &global;
     let failed = |r: Result<(), CliError>| r.map_err(Ended::Failed);
     match &cli.command {
         Command::Solve(a) => failed(solve::run(&a.spec, g)),
@@ -29,6 +34,7 @@ pub fn run(cli: &Cli) -> Result<(), Ended> {
         Command::Simulate(a) => failed(simulate::run(a, g)),
         Command::Target(a) => failed(target::run(a, g)),
         Command::Sweep(a) => sweep::run(a, g),
+        Command::Merge(a) => failed(merge::run(a, g)),
         Command::Systems => failed(systems::run(g)),
     }
 }
@@ -43,10 +49,20 @@ pub fn overrides(g: &GlobalArgs) -> Overrides {
     }
 }
 
+/// The `--set` and `--harmonics` flags as text, for the fingerprints of a branch's journal
+/// and a map's first line ([`crate::journal::fingerprint`]).
+pub fn flags_text(g: &GlobalArgs) -> String {
+    let mut t = format!("harmonics={:?}", g.harmonics);
+    for a in &g.set {
+        t.push_str(&format!(";{}={:e}", a.name, a.value));
+    }
+    t
+}
+
 /// Prints the loader's warnings to stderr.
 pub fn warn(warnings: &[String]) {
     for w in warnings {
-        eprintln!("warning: {w}");
+        crate::stderr::line(&format!("warning: {w}"));
     }
 }
 

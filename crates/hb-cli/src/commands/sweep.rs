@@ -8,8 +8,10 @@ use std::sync::Mutex;
 use hb_core::branch::sweep::{sweep_with, SweepPoint, SweepRun};
 
 use crate::cli::{GlobalArgs, SweepArgs};
-use crate::commands::{check_files, overrides, warn};
+use crate::commands::{check_files, flags_text, overrides, warn};
 use crate::interrupt::{self, Ended};
+use crate::journal;
+use crate::output::map_file::MapMeta;
 use crate::output::stream::StreamFile;
 use crate::output::sweep::{self as out, SweepReport};
 use crate::output::sweep_resume::{read_done, Done};
@@ -49,17 +51,23 @@ pub fn run(a: &SweepArgs, g: &GlobalArgs) -> Result<(), Ended> {
     let columns = spec.columns.clone();
     let two = columns.is_some();
     let header = out::csv_header(&rows, columns.as_ref(), &spec.output_names);
+    let meta = MapMeta {
+        fingerprint: journal::fingerprint(&loaded.source.text, &flags_text(g)),
+        rows: rows.axis.values.len(),
+        columns: columns.as_ref().map_or(1, |c| c.axis.values.len()),
+        shard,
+    };
     interrupt::catch();
 
     let done = match resume_from {
         Some(path) => {
             let d = read_done(
                 path,
+                &meta,
                 &header,
                 &rows.axis,
                 columns.as_ref().map(|c| &c.axis),
                 spec.outputs.len(),
-                shard,
             )?;
             if d.dropped > 0 {
                 warn(&[format!(
@@ -80,7 +88,7 @@ pub fn run(a: &SweepArgs, g: &GlobalArgs) -> Result<(), Ended> {
     let stream = match out_file {
         Some((path, OutFormat::Csv)) => Some(Mutex::new(StreamFile::create(
             path,
-            &format!("{header}{}", out::csv_rows(&done.points, two)),
+            &format!("{meta}\n{header}{}", out::csv_rows(&done.points, two)),
         )?)),
         _ => None,
     };
@@ -95,16 +103,18 @@ pub fn run(a: &SweepArgs, g: &GlobalArgs) -> Result<(), Ended> {
             let text = format!("row {} of {wanted} done", p.1);
             p.0.show(&text);
         }
-        let Some(s) = &stream else { return };
-        let lines = out::csv_rows(row, two);
-        // A poisoned lock means another row's writer panicked: nothing more to write.
-        if let Ok(mut s) = s.lock() {
-            if let Err(e) = s.append(&lines) {
-                if let Ok(mut slot) = write_error.lock() {
-                    slot.get_or_insert(e);
+        if let Some(s) = &stream {
+            let lines = out::csv_rows(row, two);
+            // A poisoned lock means another row's writer panicked: nothing more to write.
+            if let Ok(mut s) = s.lock() {
+                if let Err(e) = s.append(&lines) {
+                    if let Ok(mut slot) = write_error.lock() {
+                        slot.get_or_insert(e);
+                    }
                 }
             }
         }
+        interrupt::finished_one();
     };
     let run = SweepRun {
         shard,
@@ -139,6 +149,7 @@ pub fn run(a: &SweepArgs, g: &GlobalArgs) -> Result<(), Ended> {
         outputs: spec.output_names.clone(),
         shard,
         points,
+        meta,
     };
 
     let csv = out::csv(&report);

@@ -1,6 +1,7 @@
 //! `[continuation]`: the branch's parameter, interval and steps, as hb-core's
 //! [`ContinuationOptions`].
 
+use hb_core::branch::continuation::steps::{check_steps, StepOption};
 use hb_core::{ContinuationOptions, Dynamics};
 use toml::Spanned;
 
@@ -15,19 +16,9 @@ fn options(index: usize, from: f64, to: f64) -> ContinuationOptions {
 }
 
 impl Checker<'_> {
-    fn positive(&self, v: &Option<Spanned<f64>>, what: &str) -> Result<Option<f64>, CliError> {
-        match v {
-            Some(s) if !(*s.get_ref() > 0.0 && s.get_ref().is_finite()) => Err(self.at(
-                &s.span(),
-                format!("`{what}` must be positive and finite, got {}", s.get_ref()),
-            )),
-            Some(s) => Ok(Some(*s.get_ref())),
-            None => Ok(None),
-        }
-    }
-
     /// `[continuation]` checked, as the options of the branch (hb-core's defaults where the
-    /// spec is silent).
+    /// spec is silent). The steps are checked once, by hb-core's [`check_steps`]; its
+    /// refusal is placed at the key it names.
     pub(super) fn continuation(
         &self,
         c: &ContinuationSpec,
@@ -36,29 +27,21 @@ impl Checker<'_> {
     ) -> Result<ContinuationOptions, CliError> {
         let index = self.param_index(&c.parameter, names, sys)?;
         self.interval(&c.from, &c.to, true, sys, index, names)?;
-        let step = self.positive(&c.step, "step")?;
-        let min_step = self.positive(&c.min_step, "min_step")?;
-        let max_step = self.positive(&c.max_step, "max_step")?;
-        if let (Some(lo), Some(hi), Some(s)) = (min_step, max_step, &c.max_step) {
-            if lo > hi {
-                return Err(self.at(
-                    &s.span(),
-                    format!("`max_step` ({hi}) is below `min_step` ({lo})"),
-                ));
-            }
-        }
-        if let (Some(st), Some(s)) = (step, &c.step) {
-            if min_step.is_some_and(|lo| st < lo) || max_step.is_some_and(|hi| st > hi) {
-                return Err(self.at(
-                    &s.span(),
-                    "`step` must lie between `min_step` and `max_step`",
-                ));
-            }
-        }
+        let value = |v: &Option<Spanned<f64>>| v.as_ref().map(|s| *s.get_ref());
         let mut o = options(index, *c.from.get_ref(), *c.to.get_ref());
-        o.step = step;
-        o.min_step = min_step;
-        o.max_step = max_step;
+        o.step = value(&c.step);
+        o.min_step = value(&c.min_step);
+        o.max_step = value(&c.max_step);
+        if let Err(e) = check_steps(&o) {
+            let key = match e.option {
+                StepOption::Interval => None,
+                StepOption::Step => c.step.as_ref(),
+                StepOption::MinStep => c.min_step.as_ref(),
+                StepOption::MaxStep => c.max_step.as_ref(),
+            };
+            let span = key.map_or_else(|| c.to.span(), Spanned::span);
+            return Err(self.at(&span, e.message));
+        }
         if let Some(m) = &c.max_points {
             if *m.get_ref() == 0 {
                 return Err(self.at(&m.span(), "`max_points` must be at least 1"));

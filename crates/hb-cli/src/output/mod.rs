@@ -5,6 +5,7 @@
 pub mod branch;
 pub mod csv;
 pub mod json;
+pub mod map_file;
 pub mod plots;
 pub mod report;
 pub mod simulation;
@@ -56,12 +57,14 @@ pub fn write_file(path: &Path, contents: &str) -> Result<(), CliError> {
         .file_name()
         .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
     let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
-    let result = std::fs::write(&tmp, contents).and_then(|()| std::fs::rename(&tmp, path));
+    let result = std::fs::write(&tmp, contents)
+        .map_err(CliError::writing_temporary(&tmp, path))
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(CliError::writing(path)));
     if result.is_err() {
         // Best effort: the temporary file may not exist at all.
         let _ = std::fs::remove_file(&tmp);
     }
-    result.map_err(CliError::writing(path))
+    result
 }
 
 /// Writes `text` to stdout; a closed pipe (`hb ... | head`) is not an error.
@@ -74,6 +77,7 @@ pub fn print_stdout(text: &str) -> Result<(), CliError> {
     {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::Write {
             path: "<stdout>".into(),
+            target: None,
             source: e,
         }),
         _ => Ok(()),
@@ -120,10 +124,19 @@ mod tests {
             .map(|e| e.unwrap().file_name())
             .collect();
         assert_eq!(names, vec![std::ffi::OsString::from("result.json")]);
-        // A directory that does not exist: an error naming the file, nothing left behind.
+        // A directory that does not exist: an error naming the temporary file that failed
+        // and the output it was for, nothing left behind.
         let missing = dir.join("no-such-dir").join("r.json");
-        let e = write_file(&missing, "x").unwrap_err().to_string();
-        assert!(e.contains("r.json"), "{e}");
+        let e = write_file(&missing, "x").unwrap_err();
+        assert_eq!(e.exit_code(), hb_cli::error::EXIT_BAD_INPUT);
+        let e = e.to_string();
+        assert!(
+            e.contains(&format!(
+                ".r.json.{}.tmp` (the temporary file for `",
+                std::process::id()
+            )) && e.contains("r.json`)"),
+            "{e}"
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -1,8 +1,9 @@
 //! `--plot FILE`: turning command results into figures of [`hb_cli::plot`] and rendering them.
 //!
 //! The file's extension is checked before any computation ([`crate::output::PlotFormat::of`],
-//! exit 2); drawing happens after the numeric output has been printed, and a failure to draw
-//! or write is [`CliError::Plot`] (exit 1) naming the path.
+//! exit 2); drawing happens after the numeric output has been printed; a failure to write is
+//! [`CliError::Write`] (exit 2, as for `--out`) naming the file that failed, a failure to draw
+//! [`CliError::Plot`] (exit 1) naming the path.
 
 use std::path::Path;
 
@@ -24,11 +25,21 @@ pub fn render(
     plot::render(figures, layout, path, size).map_err(|e| plot_error(e, path))
 }
 
-/// A failure to draw into `path`: an unknown format is a usage error, anything else
-/// [`CliError::Plot`] naming the path.
+/// A failure to draw into `path`: an unknown format is a usage error, a file that cannot be
+/// written [`CliError::Write`] naming the file that failed (exit 2, as for `--out`),
+/// anything else [`CliError::Plot`] naming the path.
 pub fn plot_error(e: PlotError, path: &Path) -> CliError {
     match e {
         PlotError::UnknownFormat { .. } => CliError::Usage(format!("--plot: {e}")),
+        PlotError::Io {
+            path: target,
+            file,
+            source,
+        } => CliError::Write {
+            path: file.display().to_string(),
+            target: (file != target).then(|| target.display().to_string()),
+            source,
+        },
         other => CliError::Plot(format!("--plot {}: {other}", path.display())),
     }
 }

@@ -12,6 +12,7 @@ use serde::Serialize;
 
 use crate::output::csv::field;
 use crate::output::json::{self, Ordered};
+use crate::output::map_file::MapMeta;
 use crate::output::plots;
 use hb_cli::error::CliError;
 
@@ -30,6 +31,8 @@ pub struct SweepReport {
     pub shard: (usize, usize),
     /// The points.
     pub points: Vec<SweepPoint>,
+    /// The map's first CSV line: its fingerprint, grid and shard.
+    pub meta: MapMeta,
 }
 
 /// The CSV header: `row,col,<row parameter>[,<column parameter>],converged,<outputs...>`.
@@ -67,9 +70,11 @@ pub fn csv_rows(points: &[SweepPoint], two_parameters: bool) -> String {
     out
 }
 
-/// The whole CSV of a report (header, then the points in grid order).
+/// The whole CSV of a report (the map's first line, the header, then the points in grid
+/// order).
 pub fn csv(r: &SweepReport) -> String {
-    let mut out = csv_header(&r.rows, r.columns.as_ref(), &r.outputs);
+    let mut out = format!("{}\n", r.meta);
+    out.push_str(&csv_header(&r.rows, r.columns.as_ref(), &r.outputs));
     out.push_str(&csv_rows(&r.points, r.columns.is_some()));
     out
 }
@@ -105,11 +110,13 @@ struct SweepJson<'a> {
     columns: Option<AxisJson<'a>>,
     outputs: &'a [String],
     shard: [usize; 2],
+    fingerprint: &'a str,
     points: Vec<PointJson<'a>>,
 }
 
 /// The JSON object: `system`, `rows` and `columns` (`{ parameter, values }`, `columns` null
-/// for one parameter), `outputs`, `shard` `[i, n]` and `points` (`row`, `col`, `parameters`,
+/// for one parameter), `outputs`, `shard` `[i, n]`, `fingerprint` (of the spec text and
+/// the flags that shape the rows, as on the CSV's first line) and `points` (`row`, `col`, `parameters`,
 /// `converged`, `outputs`; `null` where not converged).
 pub fn json(r: &SweepReport) -> Result<String, serde_json::Error> {
     let params: Vec<Vec<(String, f64)>> = r
@@ -156,6 +163,7 @@ pub fn json(r: &SweepReport) -> Result<String, serde_json::Error> {
         columns: r.columns.as_ref().map(AxisJson::new),
         outputs: &r.outputs,
         shard: [r.shard.0, r.shard.1],
+        fingerprint: &r.meta.fingerprint,
         points,
     })
 }

@@ -4,15 +4,18 @@
 //! complete rows, perhaps a torn last line, and perhaps a row cut short by it. The rows whose
 //! every point is present are kept (their numbers read back exactly: they were written in
 //! shortest round-trip form) and the rest is computed again. A header or a row value that
-//! does not match the spec's sweep means the spec changed: an error, not a silent splice.
+//! does not match the spec's sweep means the spec changed: an error, not a silent splice; so
+//! does a first line whose fingerprint (spec text, `--set`, `--harmonics`), grid or shard is
+//! not this run's (see [`crate::output::map_file`]).
 
 use std::path::Path;
 
 use hb_cli::error::CliError;
 use hb_core::branch::sweep::{Axis, SweepPoint};
 
-/// The complete rows of an earlier run of the sweep `rows x columns` with `outputs`
-/// outputs in `path` (whose header must be `header`), for the shard `(i, n)`.
+use crate::output::map_file::{MapFile, MapMeta};
+
+/// The complete rows of an earlier run of a sweep.
 pub struct Done {
     /// The points of the complete rows, sorted by `(row, column)`.
     pub points: Vec<SweepPoint>,
@@ -22,14 +25,16 @@ pub struct Done {
     pub dropped: usize,
 }
 
-/// Reads `path`; see the module documentation.
+/// Reads `path`, the map of `expected` (its fingerprint, grid and shard) with the column
+/// header `header` and `rows x columns` points of `outputs` outputs; see the module
+/// documentation.
 pub fn read_done(
     path: &Path,
+    expected: &MapMeta,
     header: &str,
     rows: &Axis,
     columns: Option<&Axis>,
     outputs: usize,
-    shard: (usize, usize),
 ) -> Result<Done, CliError> {
     let name = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|source| match source.kind() {
@@ -41,67 +46,52 @@ pub fn read_done(
             source,
         },
     })?;
-    let complete = text.rfind('\n').map_or(0, |i| i + 1);
-    let mut dropped = usize::from(complete < text.len());
-    let mut lines = text[..complete].lines().enumerate();
     let changed = |what: String| {
         CliError::Usage(format!(
             "--resume: {name}: {what}; the spec or the flags changed since that run (rerun \
              with the same ones, or without --resume to start again)"
         ))
     };
-    match lines.next() {
-        Some((_, h)) if h == header.trim_end() => {}
-        Some((_, h)) => {
-            return Err(changed(format!(
-                "its header is `{h}`, this sweep writes `{}`",
-                header.trim_end()
-            )))
-        }
-        None => return Err(changed("it is empty".into())),
+    let file = MapFile::parse(&name, &text)?;
+    if file.meta.fingerprint != expected.fingerprint {
+        return Err(changed(format!(
+            "line 1: it was computed with the fingerprint {} (spec text, --set, --harmonics), \
+             this run's is {}",
+            file.meta.fingerprint, expected.fingerprint
+        )));
     }
+    if file.meta != *expected {
+        return Err(changed(format!(
+            "line 1 says `{}`, this run writes `{expected}`",
+            file.meta
+        )));
+    }
+    if file.header != header.trim_end() {
+        return Err(changed(format!(
+            "line 2: its header is `{}`, this sweep writes `{}`",
+            file.header,
+            header.trim_end()
+        )));
+    }
+    let mut dropped = usize::from(file.complete < text.len());
     let n_cols = columns.map_or(1, |c| c.values.len());
     let two = columns.is_some();
-    let fields = 4 + usize::from(two) + outputs;
     let mut by_row: Vec<Vec<Option<SweepPoint>>> = vec![vec![None; n_cols]; rows.values.len()];
-    for (i, line) in lines {
-        let at = i + 1;
+    for line in &file.lines {
+        let (at, cells) = (line.at, &line.cells);
         let damaged = |what: &str| {
             CliError::Usage(format!(
-                "{name}:{at}: {what} in `{line}`; the file is damaged: run without --resume to \
-                 start the map again"
+                "{name}:{at}: {what} in `{}`; the file is damaged: run without --resume to \
+                 start the map again",
+                line.text
             ))
         };
-        let cells: Vec<&str> = line.split(',').collect();
-        if cells.len() != fields {
-            return Err(damaged(&format!(
-                "{} fields, expected {fields}",
-                cells.len()
-            )));
-        }
-        let index = |k: usize| {
-            cells[k]
-                .parse::<usize>()
-                .map_err(|_| damaged("a bad index"))
-        };
         let number = |k: usize| cells[k].parse::<f64>().map_err(|_| damaged("a bad number"));
-        let (r, c) = (index(0)?, index(1)?);
-        if r >= rows.values.len() || c >= n_cols {
-            return Err(changed(format!(
-                "line {at} is the point ({r}, {c}), outside this sweep's grid"
-            )));
-        }
-        if r % shard.1 != shard.0 {
-            return Err(changed(format!(
-                "line {at} is in row {r}, which is not in shard {}/{}",
-                shard.0, shard.1
-            )));
-        }
+        let (r, c) = line.index;
         let p1 = number(2)?;
         let p2 = if two { number(3)? } else { f64::NAN };
-        let axis_value = |a: &Axis, k: usize| a.values[k];
-        let same_column = columns.is_none_or(|cols| axis_value(cols, c).to_bits() == p2.to_bits());
-        if axis_value(rows, r).to_bits() != p1.to_bits() || !same_column {
+        let same_column = columns.is_none_or(|cols| cols.values[c].to_bits() == p2.to_bits());
+        if rows.values[r].to_bits() != p1.to_bits() || !same_column {
             return Err(changed(format!(
                 "line {at} was computed at ({p1}, {p2}), this sweep's point ({r}, {c}) is \
                  elsewhere"
@@ -113,6 +103,9 @@ pub fn read_done(
             "false" => false,
             _ => return Err(damaged("`converged` neither true nor false")),
         };
+        if cells.len() != k + 1 + outputs {
+            return Err(damaged("a wrong number of outputs"));
+        }
         let values = cells[k + 1..]
             .iter()
             .map(|v| match *v {
@@ -120,6 +113,9 @@ pub fn read_done(
                 v => v.parse::<f64>().map_err(|_| damaged("a bad output value")),
             })
             .collect::<Result<Vec<f64>, CliError>>()?;
+        if by_row[r][c].is_some() {
+            return Err(damaged("a second line for the same point"));
+        }
         by_row[r][c] = Some(SweepPoint {
             index: (r, c),
             parameters: (p1, p2),

@@ -112,11 +112,13 @@ pub enum PlotError {
         /// Requested height in pixels.
         height: u32,
     },
-    /// Writing the plot file (or renaming it into place) failed.
-    #[error("cannot write plot `{path}`: {source}")]
+    /// Writing the plot file (or its temporary file, or renaming it into place) failed.
+    #[error("cannot write `{}` (for the plot `{}`): {source}", .file.display(), .path.display())]
     Io {
         /// The destination path that could not be written.
         path: PathBuf,
+        /// The file that failed: the temporary file beside `path`, or `path` itself.
+        file: PathBuf,
         /// The underlying error.
         #[source]
         source: std::io::Error,
@@ -220,6 +222,7 @@ fn write_image(drawing: &impl Drawing, path: &Path, size: (u32, u32)) -> Result<
     .and_then(|()| {
         fs::rename(&tmp, path).map_err(|source| PlotError::Io {
             path: path.to_path_buf(),
+            file: path.to_path_buf(),
             source,
         })
     });
@@ -258,10 +261,11 @@ fn temp_path(path: &Path, format: Format) -> PathBuf {
     }
 }
 
-/// Errors name the destination the user asked for, not the temporary file.
-fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> PlotError + '_ {
+/// Errors name the destination the user asked for and the temporary file that failed.
+fn io_err<'p>(tmp: &'p Path, path: &'p Path) -> impl FnOnce(std::io::Error) -> PlotError + 'p {
     move |source| PlotError::Io {
         path: path.to_path_buf(),
+        file: tmp.to_path_buf(),
         source,
     }
 }
@@ -278,9 +282,9 @@ fn render_svg(
         drawing.draw(&root)?;
         root.present().map_err(draw::backend_err)?;
     }
-    let mut file = File::create(tmp).map_err(io_err(dest))?;
-    file.write_all(svg.as_bytes()).map_err(io_err(dest))?;
-    file.sync_all().map_err(io_err(dest))
+    let mut file = File::create(tmp).map_err(io_err(tmp, dest))?;
+    file.write_all(svg.as_bytes()).map_err(io_err(tmp, dest))?;
+    file.sync_all().map_err(io_err(tmp, dest))
 }
 
 fn render_png(
@@ -291,7 +295,7 @@ fn render_png(
 ) -> Result<(), PlotError> {
     // Create the file first so that an unwritable directory is reported as
     // an I/O error on the right path rather than as an encoder error.
-    File::create(tmp).map_err(io_err(dest))?;
+    File::create(tmp).map_err(io_err(tmp, dest))?;
     {
         let root = BitMapBackend::new(tmp, size).into_drawing_area();
         drawing.draw(&root)?;
@@ -299,5 +303,5 @@ fn render_png(
     }
     File::open(tmp)
         .and_then(|f| f.sync_all())
-        .map_err(io_err(dest))
+        .map_err(io_err(tmp, dest))
 }

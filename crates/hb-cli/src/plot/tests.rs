@@ -394,7 +394,13 @@ fn bad_size_and_unwritable_paths_are_errors() {
     for file in ["missing/a.png", "missing/a.svg"] {
         let path = dir.join(file);
         match render(&[], (1, 1), &path, (100, 100)) {
-            Err(PlotError::Io { path: p, .. }) => assert_eq!(p, path),
+            Err(PlotError::Io { path: p, file, .. }) => {
+                // The destination, and the temporary file beside it that failed.
+                assert_eq!(p, path);
+                assert_eq!(file.parent(), path.parent());
+                let name = file.file_name().unwrap().to_string_lossy().into_owned();
+                assert!(name.starts_with(".a.") && name.contains(".tmp."), "{name}");
+            }
             other => panic!("expected Io error, got {other:?}"),
         }
     }
