@@ -83,7 +83,9 @@ fn every_bad_spec_is_bad_input_with_its_message() {
     );
     let mut failures = Vec::new();
     for path in &files {
-        let text = std::fs::read_to_string(path).expect("the corpus file is readable");
+        // Lossy: one file is deliberately not UTF-8 (its header lines are).
+        let bytes = std::fs::read(path).expect("the corpus file is readable");
+        let text = String::from_utf8_lossy(&bytes);
         let want = expectation(path, &text);
         let out = common::hb(&["solve", &path.display().to_string()]);
         let stderr = String::from_utf8_lossy(&out.stderr);

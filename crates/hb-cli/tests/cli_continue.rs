@@ -7,8 +7,10 @@ mod common;
 use common::{assert_bad_input, example, f, hb, json, spec_path as spec_file, stderr, tmp};
 use serde_json::Value;
 
-/// The folds of the Duffing defaults (zeta = 0.05, gamma = 0.1, F = 0.5), located by
-/// independent shooting with det(M - I) = 0 in the workspace tests.
+/// The folds of the Duffing defaults (zeta = 0.05, gamma = 0.1, F = 0.5) as hb itself
+/// located them: a regression value, not an independent reference (no test computes these
+/// two by shooting). That HB folds sit where det(M - I) of shooting changes sign is checked
+/// independently by case 2 of tests/torture.rs.
 const FOLDS: [f64; 2] = [1.2164431283, 1.4035981976];
 
 #[test]
@@ -241,4 +243,74 @@ fn help_texts_show_the_new_examples() {
     let o = hb(&["solve", "--help"]);
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("floquet_multipliers"), "{text}");
+}
+
+#[test]
+fn a_branch_that_stops_early_exits_1_with_every_point_written() {
+    // The point budget: 5 points, then exit 1 with all 5 in the CSV and the JSON.
+    let budget = spec_file(
+        "budget.toml",
+        "[system]\nbuiltin = \"duffing\"\n[harmonics]\nmax = 3\n[continuation]\n\
+         parameter = \"Omega\"\nfrom = 0.5\nto = 2.5\nmax_points = 5\n",
+    );
+    let csv = tmp("budget.csv");
+    let o = hb(&[
+        "continue",
+        &budget,
+        "--json",
+        "--out",
+        &csv.display().to_string(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("point budget of 5 points ran out"),
+        "{}",
+        stderr(&o)
+    );
+    let j = json(&o);
+    assert_eq!(j["end"]["reason"], "point_budget", "{}", j["end"]);
+    assert_eq!(j["points"].as_array().map(Vec::len), Some(5));
+    let rows = std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count());
+    assert_eq!(rows, 1 + 5);
+
+    // The step floor: sqrt(1 - a) has no real value past a = 1, where the corrector fails at
+    // every step; the branch stops below `min_step` close to a = 1 with exit 1, its points
+    // written. The steady state of x' = -x + cos t + sqrt(1 - a) has the mean sqrt(1 - a),
+    // checked on every point written.
+    let floor = spec_file(
+        "floor.toml",
+        "[system]\nstates = [\"x\"]\nequations = { x = \"-x + cos(w*t) + sqrt(1 - a)\" }\n\
+         [parameters]\na = 0.0\nw = 1.0\n[frequency]\nparameter = \"w\"\n[harmonics]\nmax = 2\n\
+         [continuation]\nparameter = \"a\"\nfrom = 0.0\nto = 2.0\nstep = 0.1\nmin_step = 0.05\n\
+         max_step = 0.1\n",
+    );
+    let o = hb(&["continue", &floor, "--json"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("smallest step"), "{}", stderr(&o));
+    let j = json(&o);
+    assert_eq!(j["end"]["reason"], "step_too_small", "{}", j["end"]);
+    let points = j["points"].as_array().cloned().unwrap_or_default();
+    assert!(points.len() >= 5, "{} points", points.len());
+    for p in &points {
+        let a = f(&p["parameter"]);
+        assert!((0.0..=1.0).contains(&a), "a = {a}");
+        let mean = f(&p["states"]["x"]["mean"]);
+        assert!(
+            (mean - (1.0 - a).sqrt()).abs() < 1e-8,
+            "mean {mean} at a = {a}"
+        );
+    }
+    assert!(f(&points[points.len() - 1]["parameter"]) > 0.9);
+
+    // A first point that does not converge: x' = 1 + cos t has no periodic solution (its
+    // mean slope is 1): a numerical failure, exit 1, not bad input.
+    let none = spec_file(
+        "no-periodic.toml",
+        "[system]\nstates = [\"x\"]\nequations = { x = \"1 + a*cos(w*t)\" }\n\
+         [parameters]\na = 1.0\nw = 1.0\n[frequency]\nparameter = \"w\"\n[harmonics]\nmax = 2\n\
+         [continuation]\nparameter = \"a\"\nfrom = 1.0\nto = 2.0\n",
+    );
+    let o = hb(&["continue", &none]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
 }

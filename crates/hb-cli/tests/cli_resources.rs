@@ -194,3 +194,74 @@ fn bad_limits_and_sample_counts_are_bad_input() {
         ],
     );
 }
+
+#[test]
+fn a_simulation_too_long_to_hold_is_refused_at_its_key_with_the_estimate() {
+    // 1e9 forcing periods of the sleigh, every sample kept for the CSV: about 1.3e11 samples.
+    let long = spec_path(
+        "sim-long.toml",
+        "[system]\nbuiltin = \"sleigh\"\n\n[simulate]\nperiods = 1000000000\n\n[harmonics]\nmax = 2\n",
+    );
+    let csv = common::tmp("sim-long.csv").display().to_string();
+    let o = hb_limited(&["simulate", &long, "--out", &csv], None);
+    refused(
+        &o,
+        &[
+            "sim-long.toml:5:11",
+            "1.280e11 samples",
+            "lower [simulate] periods",
+        ],
+    );
+    // The same through --periods, and for validate.
+    let o = hb_limited(
+        &[
+            "simulate",
+            &example("sleigh.toml"),
+            "--periods",
+            "1000000000",
+            "--plot",
+            "s.svg",
+        ],
+        None,
+    );
+    refused(&o, &["--periods 1000000000: ", "lower --periods"]);
+    let o = hb_limited(
+        &["validate", &long, "--harmonics", "2", "--plot", "v.svg"],
+        None,
+    );
+    refused(&o, &["sim-long.toml:5:11"]);
+    // An autonomous span of 1e300: refused at `span`.
+    let span = spec_path(
+        "sim-span.toml",
+        "[system]\nbuiltin = \"van_der_pol\"\n\n[simulate]\nspan = 1e300\n\n[harmonics]\nmax = 2\n",
+    );
+    let o = hb_limited(&["simulate", &span], None);
+    refused(&o, &["sim-span.toml:5:8", "lower [simulate] span"]);
+}
+
+#[test]
+fn a_simulation_keeps_only_the_samples_its_output_needs_and_force_overrides() {
+    // 2000 periods at 128 samples: 256,001 samples of 6 values (about 22 MiB) when every
+    // sample is kept for --out FILE.csv; 257 without a file of samples.
+    let spec = spec_path(
+        "sim-keep.toml",
+        "[system]\nbuiltin = \"sleigh\"\n\n[simulate]\nperiods = 2000\n\n[harmonics]\nmax = 2\n",
+    );
+    let csv = common::tmp("sim-keep.csv").display().to_string();
+    let o = hb_limited(&["simulate", &spec, "--out", &csv], Some("1MiB"));
+    refused(&o, &["sim-keep.toml:5:11", "above the limit of 1.0 MiB"]);
+    let kept_all = hb_limited(
+        &["simulate", &spec, "--json", "--out", &csv, "--force"],
+        Some("1MiB"),
+    );
+    assert_eq!(kept_all.status.code(), Some(0), "{}", stderr(&kept_all));
+    let last_only = hb_limited(&["simulate", &spec, "--json"], Some("1MiB"));
+    assert_eq!(last_only.status.code(), Some(0), "{}", stderr(&last_only));
+    // The CSV has every sample; both runs measure the same last period (chunked integration
+    // agrees with one piece to the integrator's tolerance).
+    let lines = std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count());
+    assert_eq!(lines, 1 + 2000 * 128 + 1);
+    let (a, b): (Value, Value) = (common::json(&kept_all), common::json(&last_only));
+    let v = |j: &Value| j["outputs"]["v_net"].as_f64().unwrap_or(f64::NAN);
+    assert!((v(&a) - v(&b)).abs() < 1e-9, "{} against {}", v(&a), v(&b));
+}

@@ -210,10 +210,41 @@ fn plot_failures_name_the_path() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("x.gif"), "{}", stderr(&o));
     assert!(o.stdout.is_empty());
-    // An unwritable path is a failure after the numbers are printed.
-    let bad = tmp("no-such-dir/plot.svg").display().to_string();
-    let o = hb(&["solve", &sleigh, "--harmonics", "2", "--plot", &bad]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(stderr(&o).contains(&bad), "{}", stderr(&o));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("converged"));
+    // A directory that does not exist: refused before any computation, as for --out (exit
+    // 2, the lock file beside the output cannot be made).
+    let bad = tmp("no-such-dir/plot.svg");
+    for flag in ["--plot", "--out"] {
+        let path = bad.with_extension(if flag == "--plot" { "svg" } else { "json" });
+        let o = hb(&[
+            "solve",
+            &sleigh,
+            "--harmonics",
+            "2",
+            flag,
+            &path.display().to_string(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains("no-such-dir/"), "{}", stderr(&o));
+        assert!(o.stdout.is_empty());
+    }
+    // A directory in the way of the file: found when writing, after the numbers are
+    // printed; the same exit code (2) for --out and --plot, naming the path that failed.
+    for name in ["taken.svg", "taken.json"] {
+        let taken = tmp(name);
+        let _ = std::fs::create_dir_all(&taken);
+        let flag = if name.ends_with("svg") {
+            "--plot"
+        } else {
+            "--out"
+        };
+        let path = taken.display().to_string();
+        let o = hb(&["solve", &sleigh, "--harmonics", "2", flag, &path]);
+        assert_eq!(o.status.code(), Some(2), "{flag}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&format!("cannot write `{path}`")),
+            "{}",
+            stderr(&o)
+        );
+        assert!(String::from_utf8_lossy(&o.stdout).contains("converged"));
+    }
 }

@@ -6,7 +6,7 @@
 //! shared with `hb validate`.
 
 use hb_cli::plot::{self, Figure, LineStyle, Series};
-use hb_core::time::validation::{run_simulation, SimulationRun, SimulationSetup};
+use hb_core::time::validation::{run_simulation, SimulationRun};
 use hb_core::{FrequencyKind, HbError};
 
 use crate::cli::{GlobalArgs, SimulateArgs};
@@ -16,18 +16,23 @@ use crate::output::{plots, print_stdout, write_file, OutFormat};
 use hb_cli::error::CliError;
 use hb_cli::load::{load, Loaded, Overrides, Purpose};
 
-/// The cap on periods with `--until-steady` when no `periods` is given.
-pub const STEADY_CAP: usize = 20_000;
-
 /// The most points drawn per curve of a time plot (longer runs are thinned evenly).
 const MAX_PLOT_POINTS: usize = 20_000;
 
-/// The overrides of `hb simulate` and `hb validate`: the global ones and `--periods`.
-pub fn simulate_overrides(a: &SimulateArgs, g: &GlobalArgs) -> Overrides {
-    Overrides {
+/// The overrides of `hb simulate` and `hb validate`: the global ones, `--periods` and
+/// `--until-steady` (checked), and whether every sample must be kept (`--out FILE.csv` or
+/// `--plot` of `hb simulate`; the transient of `hb validate --plot`).
+pub fn simulate_overrides(a: &SimulateArgs, g: &GlobalArgs) -> Result<Overrides, CliError> {
+    let csv = g
+        .out
+        .as_ref()
+        .is_some_and(|p| OutFormat::of(p).ok() == Some(OutFormat::Csv));
+    Ok(Overrides {
         periods: a.periods,
+        until_steady: check_until_steady(a)?,
+        keep_samples: csv || g.plot.is_some(),
         ..overrides(g)
-    }
+    })
 }
 
 /// Checks `--until-steady`: a positive, finite tolerance.
@@ -48,52 +53,18 @@ pub struct Simulated {
     pub report: SimulationReport,
 }
 
-/// Integrates the loaded spec's system as `[simulate]` and the flags say.
-pub fn simulate_spec(loaded: &Loaded, until_steady: Option<f64>) -> Result<Simulated, CliError> {
+/// Integrates the loaded spec's system as `[simulate]` and the flags say (the loader's
+/// [`hb_core::time::validation::SimulationSetup`], checked and guarded there).
+pub fn simulate_spec(loaded: &Loaded) -> Result<Simulated, CliError> {
     let system = loaded.system.as_ref();
     let file = loaded.source.name.as_str();
-    let n = system.info().dim();
-    let mut initial = vec![0.0; n];
-    let mut setup = SimulationSetup::default();
     let autonomous = matches!(system.info().frequency(), FrequencyKind::Autonomous);
-    if let Some(s) = &loaded.simulate {
-        for &(i, v) in &s.initial {
-            if let Some(x) = initial.get_mut(i) {
-                *x = v;
-            }
-        }
-        if let Some(p) = s.periods {
-            setup.periods = p;
-            setup.max_periods = p;
-        }
-        setup.span = s.span;
-        if autonomous && s.periods.is_some() {
-            warn(&[format!(
-                "{file}: system `{}` is autonomous: `periods` is ignored; it is integrated \
-                 over `[simulate] span` ({} time units)",
-                system.info().name(),
-                s.span.unwrap_or(400.0)
-            )]);
-        } else if !autonomous && s.span.is_some() {
-            warn(&[format!(
-                "{file}: `[simulate] span` applies to autonomous systems only; system `{}` is \
-                 forced and is integrated over `periods` forcing periods",
-                system.info().name()
-            )]);
-        }
-    }
-    if until_steady.is_some() {
-        if autonomous {
-            warn(&[format!(
-                "--until-steady: system `{}` is autonomous and is integrated over its span",
-                system.info().name()
-            )]);
-        } else if loaded.simulate.as_ref().and_then(|s| s.periods).is_none() {
-            setup.max_periods = STEADY_CAP;
-        }
-    }
-    setup.until_steady = until_steady;
-    setup.initial = Some(initial.clone());
+    let setup = loaded.simulate.clone().unwrap_or_default();
+    let initial = setup
+        .initial
+        .clone()
+        .unwrap_or_else(|| vec![0.0; system.info().dim()]);
+    let until_steady = setup.until_steady;
     let p: Vec<f64> = loaded.parameters.iter().map(|(_, v)| *v).collect();
     let from_rest = initial.iter().all(|&x| x == 0.0);
     let run = run_simulation(system, &p, &setup).map_err(|e| match e {
@@ -127,8 +98,8 @@ pub fn simulate_spec(loaded: &Loaded, until_steady: Option<f64>) -> Result<Simul
 /// Runs `hb simulate`.
 pub fn run(a: &SimulateArgs, g: &GlobalArgs) -> Result<(), CliError> {
     let out = check_files(g)?;
-    let until_steady = check_until_steady(a)?;
-    let loaded = load(&a.spec, &simulate_overrides(a, g), Purpose::Simulate)?;
+    let loaded = load(&a.spec, &simulate_overrides(a, g)?, Purpose::Simulate)?;
+    let until_steady = loaded.simulate.as_ref().and_then(|s| s.until_steady);
     warn(&loaded.warnings);
     if g.harmonics.is_some() {
         warn(&[
@@ -137,7 +108,7 @@ pub fn run(a: &SimulateArgs, g: &GlobalArgs) -> Result<(), CliError> {
                 .to_string(),
         ]);
     }
-    let sim = simulate_spec(&loaded, until_steady)?;
+    let sim = simulate_spec(&loaded)?;
     let text = if g.json {
         simulate_json(&sim.report)?
     } else {

@@ -8,7 +8,7 @@ use hb_core::time::validation::{compare, SimulationRun};
 use hb_core::Orbit;
 
 use crate::cli::{GlobalArgs, SimulateArgs};
-use crate::commands::simulate::{check_until_steady, simulate_overrides, simulate_spec};
+use crate::commands::simulate::{simulate_overrides, simulate_spec};
 use crate::commands::solve::solve_problem;
 use crate::commands::{check_files, not_converged, warn};
 use crate::output::simulation::{validate_csv, validate_json, validate_table, ValidationReport};
@@ -23,12 +23,11 @@ const MAX_TRANSIENT_POINTS: usize = 40_000;
 /// written, then reported as [`CliError::NotConverged`] (exit 1).
 pub fn run(a: &SimulateArgs, g: &GlobalArgs) -> Result<(), CliError> {
     let out = check_files(g)?;
-    let until_steady = check_until_steady(a)?;
-    let loaded = load(&a.spec, &simulate_overrides(a, g), Purpose::Validate)?;
+    let loaded = load(&a.spec, &simulate_overrides(a, g)?, Purpose::Validate)?;
     warn(&loaded.warnings);
     let problem = loaded.problem()?;
     let (solution, hb) = solve_problem(&loaded, &problem)?;
-    let sim = simulate_spec(&loaded, until_steady)?;
+    let sim = simulate_spec(&loaded)?;
     let validation = compare(
         loaded.system.as_ref(),
         &solution.orbit,

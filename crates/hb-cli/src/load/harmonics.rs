@@ -107,6 +107,17 @@ impl Checker<'_> {
                                 format!("harmonic index {bad} is above the limit {MAX_HARMONICS}"),
                             ));
                         }
+                        if ks.iter().all(|&q| q > harmonics) {
+                            // Nothing kept: the state would be pinned to zero, silently.
+                            return Err(self.at(
+                                &v.span(),
+                                format!(
+                                    "every harmonic listed for `{k}` is above H = {harmonics}: \
+                                     none would be kept and `{k}` would be pinned to zero; list \
+                                     indices up to {harmonics} (0 is the mean) or raise `max`"
+                                ),
+                            ));
+                        }
                         HarmonicSelection::List(ks.clone())
                     }
                 };

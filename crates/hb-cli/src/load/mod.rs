@@ -16,6 +16,7 @@
 use std::ops::Range;
 use std::path::Path;
 
+use hb_core::time::validation::SimulationSetup;
 use hb_core::{
     ContinuationOptions, Dynamics, FrequencyKind, HarmonicSelection, HbError, HbProblem,
     NewtonOptions, SpectralBasis,
@@ -39,7 +40,7 @@ mod sweep;
 mod system;
 mod target;
 
-pub use simulate::Simulate;
+pub use simulate::STEADY_CAP;
 pub use sweep::{NamedAxis, Sweep, MAX_SWEEP_COUNT};
 pub use target::Target;
 
@@ -50,8 +51,13 @@ pub struct Overrides {
     pub set: Vec<Assignment>,
     /// `--harmonics H`.
     pub harmonics: Option<usize>,
-    /// `--periods N` (simulate).
+    /// `--periods N` (simulate, validate).
     pub periods: Option<usize>,
+    /// `--until-steady TOL` (simulate, validate).
+    pub until_steady: Option<f64>,
+    /// Whether a simulation keeps every sample (`--out FILE.csv` or `--plot` need them);
+    /// otherwise only its last periods (simulate, validate).
+    pub keep_samples: bool,
     /// `--free P` (target; repeatable).
     pub free: Vec<String>,
     /// `--output NAME` (target; repeatable).
@@ -118,8 +124,9 @@ pub struct Loaded {
     pub target: Option<Target>,
     /// `[sweep]`, if any.
     pub sweep: Option<Sweep>,
-    /// `[simulate]` with its flags, if any.
-    pub simulate: Option<Simulate>,
+    /// `[simulate]` with its flags, as hb-core's setup: always for `hb simulate` and `hb
+    /// validate`, else only when the spec has the section.
+    pub simulate: Option<SimulationSetup>,
     /// Things ignored or worth knowing, for stderr.
     pub warnings: Vec<String>,
     /// Where a non-finite value of the system is reported: each state's equation (a
@@ -205,10 +212,25 @@ impl Loaded {
 /// Reads and checks the spec at `path` for `purpose` with the command line's `overrides`.
 pub fn load(path: &Path, overrides: &Overrides, purpose: Purpose) -> Result<Loaded, CliError> {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| CliError::Read {
+    let bytes = std::fs::read(path).map_err(|source| CliError::Read {
         path: name.clone(),
         source,
     })?;
+    let text = match String::from_utf8(bytes) {
+        Ok(text) => text,
+        Err(e) => {
+            // The position of the first byte that is not UTF-8 (the text before it is intact
+            // in the lossy copy, so lines and columns are the file's).
+            let at = e.utf8_error().valid_up_to();
+            let byte = e.as_bytes().get(at).copied().unwrap_or(0);
+            let source = SourceFile::new(name, String::from_utf8_lossy(e.as_bytes()));
+            return Err(CliError::at(
+                &source,
+                &(at..at + 1),
+                format!("the byte 0x{byte:02X} here is not UTF-8 text: a spec must be UTF-8"),
+            ));
+        }
+    };
     load_str(SourceFile::new(name, text), overrides, purpose)
 }
 
@@ -309,7 +331,8 @@ impl Checker<'_> {
         }
         let simulate = self.simulate(
             spec.simulate.as_ref().map(Spanned::get_ref),
-            state_names,
+            sys,
+            purpose,
             &system_span,
         )?;
 

@@ -3,6 +3,7 @@
 //! shooting and monodromy matrices ([`shooting`]), and harmonic balance checked against a
 //! simulation ([`validation`]). Uses the model and the spectral basis, never the HB solvers.
 
+mod integrator_error;
 pub mod measure;
 pub mod shooting;
 pub mod simulate;

@@ -13,6 +13,7 @@ use ode_solvers::{DVector, Dop853, OutputType, System};
 use crate::error::{HbError, Stage};
 use crate::model::dynamics::Dynamics;
 use crate::model::simulation;
+use crate::time::integrator_error;
 
 /// Options of the integrator. Every default is documented on its field.
 #[derive(Clone, Debug, PartialEq)]
@@ -166,9 +167,9 @@ pub fn simulate(
         1000,
         OutputType::Dense,
     );
-    stepper
-        .integrate()
-        .map_err(|e| HbError::integration(Stage::new(SIMULATION), e.to_string()))?;
+    stepper.integrate().map_err(|e| {
+        HbError::integration(Stage::new(SIMULATION), integrator_error::describe(&e))
+    })?;
     // The dense output advances its grid by repeated addition of `dt`; the grid is relabelled
     // `t0 + k dt` (the drift is a few ulps) and cut after the sample at `t_end`.
     let wanted = ((t_end - t0) / dt + 1e-9).floor() as usize + 1;

@@ -38,6 +38,71 @@ pub struct SimulationSetup {
     pub harmonics: usize,
     /// Integrator options. Default: DOP853 at `1e-12`.
     pub integrator: SimulationOptions,
+    /// Keep every sample in [`SimulationRun::trajectory`] (for a file of samples or a plot of
+    /// the transient). Default `true`. With `false` a forced run keeps only its last period
+    /// and the one before it, so memory does not grow with `periods`; it then integrates in
+    /// chunks of 10 periods (as `until_steady` does), which agrees with one piece to the
+    /// integrator's tolerance, not bit for bit.
+    pub keep_samples: bool,
+}
+
+/// What a simulation will hold and how long it integrates, from its setup alone
+/// ([`SimulationSetup::estimate`]), before anything is integrated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimulationEstimate {
+    /// Samples held at once (`f64`: absurd setups overflow any integer).
+    pub samples: f64,
+    /// The memory of those samples, in bytes.
+    pub bytes: f64,
+    /// Output samples computed in all (the integrator's work is at least this many steps of
+    /// the output grid, usually more).
+    pub computed: f64,
+}
+
+impl SimulationSetup {
+    /// The samples per period actually used (at least `2 harmonics + 2`).
+    pub fn samples_used(&self) -> usize {
+        self.samples_per_period.max(2 * self.harmonics + 2)
+    }
+
+    /// Estimates the samples and memory of a run of a system with `states` states and
+    /// `auxiliary` auxiliary quantities, forced or `autonomous`: a forced run samples
+    /// `periods` (or, until steady, `max_periods`) periods at [`Self::samples_used`] per
+    /// period; an autonomous one its span at `min(span / 200000, 0.01)` (the rough pass that
+    /// finds the period) plus one sampled period. Each sample is a vector of the states and
+    /// auxiliary quantities with its time (`8 (n + 1) + 40` bytes with the vector's header and
+    /// the allocator's overhead).
+    pub fn estimate(
+        &self,
+        states: usize,
+        auxiliary: usize,
+        autonomous: bool,
+    ) -> SimulationEstimate {
+        let s = self.samples_used() as f64;
+        let computed = if autonomous {
+            let span = self.span.unwrap_or(400.0);
+            let dt = (span / 200_000.0).min(0.01);
+            span / dt + 1.0 + s
+        } else {
+            let periods = if self.until_steady.is_some() {
+                self.max_periods
+            } else {
+                self.periods
+            };
+            periods as f64 * s + 1.0
+        };
+        let samples = if self.keep_samples || autonomous {
+            computed
+        } else {
+            computed.min(2.0 * s + 1.0)
+        };
+        let per_sample = 8.0 * (states + auxiliary + 1) as f64 + 40.0;
+        SimulationEstimate {
+            samples,
+            bytes: samples * per_sample,
+            computed,
+        }
+    }
 }
 
 impl Default for SimulationSetup {
@@ -51,6 +116,7 @@ impl Default for SimulationSetup {
             initial: None,
             harmonics: 8,
             integrator: SimulationOptions::default(),
+            keep_samples: true,
         }
     }
 }
@@ -255,7 +321,9 @@ fn forced_run(
     } else {
         setup.periods
     };
-    let chunk = if setup.until_steady.is_some() {
+    // In chunks of 10 periods when checking for steadiness or keeping only the last periods
+    // (so that no chunk's samples pile up); else in one piece.
+    let chunk = if setup.until_steady.is_some() || !setup.keep_samples {
         10
     } else {
         target.max(1)
@@ -297,6 +365,14 @@ fn forced_run(
             }
         }
         done += k;
+        if !setup.keep_samples && traj.values.len() > 2 * s + 1 {
+            // Only the last period and the one before it are needed (the measures and the
+            // next period-to-period change); `idx % s` above stays aligned because whole
+            // periods are dropped.
+            let drop = (traj.values.len() - (s + 1)) / s * s;
+            traj.times.drain(..drop);
+            traj.values.drain(..drop);
+        }
         if let (Some(tol), Some(&c)) = (setup.until_steady, changes.last()) {
             if c < tol {
                 steady = Some(true);

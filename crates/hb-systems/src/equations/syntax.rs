@@ -131,6 +131,23 @@ pub(super) fn prepare(
     Rewriter::new(&toks, &matching)?.finish()
 }
 
+/// Whether the innermost open parenthesis of `toks` (the tokens so far) opens a function's
+/// argument, e.g. `cos(` in `cos(t`.
+fn inside_call(toks: &[Tok<'_>]) -> bool {
+    let mut depth = 0usize;
+    for (i, t) in toks.iter().enumerate().rev() {
+        match t.kind {
+            Kind::Close => depth += 1,
+            Kind::Open if depth == 0 => {
+                return i > 0 && matches!(toks[i - 1].kind, Kind::Func);
+            }
+            Kind::Open => depth -= 1,
+            _ => {}
+        }
+    }
+    false
+}
+
 fn lex<'a>(
     text: &'a str,
     role: &impl Fn(&str) -> Option<Role>,
@@ -197,10 +214,15 @@ fn lex<'a>(
                 '(' => Kind::Open,
                 ')' => Kind::Close,
                 ',' => {
-                    return Err(SyntaxError::at(
-                        start,
-                        format!("`,` at column {col}: functions take one argument"),
-                    ))
+                    let message = if inside_call(&toks) {
+                        format!("`,` at column {col}: functions take one argument")
+                    } else {
+                        format!(
+                            "a stray `,` at column {col}: an equation is one expression (each \
+                             state's equation is its own key, e.g. {{ x = \"v\", v = \"-x\" }})"
+                        )
+                    };
+                    return Err(SyntaxError::at(start, message));
                 }
                 _ => {
                     return Err(SyntaxError::at(
@@ -531,6 +553,19 @@ mod tests {
             assert!(!poly(eq), "{eq}");
         }
         assert_eq!(text("x\t+\nv"), "x+v");
+    }
+
+    #[test]
+    fn a_comma_is_called_what_it_is() {
+        let message = |eq| match prepare(eq, role) {
+            Err(SyntaxError::Parse { message, .. }) => message,
+            other => format!("{other:?}"),
+        };
+        assert!(message("cos(t, x)").contains("functions take one argument"));
+        assert!(message("sin((x + 1), v)").contains("functions take one argument"));
+        for eq in ["x + , v", "x, v", "(x, v)", "cos(t) , x"] {
+            assert!(message(eq).contains("a stray `,`"), "{eq}: {}", message(eq));
+        }
     }
 
     #[test]
