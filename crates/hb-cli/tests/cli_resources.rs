@@ -230,6 +230,16 @@ fn a_simulation_too_long_to_hold_is_refused_at_its_key_with_the_estimate() {
         None,
     );
     refused(&o, &["sim-long.toml:5:11"]);
+    // Without a file of samples only the last periods are held, but the work is refused:
+    // 1.28e11 samples to compute, above the bound of 1e8.
+    let o = hb_limited(&["simulate", &long], None);
+    refused(
+        &o,
+        &[
+            "sim-long.toml:5:11",
+            "compute about 1.280e11 samples, above the bound",
+        ],
+    );
     // An autonomous span of 1e300: refused at `span`.
     let span = spec_path(
         "sim-span.toml",

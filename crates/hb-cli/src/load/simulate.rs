@@ -15,6 +15,11 @@ use crate::memory::{memory_limit, MEMORY_LIMIT_ENV};
 use crate::size::format_bytes;
 use crate::spec::SimulateSpec;
 
+/// The most output samples a simulation computes without `--force`: the work guard (at the
+/// 128 samples per period of the default, about 780,000 forcing periods; the integrator takes
+/// at least one step per sample, so more is hours of work).
+pub const MAX_COMPUTED_SAMPLES: f64 = 1e8;
+
 /// The cap on periods with `--until-steady` when `periods` is not given.
 pub const STEADY_CAP: usize = 20_000;
 
@@ -113,7 +118,8 @@ impl Checker<'_> {
         let aux = simulation::auxiliary_names(sys).len();
         let e = setup.estimate(sys.info().dim(), aux, autonomous);
         let limit = memory_limit()?;
-        if e.bytes <= limit.bytes as f64 {
+        let too_long = e.computed > MAX_COMPUTED_SAMPLES;
+        if e.bytes <= limit.bytes as f64 && !too_long {
             return Ok(());
         }
         let (span, what) = if autonomous {
@@ -138,8 +144,20 @@ impl Checker<'_> {
         } else {
             "only the last periods are kept"
         };
+        let at = span.unwrap_or_else(|| system_span.clone());
+        if e.bytes <= limit.bytes as f64 {
+            return Err(self.at(
+                &at,
+                format!(
+                    "{prefix}the simulation would compute about {:.3e} samples, above the \
+                     bound of {MAX_COMPUTED_SAMPLES:.0e} (hours of integration at least); \
+                     {what} or pass --force to run anyway",
+                    e.computed
+                ),
+            ));
+        }
         Err(self.at(
-            &span.unwrap_or_else(|| system_span.clone()),
+            &at,
             format!(
                 "{prefix}the simulation would compute about {:.3e} samples and hold {:.3e} of \
                  them, about {} ({kept}), above the limit of {} ({}); {what} or pass --force \

@@ -53,9 +53,21 @@ impl Checker<'_> {
             ));
         }
         let (from, to) = (*spec.from.get_ref(), *spec.to.get_ref());
+        let axis = Axis::linspace(index, from, to, count);
+        if let Some(v) = axis.values.iter().find(|v| !v.is_finite()) {
+            // `to - from` overflows (e.g. from = -1.7e308, to = 1.7e308).
+            return Err(self.at(
+                &spec.to.span(),
+                format!(
+                    "the width `to - from` = {} of this axis is not a finite number (a value \
+                     came out as {v}): narrow the interval",
+                    hb_core::error::number(to - from)
+                ),
+            ));
+        }
         Ok(NamedAxis {
             name: names[index].clone(),
-            axis: Axis::linspace(index, from, to, count),
+            axis,
         })
     }
 
