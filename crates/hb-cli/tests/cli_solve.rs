@@ -67,9 +67,11 @@ fn sleigh_one_harmonic_balance_matches_the_paper() {
     // u is even (mean, k = 2 only), w is odd (k = 1 only): the paper's ansatz.
     assert_eq!(u["harmonics"].as_array().map(Vec::len), Some(1));
     assert_eq!(w["harmonics"].as_array().map(Vec::len), Some(1));
-    // The paper's net velocity at A = 2.
+    // Not a number of the paper (it gives no net velocity at A = 2): the periodic orbit
+    // found by shooting has v_net = 0.54054 (computed in cli_simulate.rs,
+    // `v_net_by_shooting`), and the paper's two-harmonic ansatz lands within 3e-4 of it.
     let v_net = j["outputs"]["v_net"].as_f64().unwrap_or(f64::NAN);
-    assert!((v_net - 0.540).abs() < 1e-3, "v_net = {v_net}");
+    assert!((v_net - 0.54054).abs() < 5e-4, "v_net = {v_net}");
     // The amplitude is sqrt(cos^2 + sin^2) and the period 2 pi / Omega.
     assert!((harmonic(w, 1, "amplitude") - 0.2069f64.hypot(0.7689)).abs() < 1e-4);
     assert!((j["period"].as_f64().unwrap_or(0.0) - std::f64::consts::TAU).abs() < 1e-12);
