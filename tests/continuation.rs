@@ -98,6 +98,41 @@ fn duffing_response_curve_passes_both_folds() {
         }
     }
     assert_eq!(crossings.len(), 3, "{crossings:?}");
+    // Hill against monodromy on the unstable middle branch too: every fifth point whose Hill
+    // verdict is unstable, a multiplier outside the unit circle both ways. At this branch's
+    // H = 7 they agree to about 1e-5 (6e-6 measured next to a fold); at H = 15,
+    // `hill_multipliers_agree_with_monodromy` holds them to 1e-6.
+    let unstable: Vec<&hb::BranchPoint> = branch
+        .points
+        .iter()
+        .filter(|p| p.stability.as_ref().is_some_and(|s| !s.stable))
+        .step_by(5)
+        .collect();
+    assert!(unstable.len() >= 3, "{} unstable points", unstable.len());
+    for p in unstable {
+        let hill = &p.stability.as_ref().expect("stability is on").multipliers;
+        let x0 = [p.orbit.eval(0, 0.0, 0), p.orbit.eval(1, 0.0, 0)];
+        let m = monodromy(
+            &Duffing,
+            &p.parameters,
+            &x0,
+            0.0,
+            p.orbit.period(),
+            &SimulationOptions::default(),
+        )
+        .unwrap();
+        assert!(
+            m.multipliers.iter().any(|z| z.norm() > 1.0 + 1e-6),
+            "{:?}",
+            m.multipliers
+        );
+        assert_same_multipliers(
+            &format!("Omega = {}", p.parameter),
+            hill,
+            &m.multipliers,
+            3e-5,
+        );
+    }
     let mut by_amp = crossings.clone();
     by_amp.sort_by(|a, b| a.0.total_cmp(&b.0));
     assert!(by_amp[0].1 && !by_amp[1].1 && by_amp[2].1, "{by_amp:?}");
@@ -134,16 +169,26 @@ fn compare_with_monodromy(system: &dyn Dynamics, problem: &HbProblem, tol: f64) 
         &SimulationOptions::default(),
     )
     .unwrap();
-    let mut a: Vec<Complex64> = st.multipliers.clone();
-    let mut b: Vec<Complex64> = m.multipliers.clone();
+    assert_same_multipliers(system.info().name(), &st.multipliers, &m.multipliers, tol);
+}
+
+/// Hill's multipliers `hill` and the monodromy matrix's `mono`: as many, and equal to `tol`
+/// once sorted by modulus and imaginary part.
+fn assert_same_multipliers(name: &str, hill: &[Complex64], mono: &[Complex64], tol: f64) {
+    assert_eq!(
+        hill.len(),
+        mono.len(),
+        "{name}: Hill {hill:?} vs monodromy {mono:?}"
+    );
+    let mut a = hill.to_vec();
+    let mut b = mono.to_vec();
     let key = |c: &Complex64| (c.norm(), c.im);
     a.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
     b.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
     for (x, y) in a.iter().zip(&b) {
         assert!(
             (x - y).norm() < tol,
-            "{}: Hill {a:?} vs monodromy {b:?}",
-            system.info().name()
+            "{name}: Hill {a:?} vs monodromy {b:?}"
         );
     }
 }

@@ -8,9 +8,9 @@ use common::{assert_bad_input, example, f, hb, json, spec_path as spec_file, std
 use serde_json::Value;
 
 /// The folds of the Duffing defaults (zeta = 0.05, gamma = 0.1, F = 0.5) as hb itself
-/// located them: a regression value, not an independent reference (no test computes these
-/// two by shooting). That HB folds sit where det(M - I) of shooting changes sign is checked
-/// independently by case 2 of tests/torture.rs.
+/// located them, pasted here as a regression value. The independent check is in the workspace
+/// tests: `duffing_response_curve_passes_both_folds` (tests/continuation.rs) computes both
+/// folds of these defaults by shooting (det(M - I) = 0) and asserts hb's to 1e-6.
 const FOLDS: [f64; 2] = [1.2164431283, 1.4035981976];
 
 #[test]
