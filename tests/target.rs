@@ -133,8 +133,8 @@ fn two_goals_at_once() {
 
 #[test]
 fn an_unreachable_goal_reports_the_closest_reachable_value() {
-    // v_net rises with A to a maximum (about 1.217 near A = 6.07 at Omega = 1) and falls
-    // again: 5 is out of reach, and the closest reachable value is that maximum.
+    // v_net rises with A to a maximum (hb finds about 1.217 near A = 6.07 at Omega = 1) and
+    // falls again: 5 is out of reach, and the closest reachable value is that maximum.
     let problem = HbProblem::new(&Sleigh, 6)
         .unwrap()
         .with_parameter("A", 0.1)
@@ -147,14 +147,28 @@ fn an_unreachable_goal_reports_the_closest_reachable_value() {
             (0.1, 10.0),
         )
         .unwrap();
-    assert!(
-        closest.value < 5.0 && closest.seen.1 == closest.value,
-        "{closest:?}"
-    );
-    assert!(
-        closest.parameter > 1.0 && closest.parameter < 10.0,
-        "{closest:?}"
-    );
+    assert_eq!(closest.seen.1, closest.value, "{closest:?}");
+    // The closest value is near the maximum: direct solves on either side of it differ from
+    // it by less than 1e-3 (a property of the answer, not a number pasted from it). Not
+    // closer: the maximum is located coarsely; a direct solve at A - 0.05 is 4.8e-4 higher
+    // than the value reported (a known limit, docs/reliability.md).
+    let v_at = |a: f64| {
+        HbProblem::new(&Sleigh, 6)
+            .unwrap()
+            .with_parameter("A", a)
+            .unwrap()
+            .solve(None)
+            .unwrap()
+            .output("v_net")
+            .unwrap()
+    };
+    for da in [-0.05, 0.05] {
+        let v = v_at(closest.parameter + da);
+        assert!(
+            (v - closest.value).abs() < 1e-3,
+            "v_net {v} at A + {da} against {closest:?}"
+        );
+    }
     // An independent solve at that A gives the reported value.
     let at = HbProblem::new(&Sleigh, 6)
         .unwrap()
@@ -170,7 +184,8 @@ fn an_unreachable_goal_reports_the_closest_reachable_value() {
         .unwrap();
     let (free, goals) = by_name(&start, &["A"], &[("v_net", 5.0)]);
     let t = start.solve_target(&free, &goals, None).unwrap();
-    assert!(!t.converged() || (t.goals[0].2 - 5.0).abs() > 1e-3);
+    // 5 is above the maximum: a converged inverse solve would be wrong.
+    assert!(!t.converged(), "{:?}", t.goals);
 }
 
 #[test]
