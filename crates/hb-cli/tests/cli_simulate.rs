@@ -11,8 +11,48 @@ use serde_json::Value;
 
 use common::{example, f, hb, ok_json as json, stderr, tmp};
 
-/// The converged HB net velocity of the sleigh at A = 2, Omega = 1 (H = 12).
-const V_NET_HB: f64 = 0.5405432622;
+/// The sleigh's net velocity at A = 2, Omega = 1 (its defaults), computed independently of
+/// the HB solver and of the long transient of `hb simulate`: the periodic orbit of (u, w) by
+/// shooting (Newton on phi_T(x0) - x0 with hb-core's time module, from the end of a short
+/// transient), then v_net (eq. 10) measured over one period started on that orbit.
+fn v_net_by_shooting() -> f64 {
+    use hb_core::time::shooting::{shoot_forced, ShootingOptions};
+    use hb_core::time::validation::{run_simulation, SimulationSetup};
+    use hb_core::Dynamics;
+    let sleigh = hb_systems::Sleigh;
+    let p: Vec<f64> = sleigh
+        .info()
+        .parameters()
+        .iter()
+        .map(|q| q.default)
+        .collect();
+    let period = 2.0 * std::f64::consts::PI;
+    let transient = SimulationSetup {
+        periods: 40,
+        ..SimulationSetup::default()
+    };
+    let guess = run_simulation(&sleigh, &p, &transient)
+        .expect("a transient")
+        .final_state;
+    let orbit = shoot_forced(
+        &sleigh,
+        &p,
+        &guess[..2],
+        period,
+        &ShootingOptions::default(),
+    )
+    .expect("shooting converges");
+    let one = SimulationSetup {
+        periods: 1,
+        initial: Some(orbit.x0.clone()),
+        ..SimulationSetup::default()
+    };
+    let run = run_simulation(&sleigh, &p, &one).expect("one period");
+    run.outputs
+        .iter()
+        .find(|(n, _)| n == "v_net")
+        .map_or(f64::NAN, |(_, v)| *v)
+}
 
 #[test]
 fn validate_reproduces_the_papers_error_at_its_ansatz() {
@@ -51,7 +91,9 @@ fn validate_at_a_converged_h_agrees_to_1e_7() {
     assert!(e < 1e-7, "e = {e}");
     assert!(ev < 1e-7, "e_v = {ev}");
     assert!(f(&j["max_pointwise"]) < 1e-7, "{}", j["max_pointwise"]);
-    assert!((f(&j["hb"]["outputs"]["v_net"]) - V_NET_HB).abs() < 1e-9);
+    let reference = v_net_by_shooting();
+    let v = f(&j["hb"]["outputs"]["v_net"]);
+    assert!((v - reference).abs() < 1e-8, "HB {v}, shooting {reference}");
 }
 
 #[test]
@@ -64,7 +106,11 @@ fn the_simulated_sleigh_moves_at_the_hb_velocity_on_a_closed_figure_8() {
         "{t_end}"
     );
     let v = f(&j["outputs"]["v_net"]);
-    assert!((v - V_NET_HB).abs() < 1e-6, "v_net = {v}");
+    let reference = v_net_by_shooting();
+    assert!(
+        (v - reference).abs() < 1e-6,
+        "v_net = {v}, shooting {reference}"
+    );
     // The figure-8 closes: the state one period apart agrees.
     let change = f(&j["change"]);
     assert!(change < 1e-9, "change = {change}");
@@ -210,10 +256,41 @@ fn plot_failures_name_the_path() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("x.gif"), "{}", stderr(&o));
     assert!(o.stdout.is_empty());
-    // An unwritable path is a failure after the numbers are printed.
-    let bad = tmp("no-such-dir/plot.svg").display().to_string();
-    let o = hb(&["solve", &sleigh, "--harmonics", "2", "--plot", &bad]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(stderr(&o).contains(&bad), "{}", stderr(&o));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("converged"));
+    // A directory that does not exist: refused before any computation, as for --out (exit
+    // 2, the lock file beside the output cannot be made).
+    let bad = tmp("no-such-dir/plot.svg");
+    for flag in ["--plot", "--out"] {
+        let path = bad.with_extension(if flag == "--plot" { "svg" } else { "json" });
+        let o = hb(&[
+            "solve",
+            &sleigh,
+            "--harmonics",
+            "2",
+            flag,
+            &path.display().to_string(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains("no-such-dir/"), "{}", stderr(&o));
+        assert!(o.stdout.is_empty());
+    }
+    // A directory in the way of the file: found when writing, after the numbers are
+    // printed; the same exit code (2) for --out and --plot, naming the path that failed.
+    for name in ["taken.svg", "taken.json"] {
+        let taken = tmp(name);
+        let _ = std::fs::create_dir_all(&taken);
+        let flag = if name.ends_with("svg") {
+            "--plot"
+        } else {
+            "--out"
+        };
+        let path = taken.display().to_string();
+        let o = hb(&["solve", &sleigh, "--harmonics", "2", flag, &path]);
+        assert_eq!(o.status.code(), Some(2), "{flag}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&format!("cannot write `{path}`")),
+            "{}",
+            stderr(&o)
+        );
+        assert!(String::from_utf8_lossy(&o.stdout).contains("converged"));
+    }
 }
