@@ -34,6 +34,7 @@ pub mod solver;
 pub mod spectral;
 pub mod time;
 
+pub use balance::mechanical::MechanicalBalance;
 pub use balance::residual::Balance;
 pub use branch::continuation::{
     continuation, continuation_from, resume_continuation, Branch, BranchEnd, BranchPoint,
@@ -43,7 +44,9 @@ pub use branch::stability::{hill_stability, Hill, Stability};
 pub use branch::target::TargetSolution;
 pub use error::{HbError, Stage};
 pub use model::dynamics::{Dynamics, JacobianEntry};
+pub use model::first_order::FirstOrder;
 pub use model::info::{FrequencyKind, Hints, Parameter, SystemInfo};
+pub use model::mechanical::{ForcePattern, MatrixPatterns, Mechanical, Motion, PointScratch};
 pub use model::output::{Output, Outputs};
 pub use model::simulation::SimulationExtras;
 pub use model::test_models;

@@ -164,12 +164,12 @@ impl JacobianLayout {
                     col: cj,
                     slots,
                 } => {
-                    let c = col.spectrum(&jac_samples[entry * n..(entry + 1) * n]);
-                    // The two-sided spectrum C_m, m = -2H ..= 2H, once per block.
-                    let h2 = 2 * basis.harmonics() as i64;
-                    for (q, z) in two_sided.iter_mut().enumerate() {
-                        *z = spectrum_at(c, n, q as i64 - h2);
-                    }
+                    let h2 = two_sided_spectrum(
+                        col,
+                        &jac_samples[entry * n..(entry + 1) * n],
+                        basis.harmonics(),
+                        two_sided,
+                    );
                     let (ki, kj) = (&self.kinds[*row], &self.kinds[*cj]);
                     let nj = kj.len();
                     for (a, &ra) in ki.iter().enumerate() {
@@ -184,9 +184,31 @@ impl JacobianLayout {
     }
 }
 
+/// Fills `two_sided` (length `4H + 1`) with the two-sided normalised spectrum `C_m`,
+/// `m = -2H ..= 2H`, of `samples`, and returns `2H` (the offset of `m = 0`).
+pub(crate) fn two_sided_spectrum(
+    col: &mut Collocation,
+    samples: &[f64],
+    harmonics: usize,
+    two_sided: &mut [Complex64],
+) -> i64 {
+    let n = col.samples();
+    let c = col.spectrum(samples);
+    let h2 = 2 * harmonics as i64;
+    for (q, z) in two_sided.iter_mut().enumerate() {
+        *z = spectrum_at(c, n, q as i64 - h2);
+    }
+    h2
+}
+
 /// [`galerkin_entry`] from the two-sided spectrum `cs[m + h2]`, `m = -h2 ..= h2`, `h2 = 2H`.
 #[inline]
-fn entry_from_two_sided(cs: &[Complex64], h2: i64, row: Coefficient, col: Coefficient) -> f64 {
+pub(crate) fn entry_from_two_sided(
+    cs: &[Complex64],
+    h2: i64,
+    row: Coefficient,
+    col: Coefficient,
+) -> f64 {
     entry_with(|m| cs[(m + h2) as usize], row, col)
 }
 

@@ -2,5 +2,7 @@
 //! alternating frequency-time collocation ([`residual`]) and its exact block-sparse Jacobian
 //! ([`jacobian`]).
 
+pub mod form;
 pub mod jacobian;
+pub mod mechanical;
 pub mod residual;

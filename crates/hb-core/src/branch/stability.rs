@@ -60,8 +60,16 @@ pub struct Hill<'a> {
 impl<'a> Hill<'a> {
     /// The set-up for orbits of `system` on `basis`: the full basis keeps every state and
     /// every `k <= H` of `basis`, with at least `basis`' sample count and the alias-free
-    /// default.
+    /// default. For the first-order view of a structure (orbits of the dofs only), Hill's
+    /// method runs on the view with the velocity harmonics built exactly from the dofs'.
+    /// Structures with hysteretic forces have no pointwise Jacobian: refused.
     pub fn new(system: &'a dyn Dynamics, basis: &SpectralBasis) -> Result<Self, HbError> {
+        if system.mechanical().is_some_and(|m| m.hysteretic()) {
+            return Err(HbError::InvalidInput(format!(
+                "`{}` has hysteretic elements: Hill's method needs a pointwise Jacobian, so its stability is not computed",
+                system.info().name()
+            )));
+        }
         let n = system.info().dim();
         let h = basis.harmonics();
         let full_sel = vec![HarmonicSelection::All; n];
@@ -89,6 +97,9 @@ impl<'a> Hill<'a> {
         let n = system.info().dim();
         let omega = orbit.omega();
         embed_into(orbit, self.balance.basis(), &mut self.x);
+        if system.mechanical().is_some() && 2 * orbit.dim() == n {
+            add_velocities(orbit, self.balance.basis(), &mut self.x);
+        }
         self.balance.jacobian(&self.x, omega, p, &mut self.values)?;
         let full = self.balance.basis();
         let m = full.len();
@@ -205,6 +216,26 @@ pub fn embed(orbit: &Orbit, full: &SpectralBasis) -> Vec<f64> {
     let mut x = vec![0.0; full.len()];
     embed_into(orbit, full, &mut x);
     x
+}
+
+/// For the first-order view of a structure, whose orbit carries the dofs `q` only: writes the
+/// exact velocity harmonics `v = omega dq/dtau` of the dofs' coefficients (already embedded in
+/// the first half of `x`) into the states `v_q` of `full`.
+fn add_velocities(orbit: &Orbit, full: &SpectralBasis, x: &mut [f64]) {
+    let dofs = orbit.dim();
+    let omega = orbit.omega();
+    for i in 0..dofs {
+        let (qb, vb) = (full.state(i), full.state(dofs + i));
+        for (m, &k) in qb.harmonics.iter().enumerate() {
+            let a = qb.offset + qb.cos_index(m);
+            let Some(b) = vb.index(Coefficient::Cos(k)) else {
+                continue;
+            };
+            let kw = omega * k as f64;
+            x[vb.offset + b] = kw * x[a + 1];
+            x[vb.offset + b + 1] = -kw * x[a];
+        }
+    }
 }
 
 /// [`embed`] into `x` (of length `full.len()`).

@@ -8,6 +8,7 @@
 //! All evaluation methods write into caller-provided buffers and must not allocate.
 
 use crate::model::info::SystemInfo;
+use crate::model::mechanical::Mechanical;
 use crate::model::output::Outputs;
 use crate::model::simulation::SimulationExtras;
 
@@ -89,6 +90,13 @@ pub trait Dynamics: Send + Sync {
     /// Quantities integrated alongside the state in time simulations and outputs measured on
     /// a simulated period, if the system has any. Default: none.
     fn simulation(&self) -> Option<&dyn SimulationExtras> {
+        None
+    }
+
+    /// The structure in second-order form this system is the first-order view of, if any
+    /// ([`crate::model::first_order::FirstOrder`]). An [`HbProblem`](crate::HbProblem) made from
+    /// such a system balances the second-order form. Default: none.
+    fn mechanical(&self) -> Option<&dyn Mechanical> {
         None
     }
 }

@@ -98,7 +98,9 @@
 //! beside `Balance` that calls the same collocation and `JacobianLayout`, not a copy of them.
 
 pub mod dynamics;
+pub mod first_order;
 pub mod info;
+pub mod mechanical;
 pub mod output;
 pub mod simulation;
 pub mod test_models;

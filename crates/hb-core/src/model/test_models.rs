@@ -11,6 +11,7 @@
 //! | [`Ring`] | `x_i' = -x_i + x_{i+1}^2 (1 + cos t)`, `n` states in a ring | a sparse pattern with a constant and a varying entry per state |
 //! | [`SaddleNode`] | `x' = lambda - x^2` | equilibria `x = +- sqrt(lambda)` and a fold at `lambda = 0` with multiplier `exp(-2 x T)` |
 //! | [`DenseDefault`] | `a' = b`, `b' = -a b` (autonomous) | every default of the trait: dense pattern, no hints |
+//! | [`CubicPair`] | two masses, `M q'' + D q' + K q + f_nl = F cos(Omega t) e_1` ([`Mechanical`]) | linear response in closed form at `k3 = c2 = 0`; the same model in first-order form |
 //!
 //! ```
 //! use hb_core::test_models::LinearOscillator;
@@ -27,6 +28,7 @@ use std::sync::LazyLock;
 
 use crate::model::dynamics::{Dynamics, JacobianEntry};
 use crate::model::info::{FrequencyKind, Parameter, SystemInfo};
+use crate::model::mechanical::{ForcePattern, MatrixPatterns, Mechanical};
 
 /// `x'' + 2 zeta x' + w0^2 x = F cos(Omega t)` as `x' = v`, `v' = -2 zeta v - w0^2 x + F cos(Omega t)`.
 ///
@@ -236,4 +238,103 @@ pub fn all() -> Vec<Box<dyn Dynamics>> {
         Box::new(SaddleNode),
         Box::new(DenseDefault),
     ]
+}
+
+/// Two masses in second-order form: `M = diag(1, m2)`, `K = [[2, -1], [-1, 2]]`,
+/// `D = [[2 c, -c], [-c, c + c]]` (`c` on each spring), and
+/// `f_nl,1 = k3 q1^3 + c2 (q1 - q2)'^2`,
+/// `f_nl,2 = -c2 (q1 - q2)'^2` (a relative velocity-squared force, to exercise the
+/// velocity Jacobian), forced by `F cos(Omega t)` on `q1`.
+///
+/// Parameters `c` (0.05), `m2` (1), `k3` (0.5), `c2` (0.1), `F` (0.2), `Omega` (1.1).
+/// At `k3 = c2 = 0` the response is linear: `(K - Omega^2 M + i Omega D) Q = F e_1`.
+#[derive(Clone, Debug)]
+pub struct CubicPair {
+    info: SystemInfo,
+    patterns: MatrixPatterns,
+}
+
+impl Default for CubicPair {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl CubicPair {
+    /// The model with its default parameters.
+    pub fn new() -> Self {
+        let info = SystemInfo::new(
+            "cubic_pair",
+            ["q1", "q2"],
+            vec![
+                Parameter::new("c", 0.05, "viscous damping of each spring"),
+                Parameter::new("m2", 1.0, "second mass"),
+                Parameter::new("k3", 0.5, "cubic stiffness on q1"),
+                Parameter::new("c2", 0.1, "relative quadratic damping"),
+                Parameter::new("F", 0.2, "forcing amplitude on q1"),
+                Parameter::new("Omega", 1.1, "forcing frequency"),
+            ],
+            FrequencyKind::Parameter(5),
+        )
+        .with_polynomial_degree(Some(3));
+        let full = vec![(0, 0), (0, 1), (1, 0), (1, 1)];
+        Self {
+            info,
+            patterns: MatrixPatterns {
+                mass: vec![(0, 0), (1, 1)],
+                damping: full.clone(),
+                stiffness: full,
+            },
+        }
+    }
+}
+
+impl Mechanical for CubicPair {
+    fn info(&self) -> &SystemInfo {
+        &self.info
+    }
+    fn matrix_patterns(&self) -> &MatrixPatterns {
+        &self.patterns
+    }
+    fn matrix_values(&self, p: &[f64], m: &mut [f64], d: &mut [f64], k: &mut [f64]) {
+        m.copy_from_slice(&[1.0, p[1]]);
+        d.copy_from_slice(&[2.0 * p[0], -p[0], -p[0], 2.0 * p[0]]);
+        k.copy_from_slice(&[2.0, -1.0, -1.0, 2.0]);
+    }
+    fn excitation(&self, t: f64, p: &[f64], out: &mut [f64]) {
+        out[0] = p[4] * (p[5] * t).cos();
+        out[1] = 0.0;
+    }
+    fn excited_dofs(&self) -> Vec<usize> {
+        vec![0]
+    }
+    fn force_pattern(&self) -> ForcePattern {
+        ForcePattern {
+            by_q: vec![JacobianEntry::varying(0, 0)],
+            by_v: vec![
+                JacobianEntry::varying(0, 0),
+                JacobianEntry::varying(0, 1),
+                JacobianEntry::varying(1, 0),
+                JacobianEntry::varying(1, 1),
+            ],
+        }
+    }
+    fn force(&self, _t: f64, q: &[f64], v: &[f64], p: &[f64], out: &mut [f64]) {
+        let dv = v[0] - v[1];
+        out[0] = p[2] * q[0].powi(3) + p[3] * dv * dv;
+        out[1] = -p[3] * dv * dv;
+    }
+    fn force_jacobian(
+        &self,
+        _t: f64,
+        q: &[f64],
+        v: &[f64],
+        p: &[f64],
+        by_q: &mut [f64],
+        by_v: &mut [f64],
+    ) {
+        let g = 2.0 * p[3] * (v[0] - v[1]);
+        by_q[0] = 3.0 * p[2] * q[0] * q[0];
+        by_v.copy_from_slice(&[g, -g, -g, g]);
+    }
 }

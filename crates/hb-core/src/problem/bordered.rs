@@ -10,7 +10,7 @@
 //! The phase condition is the integral condition `(D X_ref) . X = 0` (see
 //! [`crate::problem::autonomous`]), with `D X_ref` normalised.
 
-use crate::balance::residual::Balance;
+use crate::balance::form::FormBalance;
 use crate::error::{HbError, Stage};
 use crate::model::info::FrequencyKind;
 use crate::problem::packed::PackedLayout;
@@ -24,7 +24,7 @@ const BORDERED: &str = "the bordered system";
 
 /// The bordered HB system's shared part.
 pub struct Bordered<'a> {
-    balance: Balance<'a>,
+    balance: FormBalance<'a>,
     parameters: Vec<f64>,
     free: Vec<usize>,
     /// `Some(i)`: forced with frequency parameter `i`; `None`: autonomous.
@@ -54,7 +54,7 @@ impl<'a> Bordered<'a> {
                 problem.system().info().name()
             )));
         }
-        let balance = Balance::new(problem.system(), problem.basis().clone())?;
+        let balance = problem.balance()?;
         let m = balance.len();
         let layout = PackedLayout::new(m, frequency.is_none(), free.len());
         let pattern = balance.pattern().bordered(layout.len() - m);
@@ -119,7 +119,7 @@ impl<'a> Bordered<'a> {
     }
 
     /// The evaluator.
-    pub fn balance(&self) -> &Balance<'a> {
+    pub fn balance(&self) -> &FormBalance<'a> {
         &self.balance
     }
 
@@ -200,7 +200,7 @@ impl<'a> Bordered<'a> {
     }
 
     /// Zeroes `values` and fills the exact block of `R` and the phase condition: `dR/dX`,
-    /// `dR/domega = D X` and the phase row. Returns `omega`.
+    /// `dR/domega` (`D X` in first-order form) and the phase row. Returns `omega`.
     pub fn jacobian_block(&mut self, y: &[f64], values: &mut [f64]) -> Result<f64, HbError> {
         let omega = self.set(y)?;
         let x = self.layout.coefficients(y);
@@ -211,7 +211,8 @@ impl<'a> Bordered<'a> {
             values[s] = v;
         }
         if self.layout.autonomous() {
-            self.balance.basis().differentiate(x, &mut self.dx);
+            self.balance
+                .frequency_derivative(x, omega, &self.parameters, &mut self.dx)?;
             for (i, (&dx, &phase)) in self.dx.iter().zip(&self.phase).enumerate() {
                 values[self.omega_col[i]] = dx;
                 values[self.phase_row[i]] = phase;

@@ -1,6 +1,6 @@
 //! The forced harmonic-balance equations `R(X) = 0` at the forcing's frequency, as a Newton system.
 
-use crate::balance::residual::Balance;
+use crate::balance::form::FormBalance;
 use crate::error::HbError;
 use crate::problem::HbProblem;
 use crate::solver::newton::NewtonSystem;
@@ -8,7 +8,7 @@ use crate::solver::pattern::SparsityPattern;
 
 /// The HB equations of a forced system as a [`NewtonSystem`] in the coefficients `X`.
 pub struct ForcedBalance<'a> {
-    balance: Balance<'a>,
+    balance: FormBalance<'a>,
     omega: f64,
     parameters: Vec<f64>,
 }
@@ -18,7 +18,7 @@ impl<'a> ForcedBalance<'a> {
     pub fn new(problem: &HbProblem<'a>) -> Result<Self, HbError> {
         let omega = problem.forcing_frequency()?;
         Ok(Self {
-            balance: Balance::new(problem.system(), problem.basis().clone())?,
+            balance: problem.balance()?,
             omega,
             parameters: problem.parameters().to_vec(),
         })
@@ -30,7 +30,7 @@ impl<'a> ForcedBalance<'a> {
     }
 
     /// The AFT evaluator.
-    pub fn balance(&mut self) -> &mut Balance<'a> {
+    pub fn balance(&mut self) -> &mut FormBalance<'a> {
         &mut self.balance
     }
 }

@@ -16,9 +16,10 @@ pub mod solve;
 
 use std::sync::Arc;
 
+use crate::balance::form::FormBalance;
 use crate::error::HbError;
 use crate::model::dynamics::Dynamics;
-use crate::model::info::FrequencyKind;
+use crate::model::info::{FrequencyKind, SystemInfo};
 use crate::solver::newton::NewtonOptions;
 use crate::spectral::basis::SpectralBasis;
 use crate::spectral::selection::HarmonicSelection;
@@ -35,6 +36,8 @@ use crate::spectral::selection::HarmonicSelection;
 #[derive(Clone)]
 pub struct HbProblem<'a> {
     system: &'a dyn Dynamics,
+    /// Whether the system is balanced in second-order form (it views a structure).
+    second_order: bool,
     parameters: Vec<f64>,
     names: Vec<String>,
     selections: Vec<HarmonicSelection>,
@@ -49,9 +52,53 @@ pub struct HbProblem<'a> {
 impl<'a> HbProblem<'a> {
     /// A problem for `system` with `harmonics` harmonics, the system's default parameters and
     /// harmonic selections, and the default (alias-free) sample count.
+    ///
+    /// When `system` is the first-order view of a structure ([`Dynamics::mechanical`], e.g.
+    /// [`FirstOrder`](crate::model::first_order::FirstOrder)), the problem balances the
+    /// second-order form: its unknowns and orbits carry the dofs `q` only (selections, state
+    /// names and indices are the structure's), while time-domain tools and Hill's method use
+    /// the view. [`HbProblem::with_first_order_form`] balances the view instead.
     pub fn new(system: &'a dyn Dynamics, harmonics: usize) -> Result<Self, HbError> {
-        let selections = system.info().hints().selections(system.info().dim());
+        let info = balanced_info(system, true);
+        let selections = info.hints().selections(info.dim());
         Self::discretised(system, harmonics, selections, None)
+    }
+
+    /// The same problem balanced in first-order form `x = (q, q')` (every state of the
+    /// system); selections of the velocities repeat those of their dofs. A problem that is
+    /// already first order is returned unchanged.
+    pub fn with_first_order_form(mut self) -> Result<Self, HbError> {
+        if !self.second_order {
+            return Ok(self);
+        }
+        let mut selections = self.selections.clone();
+        selections.extend(self.selections.iter().cloned());
+        if selections.len() != self.system.info().dim() {
+            selections = self
+                .system
+                .info()
+                .hints()
+                .selections(self.system.info().dim());
+        }
+        self.selections = selections;
+        self.second_order = false;
+        self.rebuild()
+    }
+
+    /// Whether the unknowns are the harmonics of a structure's dofs (second-order form).
+    pub fn is_second_order(&self) -> bool {
+        self.second_order
+    }
+
+    /// The description of what is balanced: the structure's (dofs as states) in second-order
+    /// form, the system's otherwise.
+    pub fn balanced_info(&self) -> &'a SystemInfo {
+        balanced_info(self.system, self.second_order)
+    }
+
+    /// The residual evaluator of this problem in its form.
+    pub fn balance(&self) -> Result<FormBalance<'a>, HbError> {
+        FormBalance::new(self.system, self.basis().clone(), self.second_order)
     }
 
     /// A problem for `system` with the system's default parameters and the whole
@@ -66,6 +113,7 @@ impl<'a> HbProblem<'a> {
         samples: Option<usize>,
     ) -> Result<Self, HbError> {
         let parameters = system.info().parameters();
+        let second_order = system.mechanical().is_some();
         let basis = Arc::new(SpectralBasis::new(
             harmonics,
             &selections,
@@ -74,6 +122,7 @@ impl<'a> HbProblem<'a> {
         )?);
         Ok(Self {
             system,
+            second_order,
             names: parameters.iter().map(|p| p.name.clone()).collect(),
             parameters: parameters.iter().map(|p| p.default).collect(),
             selections,
@@ -217,9 +266,9 @@ impl<'a> HbProblem<'a> {
         })
     }
 
-    /// The index of state `name`.
+    /// The index of state `name` (a dof in second-order form).
     pub fn state_index(&self, name: &str) -> Result<usize, HbError> {
-        let states = self.system.info().state_names();
+        let states = self.balanced_info().state_names();
         states.iter().position(|n| n == name).ok_or_else(|| {
             HbError::InvalidInput(format!(
                 "system `{}` has no state `{name}` (it has: {})",
@@ -250,6 +299,14 @@ impl<'a> HbProblem<'a> {
                 self.system.info().name()
             ))),
         }
+    }
+}
+
+/// The description of what `system` balances: its structure's in second-order form.
+fn balanced_info(system: &dyn Dynamics, second_order: bool) -> &SystemInfo {
+    match system.mechanical().filter(|_| second_order) {
+        Some(structure) => structure.info(),
+        None => system.info(),
     }
 }
 

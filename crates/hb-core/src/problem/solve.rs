@@ -118,7 +118,7 @@ impl HbProblem<'_> {
             orbit,
             parameters: self.parameters().to_vec(),
             parameter_names: self.parameter_names().to_vec(),
-            state_names: system.info().state_names().to_vec(),
+            state_names: self.balanced_info().state_names().to_vec(),
             outputs,
             report,
         }

@@ -53,7 +53,12 @@ impl<'p, 'a> Tracer<'p, 'a> {
         };
         let newton = Newton::new(sys.pattern(), newton_opts)?;
         let values = vec![0.0; sys.pattern().nnz()];
-        let hill = if options.stability {
+        // Hysteretic structures have no pointwise Jacobian for Hill's method: no stability.
+        let hysteretic = start_problem
+            .system()
+            .mechanical()
+            .is_some_and(|m| m.hysteretic());
+        let hill = if options.stability && !hysteretic {
             Some(Hill::new(start_problem.system(), start_problem.basis())?)
         } else {
             None
