@@ -29,6 +29,7 @@
 pub mod chain;
 pub mod duffing;
 pub mod equations;
+pub mod mechanical;
 pub mod registry;
 pub mod sleigh;
 pub mod van_der_pol;
@@ -36,6 +37,7 @@ pub mod van_der_pol;
 pub use chain::DuffingChain;
 pub use duffing::Duffing;
 pub use equations::EquationSystem;
+pub use mechanical::MechanicalSystem;
 pub use registry::{builtin, duffing_chain, BUILTINS};
 pub use sleigh::Sleigh;
 pub use van_der_pol::VanDerPol;
