@@ -25,7 +25,8 @@ pub fn parse(name: &str, system: &dyn Dynamics) -> Result<Output, UnknownOutput>
     if let Some(own) = Output::named(system, name) {
         return Ok(own);
     }
-    let states = system.info().state_names();
+    // The balanced states: a structure's dofs (its velocities are not on the orbit).
+    let states = hb_core::balanced_info(system).state_names();
     let bad = || {
         let mut expected: Vec<String> = names(system).to_vec();
         expected.push(

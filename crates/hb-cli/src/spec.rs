@@ -37,6 +37,56 @@ pub struct Spec {
     pub simulate: Option<Spanned<SimulateSpec>>,
     /// `[sweep]`: a control map over one or two parameters.
     pub sweep: Option<Spanned<SweepSpec>>,
+    /// `[matrices]`: `M`, `D`, `K` of a structure (`[system] dofs`).
+    pub matrices: Option<Spanned<MatricesSpec>>,
+    /// `[[nonlinear]]`: the local elements of a structure.
+    pub nonlinear: Option<Vec<Spanned<NonlinearSpec>>>,
+    /// `[forcing]`: the external force per dof of a structure, expressions in `t`.
+    pub forcing: Option<Spanned<BTreeMap<Key, Spanned<String>>>>,
+}
+
+/// `[matrices]`: each a dense list of rows (numbers or parameter expressions), or
+/// `{ file = "K.mtx" }`; `D` also `{ rayleigh = [a, b] }`. Read by `load::mechanical`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct MatricesSpec {
+    /// The mass matrix.
+    pub M: Option<Spanned<toml::Value>>,
+    /// The damping matrix.
+    pub D: Option<Spanned<toml::Value>>,
+    /// The stiffness matrix.
+    pub K: Option<Spanned<toml::Value>>,
+}
+
+/// A number or a name (a parameter).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum NumberOrName {
+    /// A number.
+    Number(f64),
+    /// A parameter name.
+    Name(String),
+}
+
+/// One `[[nonlinear]]` element.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NonlinearSpec {
+    /// `cubic_spring`, `unilateral_spring`, `jenkins` or `force`.
+    pub kind: Spanned<String>,
+    /// One dof (to ground) or two (relative).
+    pub dofs: Spanned<Vec<String>>,
+    /// Cubic stiffness of a `cubic_spring`.
+    pub k3: Option<Spanned<NumberOrName>>,
+    /// Gap of a `unilateral_spring`.
+    pub gap: Option<Spanned<NumberOrName>>,
+    /// Stiffness of a `unilateral_spring` or `jenkins`.
+    pub stiffness: Option<Spanned<NumberOrName>>,
+    /// Slip force of a `jenkins`.
+    pub slip_force: Option<Spanned<NumberOrName>>,
+    /// Force law of a `force` element, in `d`, `dv`, `t` and the parameters.
+    pub force: Option<Spanned<String>>,
 }
 
 /// `[system]`: either `builtin = "name"` or `states` with `equations`.
@@ -49,6 +99,8 @@ pub struct SystemSpec {
     pub states: Option<Spanned<Vec<Spanned<String>>>>,
     /// One right-hand-side expression per state of a user-defined system.
     pub equations: Option<Spanned<BTreeMap<Key, Spanned<String>>>>,
+    /// The dofs of a structure (with `[matrices]`, `[[nonlinear]]`, `[forcing]`).
+    pub dofs: Option<Spanned<Vec<Spanned<String>>>>,
 }
 
 /// `[frequency]`.

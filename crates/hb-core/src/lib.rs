@@ -44,7 +44,7 @@ pub use branch::stability::{hill_stability, Hill, Stability};
 pub use branch::target::TargetSolution;
 pub use error::{HbError, Stage};
 pub use model::dynamics::{Dynamics, JacobianEntry};
-pub use model::first_order::FirstOrder;
+pub use model::first_order::{balanced_info, FirstOrder};
 pub use model::info::{FrequencyKind, Hints, Parameter, SystemInfo};
 pub use model::mechanical::{ForcePattern, MatrixPatterns, Mechanical, Motion, PointScratch};
 pub use model::output::{Output, Outputs};

@@ -133,7 +133,7 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
     };
 
     let system = problem.system();
-    let state_names = system.info().state_names().to_vec();
+    let state_names = problem.balanced_info().state_names().to_vec();
     let output_names = hb_core::model::output::names(system).to_vec();
     let mut points: Vec<PointReport> = history.as_ref().map_or_else(Vec::new, |h| {
         h.points

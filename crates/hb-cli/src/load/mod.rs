@@ -30,6 +30,7 @@ use crate::spec::{Key, Spec};
 mod continuation;
 mod frequency;
 mod harmonics;
+mod mechanical;
 mod memory;
 mod outputs;
 mod parameters;
@@ -181,7 +182,8 @@ impl Loaded {
         let core = |e| CliError::from_core(&self.source.name, e);
         let system = self.system.as_ref();
         // The basis is built once, from the system's selections with the spec's applied.
-        let mut selections = system.info().hints().selections(system.info().dim());
+        let info = hb_core::balanced_info(system);
+        let mut selections = info.hints().selections(info.dim());
         for (i, sel) in &self.selections {
             if let Some(s) = selections.get_mut(*i) {
                 *s = sel.clone();
@@ -259,6 +261,14 @@ impl Checker<'_> {
         let system_span = spec.system.span();
         let (system, equation_spans) = self.system(spec)?;
         let sys = system.as_ref();
+        if matches!(purpose, Purpose::Simulate | Purpose::Validate)
+            && sys.mechanical().is_some_and(|m| m.hysteretic())
+        {
+            return Err(self.at(
+                &system_span,
+                "this structure has a `jenkins` element, whose force depends on the slider's                  history: it cannot be integrated in time yet (solve, continue, target and                  sweep balance it)",
+            ));
+        }
         let blame = Blame {
             fallback: spec
                 .parameters
@@ -266,7 +276,8 @@ impl Checker<'_> {
                 .map_or(system_span.clone(), Spanned::span),
             equations: equation_spans,
         };
-        let state_names = sys.info().state_names();
+        // What is balanced (a structure's dofs) and what is integrated in time (every state).
+        let state_names = hb_core::balanced_info(sys).state_names();
         let parameters = self.parameters(spec, sys, &system_span)?;
         let frequency_guess = self.frequency(spec, sys, &system_span, &parameters)?;
         let (harmonics, samples, selections) =
@@ -309,13 +320,13 @@ impl Checker<'_> {
         }
         let simulate = self.simulate(
             spec.simulate.as_ref().map(Spanned::get_ref),
-            state_names,
+            sys.info().state_names(),
             &system_span,
         )?;
 
         // Every state's selection: the system's, or the spec's where it sets one.
-        let mut kept: Vec<HarmonicSelection> = (0..sys.info().dim())
-            .map(|i| sys.info().hints().harmonics(i))
+        let mut kept: Vec<HarmonicSelection> = (0..state_names.len())
+            .map(|i| hb_core::balanced_info(sys).hints().harmonics(i))
             .collect();
         for (i, sel) in &selections {
             if let Some(s) = kept.get_mut(*i) {

@@ -22,6 +22,15 @@ impl Checker<'_> {
     ) -> Result<(Box<dyn Dynamics>, Vec<(String, Range<usize>)>), CliError> {
         let s: &SystemSpec = spec.system.get_ref();
         let span = spec.system.span();
+        if let Some(dofs) = &s.dofs {
+            if s.builtin.is_some() || s.states.is_some() || s.equations.is_some() {
+                return Err(self.at(
+                    &dofs.span(),
+                    "[system] takes `dofs` (a structure) or `builtin` or `states` with `equations`, not several",
+                ));
+            }
+            return Ok((self.mechanical(spec, dofs)?, Vec::new()));
+        }
         match (&s.builtin, &s.states, &s.equations) {
             (Some(b), None, None) => hb_systems::builtin(b.get_ref())
                 .map(|sys| (sys, Vec::new()))
@@ -61,6 +70,103 @@ impl Checker<'_> {
                 "[system] needs `builtin = \"name\"` (see `hb systems`) or `states` with `equations`",
             )),
         }
+    }
+
+    /// The parameters of `[parameters]` in document order with `--set` applied, their key
+    /// spans, and the frequency rule of `[frequency]`: what a user-defined system or a
+    /// structure is built with.
+    #[allow(clippy::type_complexity)]
+    pub(super) fn declared(
+        &self,
+        spec: &Spec,
+    ) -> Result<
+        (
+            Vec<(String, f64)>,
+            Vec<(String, Range<usize>)>,
+            FrequencyKind,
+        ),
+        CliError,
+    > {
+        // Parameters: [parameters] in document order, with --set applied.
+        let mut params: Vec<(String, f64)> = Vec::new();
+        let mut param_spans: Vec<(String, Range<usize>)> = Vec::new();
+        if let Some(table) = &spec.parameters {
+            let mut entries: Vec<(&Key, &Spanned<f64>)> = table.get_ref().iter().collect();
+            entries.sort_by_key(|(k, _)| k.span().start);
+            for (k, v) in entries {
+                if !v.get_ref().is_finite() {
+                    return Err(self.at(
+                        &v.span(),
+                        format!(
+                            "parameter `{}` must be finite, got {}",
+                            k.get_ref(),
+                            v.get_ref()
+                        ),
+                    ));
+                }
+                params.push((k.get_ref().clone(), *v.get_ref()));
+                param_spans.push((k.get_ref().clone(), k.span()));
+            }
+        }
+        let param_names: Vec<String> = params.iter().map(|(n, _)| n.clone()).collect();
+        for a in &self.overrides.set {
+            match params.iter_mut().find(|(n, _)| *n == a.name) {
+                Some(p) => p.1 = a.value,
+                None => {
+                    return Err(self.at(
+                        &spec.system.span(),
+                        format!(
+                            "--set {}={}: the system has no parameter `{}` \
+                             (declared in [parameters]: {})",
+                            a.name,
+                            a.value,
+                            a.name,
+                            list(&param_names)
+                        ),
+                    ))
+                }
+            }
+        }
+        // Frequency: a parameter of [parameters], or autonomous.
+        let Some(freq) = &spec.frequency else {
+            return Err(self.at(
+                &spec.system.span(),
+                "this system needs a [frequency] section: `parameter = \"Omega\"` \
+                 (forced at that parameter) or `autonomous = true` (self-excited)",
+            ));
+        };
+        let f: &FrequencySpec = freq.get_ref();
+        let autonomous = f.autonomous.as_ref().is_some_and(|a| *a.get_ref());
+        let kind = match (&f.parameter, autonomous) {
+            (Some(p), false) => {
+                let i = param_names
+                    .iter()
+                    .position(|n| n == p.get_ref())
+                    .ok_or_else(|| {
+                        self.at(
+                            &p.span(),
+                            format!(
+                                "the frequency parameter `{}` is not defined in [parameters] ({})",
+                                p.get_ref(),
+                                list(&param_names)
+                            ),
+                        )
+                    })?;
+                FrequencyKind::Parameter(i)
+            }
+            (Some(p), true) => return Err(self.at(
+                &p.span(),
+                "[frequency] takes either `parameter` (forced) or `autonomous = true`, not both",
+            )),
+            (None, true) => FrequencyKind::Autonomous,
+            (None, false) => {
+                return Err(self.at(
+                    &freq.span(),
+                    "[frequency] needs `parameter = \"NAME\"` (forced) or `autonomous = true`",
+                ))
+            }
+        };
+        Ok((params, param_spans, kind))
     }
 
     /// Checks a user-defined system's pieces and builds it (see the hook below).
@@ -112,85 +218,7 @@ impl Checker<'_> {
                 }
             }
         }
-        // Parameters: [parameters] in document order, with --set applied.
-        let mut params: Vec<(String, f64)> = Vec::new();
-        let mut param_spans: Vec<(String, Range<usize>)> = Vec::new();
-        if let Some(table) = &spec.parameters {
-            let mut entries: Vec<(&Key, &Spanned<f64>)> = table.get_ref().iter().collect();
-            entries.sort_by_key(|(k, _)| k.span().start);
-            for (k, v) in entries {
-                if !v.get_ref().is_finite() {
-                    return Err(self.at(
-                        &v.span(),
-                        format!(
-                            "parameter `{}` must be finite, got {}",
-                            k.get_ref(),
-                            v.get_ref()
-                        ),
-                    ));
-                }
-                params.push((k.get_ref().clone(), *v.get_ref()));
-                param_spans.push((k.get_ref().clone(), k.span()));
-            }
-        }
-        let param_names: Vec<String> = params.iter().map(|(n, _)| n.clone()).collect();
-        for a in &self.overrides.set {
-            match params.iter_mut().find(|(n, _)| *n == a.name) {
-                Some(p) => p.1 = a.value,
-                None => {
-                    return Err(self.at(
-                        &spec.system.span(),
-                        format!(
-                            "--set {}={}: the user-defined system has no parameter `{}` \
-                             (declared in [parameters]: {})",
-                            a.name,
-                            a.value,
-                            a.name,
-                            list(&param_names)
-                        ),
-                    ))
-                }
-            }
-        }
-        // Frequency: a parameter of [parameters], or autonomous.
-        let Some(freq) = &spec.frequency else {
-            return Err(self.at(
-                &spec.system.span(),
-                "a user-defined system needs a [frequency] section: `parameter = \"Omega\"` \
-                 (forced at that parameter) or `autonomous = true` (self-excited)",
-            ));
-        };
-        let f: &FrequencySpec = freq.get_ref();
-        let autonomous = f.autonomous.as_ref().is_some_and(|a| *a.get_ref());
-        let kind = match (&f.parameter, autonomous) {
-            (Some(p), false) => {
-                let i = param_names
-                    .iter()
-                    .position(|n| n == p.get_ref())
-                    .ok_or_else(|| {
-                        self.at(
-                            &p.span(),
-                            format!(
-                                "the frequency parameter `{}` is not defined in [parameters] ({})",
-                                p.get_ref(),
-                                list(&param_names)
-                            ),
-                        )
-                    })?;
-                FrequencyKind::Parameter(i)
-            }
-            (Some(p), true) => return Err(self.at(
-                &p.span(),
-                "[frequency] takes either `parameter` (forced) or `autonomous = true`, not both",
-            )),
-            (None, true) => FrequencyKind::Autonomous,
-            (None, false) => {
-                return Err(self.at(
-                    &freq.span(),
-                    "[frequency] needs `parameter = \"NAME\"` (forced) or `autonomous = true`",
-                ))
-            }
-        };
+        let (params, param_spans, kind) = self.declared(spec)?;
         let name = Path::new(&self.source.name)
             .file_stem()
             .map_or_else(|| "user".to_string(), |s| s.to_string_lossy().into_owned());

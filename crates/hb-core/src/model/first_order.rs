@@ -84,6 +84,16 @@ impl<T: Mechanical + ?Sized> Mechanical for &T {
     }
 }
 
+/// The description of what an [`HbProblem`](crate::problem::HbProblem) of `system` balances by
+/// default: the structure's (dofs as states) when `system` views one, the system's otherwise.
+/// Orbits, selections and state names of solutions follow it.
+pub fn balanced_info(system: &dyn Dynamics) -> &SystemInfo {
+    match system.mechanical() {
+        Some(structure) => structure.info(),
+        None => system.info(),
+    }
+}
+
 /// Dense `M` (Cholesky factor), `D`, `K` at one parameter vector and the evaluation buffers.
 struct Cache {
     p: Option<Vec<f64>>,

@@ -304,9 +304,10 @@ impl<'a> HbProblem<'a> {
 
 /// The description of what `system` balances: its structure's in second-order form.
 fn balanced_info(system: &dyn Dynamics, second_order: bool) -> &SystemInfo {
-    match system.mechanical().filter(|_| second_order) {
-        Some(structure) => structure.info(),
-        None => system.info(),
+    if second_order {
+        crate::model::first_order::balanced_info(system)
+    } else {
+        system.info()
     }
 }
 

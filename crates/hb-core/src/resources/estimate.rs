@@ -100,6 +100,17 @@ pub fn estimate(
     workload: &Workload,
 ) -> Result<MemoryEstimate, HbError> {
     let ns = samples.unwrap_or_else(|| default_samples(h, system.info().hints().polynomial_degree));
+    // A structure balanced in second-order form (one selection per dof) is estimated as its
+    // first-order view, the dofs' selections repeated for the velocities: an upper bound (the
+    // second-order form has half the unknowns).
+    let doubled: Vec<HarmonicSelection>;
+    let selections = if system.mechanical().is_some() && 2 * selections.len() == system.info().dim()
+    {
+        doubled = selections.iter().chain(selections).cloned().collect();
+        &doubled[..]
+    } else {
+        selections
+    };
     estimate_on(system, &kept(h, selections)?, ns, solver, workload)
 }
 
