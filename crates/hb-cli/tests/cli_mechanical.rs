@@ -173,3 +173,16 @@ fn bad_structures_exit_2_at_the_spec_or_mtx_line() {
         "{e}"
     );
 }
+
+#[test]
+fn a_jenkins_damper_solves_and_is_refused_in_time() {
+    let j = ok_json(&["solve", &example("jenkins-damper.toml"), "--json"]);
+    assert_eq!(j["converged"], Value::Bool(true));
+    let o = hb(&["simulate", &example("jenkins-damper.toml")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("jenkins-damper.toml:10:1:"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -46,7 +46,9 @@ pub use error::{HbError, Stage};
 pub use model::dynamics::{Dynamics, JacobianEntry};
 pub use model::first_order::{balanced_info, FirstOrder};
 pub use model::info::{FrequencyKind, Hints, Parameter, SystemInfo};
-pub use model::mechanical::{ForcePattern, MatrixPatterns, Mechanical, Motion, PointScratch};
+pub use model::mechanical::{
+    ForcePattern, MatrixPatterns, Mechanical, MemoryEntry, Motion, PointScratch,
+};
 pub use model::output::{Output, Outputs};
 pub use model::simulation::SimulationExtras;
 pub use model::test_models;

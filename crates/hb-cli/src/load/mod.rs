@@ -266,7 +266,7 @@ impl Checker<'_> {
         {
             return Err(self.at(
                 &system_span,
-                "this structure has a `jenkins` element, whose force depends on the slider's                  history: it cannot be integrated in time yet (solve, continue, target and                  sweep balance it)",
+                "this structure has a `jenkins` element, whose force depends on the slider's history: it cannot be integrated in time yet (solve, continue, target and sweep balance it)",
             ));
         }
         let blame = Blame {

@@ -11,14 +11,18 @@
 //! product-to-sum block formulas of [`crate::balance::jacobian`]. A `q`-entry `g = df_i/dq_j`
 //! gives the block `+P_i diag(g) E_j`; a `q'`-entry `h = df_i/dq'_j` gives
 //! `+omega P_i diag(h) E_j D`, the `q`-block with its columns swapped within each harmonic pair
-//! and scaled by `-k omega` (cosine column) and `+k omega` (sine column).
+//! and scaled by `-k omega` (cosine column) and `+k omega` (sine column). A hysteretic force's
+//! couplings between samples ([`MemoryEntry`], `d f(t_j) / d q(t_s)`) add
+//! `P_i[., j] value E_j[s, .]` to the block of their entry.
 //! [`MechanicalBalance::residual`] and [`MechanicalBalance::jacobian`] do not allocate.
 
 use num_complex::Complex64;
 
 use crate::balance::jacobian::{entry_from_two_sided, two_sided_spectrum, JacobianLayout};
 use crate::error::HbError;
-use crate::model::mechanical::{check_patterns, ForcePattern, Mechanical, Motion, PointScratch};
+use crate::model::mechanical::{
+    check_patterns, ForcePattern, Mechanical, MemoryEntry, Motion, PointScratch,
+};
 use crate::solver::pattern::SparsityPattern;
 use crate::spectral::basis::{Coefficient, SpectralBasis};
 use crate::spectral::collocation::Collocation;
@@ -97,6 +101,9 @@ pub struct MechanicalBalance<'a> {
     two_sided: Vec<Complex64>,
     scratch: PointScratch,
     kinds: Vec<Vec<Coefficient>>,
+    /// The block of each `by_q` entry (index into `blocks`), for memory entries.
+    q_blocks: Vec<usize>,
+    memory: Vec<MemoryEntry>,
 }
 
 impl<'a> MechanicalBalance<'a> {
@@ -221,6 +228,7 @@ impl<'a> MechanicalBalance<'a> {
                 }
             })
             .collect();
+        let q_blocks: Vec<usize> = (0..force.by_q.len()).collect();
         let mut read: Vec<usize> = force
             .by_q
             .iter()
@@ -265,6 +273,8 @@ impl<'a> MechanicalBalance<'a> {
             coeff: vec![0.0; max_len],
             two_sided: vec![Complex64::new(0.0, 0.0); JacobianLayout::scratch_len(&basis)],
             scratch: PointScratch::new(n_dofs, &force),
+            q_blocks,
+            memory: Vec::new(),
             force,
             kinds,
             basis,
@@ -512,7 +522,51 @@ impl<'a> MechanicalBalance<'a> {
                 }
             }
         }
+        self.add_memory(p, values);
         Ok(())
+    }
+
+    /// Adds the hysteretic forces' couplings between samples:
+    /// `P_row[a](t_j) value E_col[b](t_s)` into the block of each entry.
+    fn add_memory(&mut self, p: &[f64], values: &mut [f64]) {
+        let motion = Motion {
+            times: &self.times,
+            q: &self.qs,
+            v: &self.vs,
+        };
+        self.system
+            .periodic_memory_jacobian(motion, p, &mut self.scratch, &mut self.memory);
+        if self.memory.is_empty() {
+            return;
+        }
+        let n = self.basis.samples();
+        let tau = |j: usize| 2.0 * std::f64::consts::PI * j as f64 / n as f64;
+        let project = |c: Coefficient, j: usize| match c {
+            Coefficient::Mean => 1.0 / n as f64,
+            Coefficient::Cos(k) => 2.0 / n as f64 * (k as f64 * tau(j)).cos(),
+            Coefficient::Sin(k) => 2.0 / n as f64 * (k as f64 * tau(j)).sin(),
+        };
+        let synth = |c: Coefficient, s: usize| match c {
+            Coefficient::Mean => 1.0,
+            Coefficient::Cos(k) => (k as f64 * tau(s)).cos(),
+            Coefficient::Sin(k) => (k as f64 * tau(s)).sin(),
+        };
+        for m in &self.memory {
+            let Some(Block::Full {
+                row, col, slots, ..
+            }) = self.q_blocks.get(m.entry).and_then(|&b| self.blocks.get(b))
+            else {
+                continue;
+            };
+            let (ki, kj) = (&self.kinds[*row], &self.kinds[*col]);
+            let nj = kj.len();
+            for (a, &ra) in ki.iter().enumerate() {
+                let pa = project(ra, m.sample) * m.value;
+                for (b, &cb) in kj.iter().enumerate() {
+                    values[slots[a * nj + b]] += pa * synth(cb, m.source);
+                }
+            }
+        }
     }
 
     /// Writes `dR/domega` at `x` into `out`, for a structure without explicit time dependence

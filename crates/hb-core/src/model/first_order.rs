@@ -76,6 +76,15 @@ impl<T: Mechanical + ?Sized> Mechanical for &T {
     ) {
         (**self).periodic_force_jacobians(motion, p, scratch, by_q, by_v)
     }
+    fn periodic_memory_jacobian(
+        &self,
+        motion: crate::model::mechanical::Motion<'_>,
+        p: &[f64],
+        scratch: &mut PointScratch,
+        out: &mut Vec<crate::model::mechanical::MemoryEntry>,
+    ) {
+        (**self).periodic_memory_jacobian(motion, p, scratch, out)
+    }
     fn outputs(&self) -> Option<&dyn Outputs> {
         (**self).outputs()
     }

@@ -184,6 +184,22 @@ pub trait Mechanical: Send + Sync {
         }
     }
 
+    /// The Jacobian entries of a hysteretic force that couple different samples: each
+    /// [`MemoryEntry`] adds `value` to `d f_row(t_sample) / d q_col(t_source)` for the `by_q`
+    /// entry `entry` (whose `row`, `col` it shares). The balance adds them to the blocks of
+    /// those entries, which makes the Jacobian of a marched force exact. `out` is cleared
+    /// first; it keeps its capacity between calls. Default: none.
+    fn periodic_memory_jacobian(
+        &self,
+        motion: Motion<'_>,
+        p: &[f64],
+        scratch: &mut PointScratch,
+        out: &mut Vec<MemoryEntry>,
+    ) {
+        let _ = (motion, p, scratch);
+        out.clear();
+    }
+
     /// The system's own output functionals of a periodic solution, if any. Default: none.
     fn outputs(&self) -> Option<&dyn Outputs> {
         None
@@ -193,6 +209,20 @@ pub trait Mechanical: Send + Sync {
     fn simulation(&self) -> Option<&dyn SimulationExtras> {
         None
     }
+}
+
+/// One Jacobian entry of a hysteretic force between two samples (see
+/// [`Mechanical::periodic_memory_jacobian`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MemoryEntry {
+    /// The index of the `by_q` entry (force row, dof column) it belongs to.
+    pub entry: usize,
+    /// The sample of the force.
+    pub sample: usize,
+    /// The sample of the displacement it depends on.
+    pub source: usize,
+    /// The derivative.
+    pub value: f64,
 }
 
 /// Per-instant buffers for the default periodic evaluations, made once per balance.

@@ -13,12 +13,10 @@
 //!
 //! The Jenkins element has memory: over a period its force is found by marching over the time
 //! samples twice from an unstressed slider (the first pass settles the slider's state, the
-//! second is recorded), as NLvib and pyHarm do. Its Jacobian samples are the tangent of that
-//! march (`stiffness` while sticking, 0 while slipping); the dependence of a sticking force on
-//! the sample where the slider last stopped is left out. That approximate Jacobian is not
-//! enough for Newton's line search on the examples tried (it stalls): the exact derivative of
-//! the march, which is not diagonal in time, is still to be built, and until then Jenkins
-//! elements are evaluated correctly but their balance does not reliably converge.
+//! second is recorded), as NLvib and pyHarm do. Its Jacobian is the exact derivative of that
+//! march: the tangent at each sample (`stiffness` while sticking, 0 while slipping) and, for a
+//! sticking sample, `-stiffness` on the displacement of the sample where the slider last
+//! slipped (a [`hb_core::MemoryEntry`]: the force there is `stiffness (d_j - d_s) +- slip`).
 
 use super::expressions::ForceLaw;
 
@@ -232,18 +230,31 @@ impl Law {
 pub const KINK_DEGREE: u32 = 15;
 
 /// Marches a Jenkins element over `d` (one period of samples) twice from an unstressed slider
-/// and writes the second pass's force and tangent into `f` and `g`.
-pub(super) fn jenkins_march(d: &[f64], stiffness: f64, slip: f64, f: &mut [f64], g: &mut [f64]) {
+/// and writes the second pass's force and tangent into `f` and `g`. Writes into `source`
+/// (when given) for each sticking sample the index (as a float) of the sample whose
+/// displacement fixed the slider (the last slip, or sample 0 if it never slipped), and -1 for
+/// slipping samples: a sticking force is `stiffness (d_j - d_source) +- slip`, so
+/// `df_j / dd_source = -stiffness`.
+pub(super) fn jenkins_march(
+    d: &[f64],
+    stiffness: f64,
+    slip: f64,
+    f: &mut [f64],
+    g: &mut [f64],
+    mut source: Option<&mut [f64]>,
+) {
     let Some(&d0) = d.first() else {
         return;
     };
     let mut z = d0;
+    let mut fixed_by = 0;
     for pass in 0..2 {
         for (j, &dj) in d.iter().enumerate() {
             let trial = stiffness * (dj - z);
             let (force, tangent) = if trial.abs() > slip {
                 let s = trial.signum();
                 z = dj - s * slip / stiffness;
+                fixed_by = j;
                 (s * slip, 0.0)
             } else {
                 (trial, stiffness)
@@ -251,6 +262,13 @@ pub(super) fn jenkins_march(d: &[f64], stiffness: f64, slip: f64, f: &mut [f64],
             if pass == 1 {
                 f[j] = force;
                 g[j] = tangent;
+                if let Some(src) = source.as_deref_mut() {
+                    src[j] = if tangent == 0.0 {
+                        -1.0
+                    } else {
+                        fixed_by as f64
+                    };
+                }
             }
         }
     }

@@ -59,7 +59,8 @@ pub use element::{Element, ElementKind, Value, KINK_DEGREE};
 pub use error::MechanicalError;
 
 use hb_core::{
-    ForcePattern, JacobianEntry, MatrixPatterns, Mechanical, Motion, PointScratch, SystemInfo,
+    ForcePattern, JacobianEntry, MatrixPatterns, Mechanical, MemoryEntry, Motion, PointScratch,
+    SystemInfo,
 };
 
 use element::{jenkins_march, Coef, Law};
@@ -257,9 +258,67 @@ impl Mechanical for MechanicalSystem {
     ) {
         self.march(motion, p, scratch, None, Some((by_q, by_v)));
     }
+
+    fn periodic_memory_jacobian(
+        &self,
+        motion: Motion<'_>,
+        p: &[f64],
+        scratch: &mut PointScratch,
+        out: &mut Vec<MemoryEntry>,
+    ) {
+        self.memory(motion, p, scratch, out);
+    }
 }
 
 impl MechanicalSystem {
+    /// The sample couplings of every Jenkins element (see
+    /// [`Mechanical::periodic_memory_jacobian`]), marched through `scratch.f` (grown once to
+    /// `4 N`: relative motion, force, tangent, source sample).
+    fn memory(
+        &self,
+        motion: Motion<'_>,
+        p: &[f64],
+        scratch: &mut PointScratch,
+        out: &mut Vec<MemoryEntry>,
+    ) {
+        out.clear();
+        let n = motion.samples();
+        if scratch.f.len() < 4 * n {
+            scratch.f.resize(4 * n, 0.0);
+        }
+        for e in &self.elements {
+            let Law::Jenkins { stiffness, slip } = &e.law else {
+                continue;
+            };
+            let k = stiffness.at(p);
+            let (d, rest) = scratch.f.split_at_mut(n);
+            let (fs, rest) = rest.split_at_mut(n);
+            let (gs, src) = rest.split_at_mut(n);
+            for (j, dj) in d.iter_mut().enumerate() {
+                *dj = e.relative(motion.q, n, j);
+            }
+            jenkins_march(d, k, slip.at(p), fs, gs, Some(&mut src[..n]));
+            let signs: &[f64] = if e.b.is_some() {
+                &[1.0, -1.0, -1.0, 1.0]
+            } else {
+                &[1.0]
+            };
+            for (j, &s) in src[..n].iter().enumerate() {
+                if s < 0.0 {
+                    continue;
+                }
+                for (w, &sg) in signs.iter().enumerate() {
+                    out.push(MemoryEntry {
+                        entry: e.q_offset + w,
+                        sample: j,
+                        source: s as usize,
+                        value: -k * sg,
+                    });
+                }
+            }
+        }
+    }
+
     /// Element by element over the period: forces into `forces` and/or Jacobian samples into
     /// `jacobians`. Jenkins elements march twice through `scratch.f`, grown once (at the
     /// first call of a balance) to `3 N` for the relative motion, force and tangent.
@@ -285,7 +344,7 @@ impl MechanicalSystem {
                 for (j, dj) in d.iter_mut().enumerate() {
                     *dj = e.relative(motion.q, n, j);
                 }
-                jenkins_march(d, stiffness.at(p), slip.at(p), fs, gs);
+                jenkins_march(d, stiffness.at(p), slip.at(p), fs, gs, None);
                 for j in 0..n {
                     if let Some(f) = forces.as_deref_mut() {
                         e.load(f, n, j, fs[j]);

@@ -155,7 +155,7 @@ fn the_jenkins_march_traces_the_hysteresis_loop() {
         .map(|j| (2.0 * std::f64::consts::PI * j as f64 / n as f64).cos())
         .collect();
     let (mut f, mut g) = (vec![0.0; n], vec![0.0; n]);
-    element::jenkins_march(&d, 2.0, 0.4, &mut f, &mut g);
+    element::jenkins_march(&d, 2.0, 0.4, &mut f, &mut g, None);
     assert!((f[0] - 0.4).abs() < 1e-12);
     for j in 1..n / 2 {
         let stick = 0.4 - 2.0 * (1.0 - d[j]);
@@ -289,4 +289,103 @@ fn parameter_expressions_in_matrices_and_force_laws_are_exact() {
             assert!(((rp[r] - rm[r]) / 2e-6 - jd[r * n + c]).abs() < 1e-7);
         }
     }
+}
+
+/// `x'' + c x' + k x + f_J = F cos(Omega t)` by a fixed-step RK4 with the Jenkins slider
+/// updated (return mapping) after each step; (min, max) of x over the last of 300 periods.
+fn jenkins_reference(c: f64, k: f64, kt: f64, mu: f64, f: f64, w: f64) -> (f64, f64) {
+    let steps = 4000;
+    let dt = 2.0 * std::f64::consts::PI / w / steps as f64;
+    let (mut x, mut v, mut z) = (0.0f64, 0.0f64, 0.0f64);
+    let acc = |t: f64, x: f64, v: f64, z: f64| {
+        f * (w * t).cos() - c * v - k * x - (kt * (x - z)).clamp(-mu, mu)
+    };
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let periods = 300;
+    for n in 0..periods * steps {
+        let t = n as f64 * dt;
+        let h = 0.5 * dt;
+        let (k1x, k1v) = (v, acc(t, x, v, z));
+        let (k2x, k2v) = (v + h * k1v, acc(t + h, x + h * k1x, v + h * k1v, z));
+        let (k3x, k3v) = (v + h * k2v, acc(t + h, x + h * k2x, v + h * k2v, z));
+        let (k4x, k4v) = (v + dt * k3v, acc(t + dt, x + dt * k3x, v + dt * k3v, z));
+        x += dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+        v += dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+        let trial = kt * (x - z);
+        if trial.abs() > mu {
+            z = x - trial.signum() * mu / kt;
+        }
+        if n >= (periods - 1) * steps {
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+    }
+    (lo, hi)
+}
+
+fn jenkins_structure(relative: bool) -> MechanicalSystem {
+    let b = MechanicalSystem::builder("jenkins")
+        .parameter("Omega", 1.1)
+        .parameter("mu", 0.2)
+        .rayleigh(0.0, 0.02)
+        .forced_by("Omega");
+    let b = if relative {
+        b.dofs(["x", "y"])
+            .mass(Matrix::identity(2))
+            .stiffness(rows(&[&[2.0, -1.0], &[-1.0, 2.0]]))
+            .element(Element::jenkins(["x", "y"], 2.0, "mu"))
+            .forcing("x", "0.3*cos(Omega*t)")
+    } else {
+        b.dofs(["x"])
+            .mass(Matrix::identity(1))
+            .stiffness(rows(&[&[1.0]]))
+            .element(Element::jenkins(["x"], 2.0, "mu"))
+            .forcing("x", "0.3*cos(Omega*t)")
+    };
+    b.build().unwrap()
+}
+
+#[test]
+fn the_jenkins_jacobian_is_the_derivative_of_the_marched_residual() {
+    for relative in [false, true] {
+        let s = jenkins_structure(relative);
+        let dofs = s.info().dim();
+        let sel = vec![hb_core::HarmonicSelection::All; dofs];
+        let basis = hb_core::SpectralBasis::new(5, &sel, Some(KINK_DEGREE), None).unwrap();
+        let mut b = hb_core::MechanicalBalance::new(&s, basis).unwrap();
+        let n = b.len();
+        let x: Vec<f64> = (0..n).map(|i| 0.3 * (1.3 * i as f64 + 0.4).sin()).collect();
+        let p = [1.1, 0.2];
+        let mut vals = vec![0.0; b.pattern().nnz()];
+        b.jacobian(&x, 1.1, &p, &mut vals).unwrap();
+        let jd = b.pattern().to_dense(&vals);
+        let (mut rp, mut rm) = (vec![0.0; n], vec![0.0; n]);
+        let mut worst: f64 = 0.0;
+        for c in 0..n {
+            let mut y = x.clone();
+            y[c] += 1e-7;
+            b.residual(&y, 1.1, &p, &mut rp).unwrap();
+            y[c] -= 2e-7;
+            b.residual(&y, 1.1, &p, &mut rm).unwrap();
+            for r in 0..n {
+                worst = worst.max(((rp[r] - rm[r]) / 2e-7 - jd[r * n + c]).abs());
+            }
+        }
+        assert!(worst < 1e-5, "relative {relative}: worst {worst}");
+    }
+}
+
+#[test]
+fn a_jenkins_damper_agrees_with_time_integration() {
+    // H = 25 against RK4 with 4000 steps per period and the slider updated after each step:
+    // the kink (in H) and the slider update (in dt) both leave errors of order 1e-3 here.
+    let view = FirstOrder::new(jenkins_structure(false));
+    let sol = HbProblem::new(&view, 25).unwrap().solve(None).unwrap();
+    assert!(sol.converged(), "{:?}", sol.report);
+    let (lo, hi) = sol.orbit.extremes(0);
+    let (rlo, rhi) = jenkins_reference(0.02, 1.0, 2.0, 0.2, 0.3, 1.1);
+    assert!((hi - rhi).abs() < 5e-3 * rhi.abs(), "max {hi} vs {rhi}");
+    assert!((lo - rlo).abs() < 5e-3 * rlo.abs(), "min {lo} vs {rlo}");
+    // It slips: the amplitude exceeds the stick limit mu / kt of the slider's spring.
+    assert!(hi > 0.2 / 2.0);
 }
