@@ -6,6 +6,7 @@
 
 use hb::check::{check_balance_jacobian, check_dynamics, SplitMix};
 use hb::systems::equations::EquationSystem;
+use hb::systems::mechanical::{Element, Matrix};
 use hb::systems::{builtin, BUILTINS};
 use hb::{test_models, Dynamics, HbProblem};
 
@@ -56,6 +57,26 @@ fn every_system() -> Vec<Box<dyn Dynamics>> {
     let mut all = builtins();
     all.extend(equation_systems());
     all.extend(test_models::all());
+    // Structures through their first-order view (balanced in second-order form): a builder
+    // structure with every smooth element kind and the shared test model.
+    all.push(Box::new(hb::FirstOrder::new(test_models::CubicPair::new())));
+    let structure = hb::systems::MechanicalSystem::builder("structure")
+        .dofs(["a", "b"])
+        .parameter("kc", 0.4)
+        .parameter("Omega", 0.9)
+        .mass(Matrix::identity(2))
+        .stiffness(Matrix::dense(vec![
+            vec!["1 + kc".into(), "-kc".into()],
+            vec!["-kc".into(), "1 + kc".into()],
+        ]))
+        .rayleigh(0.01, 0.02)
+        .element(Element::cubic_spring(["a"], 0.5))
+        .element(Element::force(["a", "b"], "0.3*d^2*dv + 0.1*sin(d)"))
+        .forcing("a", "0.2*cos(Omega*t)")
+        .forced_by("Omega")
+        .build()
+        .unwrap_or_else(|e| panic!("{e}"));
+    all.push(Box::new(hb::FirstOrder::new(structure)));
     all
 }
 

@@ -10,7 +10,6 @@
 //! The HB checks evaluate the residual at a fixed base frequency: a forced system's forcing
 //! frequency, and for an autonomous one its frequency guess or 1 ([`check_frequency`]).
 
-use crate::balance::residual::Balance;
 use crate::model::dynamics::Dynamics;
 use crate::model::info::FrequencyKind;
 use crate::problem::HbProblem;
@@ -209,8 +208,7 @@ pub fn check_frequency(problem: &HbProblem<'_>) -> Result<f64, String> {
 pub fn check_balance_jacobian(problem: &HbProblem<'_>, x: &[f64]) -> Result<f64, String> {
     let omega = check_frequency(problem)?;
     let p = problem.parameters();
-    let mut bal =
-        Balance::new(problem.system(), problem.basis().clone()).map_err(|e| e.to_string())?;
+    let mut bal = problem.balance().map_err(|e| e.to_string())?;
     let m = bal.len();
     let mut values = vec![0.0; bal.pattern().nnz()];
     bal.jacobian(x, omega, p, &mut values)
@@ -310,8 +308,7 @@ pub fn explicit_jacobian(problem: &HbProblem<'_>, x: &[f64]) -> Result<Vec<f64>,
 /// row-major `M x M` array.
 pub fn assembled_jacobian(problem: &HbProblem<'_>, x: &[f64]) -> Result<Vec<f64>, String> {
     let omega = check_frequency(problem)?;
-    let mut bal =
-        Balance::new(problem.system(), problem.basis().clone()).map_err(|e| e.to_string())?;
+    let mut bal = problem.balance().map_err(|e| e.to_string())?;
     let mut values = vec![0.0; bal.pattern().nnz()];
     bal.jacobian(x, omega, problem.parameters(), &mut values)
         .map_err(|e| e.to_string())?;

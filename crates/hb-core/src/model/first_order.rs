@@ -126,6 +126,8 @@ struct Cache {
 pub struct FirstOrder<S: Mechanical> {
     system: S,
     info: SystemInfo,
+    /// The structure's force pattern, read once.
+    pattern: crate::model::mechanical::ForcePattern,
     cache: Mutex<Cache>,
 }
 
@@ -222,6 +224,7 @@ impl<S: Mechanical> FirstOrder<S> {
         Self {
             system,
             info,
+            pattern: pat,
             cache: Mutex::new(cache),
         }
     }
@@ -323,7 +326,7 @@ impl<S: Mechanical> Dynamics for FirstOrder<S> {
                 c.work[i * w + n + j] = -c.damping[i * n + j];
             }
         }
-        let pat = self.system.force_pattern();
+        let pat = &self.pattern;
         for (e, &g) in pat.by_q.iter().zip(&c.jq) {
             c.work[e.row * w + e.col] -= g;
         }
