@@ -68,11 +68,13 @@
 //! derivative `df/dp`: continuation and the inverse problems difference the whole
 //! harmonic-balance residual.
 //!
-//! # Room for the second-order (mechanical) form
+//! # The second-order (mechanical) form
 //!
-//! The next form is `M q'' + D q' + K q + f_nl(q, q', t, p) = f_ex(t, p)` with the harmonics of
-//! `q` the only unknowns. It will be a second core trait beside `Dynamics` (say `Mechanical`),
-//! not a variant of it, and it reuses every other piece of this layer and the layers below:
+//! `M q'' + D q' + K q + f_nl(q, q', t, p) = f_ex(t, p)` with the harmonics of `q` the only
+//! unknowns is the second core trait, [`mechanical::Mechanical`], beside `Dynamics` (not a
+//! variant of it); [`first_order::FirstOrder`] is its first-order view and
+//! `balance::mechanical::MechanicalBalance` its residual. It reuses every other piece of this
+//! layer and the layers below, as designed:
 //!
 //! - its description is the same [`SystemInfo`](info::SystemInfo) (states are the
 //!   coordinates `q`; parameters, frequency rule and hints mean the same);
