@@ -21,8 +21,8 @@ use crate::model::output::Outputs;
 use crate::model::simulation::SimulationExtras;
 
 /// The structurally non-zero `(row, col)` positions of `M`, `D` and `K`, each in the order in
-/// which [`Mechanical::matrix_values`] writes its values. A position may appear in several
-/// matrices; within one matrix it appears at most once.
+/// which [`Mechanical::matrix_values`] writes its values. A position may appear more than
+/// once, in one matrix or in several: the values at repeated positions add.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct MatrixPatterns {
     /// The positions of the mass matrix `M`.
