@@ -1,4 +1,4 @@
-//! The command line (clap derive): subcommands and flags of docs/CLI.md.
+//! The command line (clap derive): subcommands and flags of docs/cli.md.
 
 use std::path::PathBuf;
 
@@ -33,32 +33,30 @@ pub struct Cli {
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
-    /// Flags every command takes.
-    #[command(flatten)]
-    pub global: GlobalArgs,
 }
 
-/// Flags every command takes (where they apply).
+/// Flags every spec command takes (`hb systems` takes only `--json` and `--out`, see
+/// [`SystemsArgs`], so that its help lists no flag it would refuse).
 #[derive(Debug, Args)]
 pub struct GlobalArgs {
     /// Override a parameter (repeatable), e.g. `--set A=2.5`.
-    #[arg(long = "set", value_name = "NAME=VALUE", global = true, value_parser = parse_assignment)]
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
     pub set: Vec<Assignment>,
     /// Override `[harmonics] max`: the highest harmonic index kept.
-    #[arg(long, value_name = "H", global = true)]
+    #[arg(long, value_name = "H")]
     pub harmonics: Option<usize>,
     /// Print the result as one JSON object on stdout instead of a table.
-    #[arg(long, global = true)]
+    #[arg(long)]
     pub json: bool,
     /// Also write the result to FILE (`.json`, or `.csv`: see the command's help).
-    #[arg(long, value_name = "FILE", global = true)]
+    #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// Plot the result to FILE (`.svg` or `.png`).
-    #[arg(long, value_name = "FILE", global = true)]
+    #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
     /// Run even when the estimated memory of the problem exceeds the limit (the estimate and
     /// the limit are in the refusal's message).
-    #[arg(long, global = true)]
+    #[arg(long)]
     pub force: bool,
 }
 
@@ -202,12 +200,50 @@ pub enum Command {
     #[command(after_help = "Examples:\n  hb systems\n  hb systems --json\n\n\
         Any other system is written in a spec as `states` with `equations` (see `hb --help` \
         and docs/spec.md).")]
-    Systems,
+    Systems(SystemsArgs),
+    /// Shell completions for hb: bash, zsh or fish (also elvish, powershell).
+    #[command(
+        after_help = "Examples:\n  hb completions bash > ~/.local/share/bash-completion/completions/hb\n  \
+        hb completions zsh > ~/.zfunc/_hb        (with `fpath+=~/.zfunc` before compinit)\n  \
+        hb completions fish > ~/.config/fish/completions/hb.fish\n\n\
+        Prints the completion script on stdout: subcommands, flags and spec files."
+    )]
+    Completions(CompletionsArgs),
+    /// A JSON Schema of the spec file, for editors that check and complete TOML.
+    #[command(after_help = "Examples:\n  hb schema > hb-spec.schema.json\n\n\
+        Prints on stdout the JSON Schema (draft 2020-12) of every section and key of a spec, \
+        generated from the types the loader reads specs into. Editors with TOML schema support \
+        (taplo, Even Better TOML) use it with a first line `#:schema ./hb-spec.schema.json` in \
+        the spec, or an association in their settings; see docs/cli.md. The schema checks keys \
+        and types; names, ranges and equations are checked by `hb` itself.")]
+    Schema,
+}
+
+/// `hb completions SHELL`.
+#[derive(Debug, Args)]
+pub struct CompletionsArgs {
+    /// The shell.
+    #[arg(value_name = "SHELL")]
+    pub shell: clap_complete::Shell,
+}
+
+/// `hb systems` arguments.
+#[derive(Debug, Args)]
+pub struct SystemsArgs {
+    /// Print the list as one JSON object on stdout instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the list to FILE (`.json`).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
 }
 
 /// A spec file argument.
 #[derive(Debug, Args)]
 pub struct SpecArgs {
+    /// The flags every spec command takes.
+    #[command(flatten)]
+    pub global: GlobalArgs,
     /// The TOML spec file.
     #[arg(value_name = "SPEC")]
     pub spec: PathBuf,
@@ -216,6 +252,9 @@ pub struct SpecArgs {
 /// `hb continue SPEC [--resume]`.
 #[derive(Debug, Args)]
 pub struct ContinueArgs {
+    /// The flags every spec command takes.
+    #[command(flatten)]
+    pub global: GlobalArgs,
     /// The TOML spec.
     #[arg(value_name = "SPEC")]
     pub spec: PathBuf,
@@ -227,6 +266,9 @@ pub struct ContinueArgs {
 /// `hb simulate` arguments.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
+    /// The flags every spec command takes.
+    #[command(flatten)]
+    pub global: GlobalArgs,
     /// The TOML spec file.
     #[arg(value_name = "SPEC")]
     pub spec: PathBuf,
@@ -242,6 +284,9 @@ pub struct SimulateArgs {
 /// `hb target` arguments.
 #[derive(Debug, Args)]
 pub struct TargetArgs {
+    /// The flags every spec command takes.
+    #[command(flatten)]
+    pub global: GlobalArgs,
     /// The TOML spec file.
     #[arg(value_name = "SPEC")]
     pub spec: PathBuf,
@@ -259,6 +304,9 @@ pub struct TargetArgs {
 /// `hb sweep` arguments.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
+    /// The flags every spec command takes.
+    #[command(flatten)]
+    pub global: GlobalArgs,
     /// The TOML spec file.
     #[arg(value_name = "SPEC")]
     pub spec: PathBuf,

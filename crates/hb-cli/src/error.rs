@@ -1,5 +1,5 @@
 //! [`CliError`]: everything that ends a command early, with its exit code
-//! (2 bad input, 1 numerical failure; see docs/CLI.md).
+//! (2 bad input, 1 numerical failure; see docs/cli.md).
 
 use std::ops::Range;
 
@@ -79,12 +79,27 @@ pub enum CliError {
 }
 
 impl CliError {
-    /// An error at `span` of `source`.
+    /// An error at `span` of `source`. The empty span `0..0` stands for the spec as a whole
+    /// (a section it lacks): that is [`CliError::missing`], with no caret under whatever line
+    /// (often a comment) comes first.
     pub fn at(source: &SourceFile, span: &Range<usize>, message: impl Into<String>) -> Self {
+        if *span == (0..0) {
+            return Self::missing(source, message);
+        }
         CliError::Spec {
             location: source.locate(span.start),
             message: message.into(),
             snippet: source.snippet(span),
+        }
+    }
+
+    /// An error about something the spec lacks (a section a command needs): located at the
+    /// end of the file, where it would be added, with no line to point at.
+    pub fn missing(source: &SourceFile, message: impl Into<String>) -> Self {
+        CliError::Spec {
+            location: source.locate(source.text.len()),
+            message: message.into(),
+            snippet: String::new(),
         }
     }
 
@@ -139,6 +154,19 @@ impl CliError {
 mod tests {
     use super::*;
     use hb_core::Stage;
+
+    #[test]
+    fn a_missing_section_points_at_the_end_of_the_file_without_a_caret() {
+        let source = SourceFile::new("s.toml", "# a comment\n[system]\nbuiltin = \"sleigh\"\n");
+        let e = CliError::at(&source, &(0..0), "the spec has no [target] section");
+        assert_eq!(
+            e.to_string(),
+            "s.toml:4:1: the spec has no [target] section"
+        );
+        // A real span keeps its caret.
+        let e = CliError::at(&source, &(12..20), "here");
+        assert!(e.to_string().contains("2 | [system]\n  | ^^^^^^^^"), "{e}");
+    }
 
     #[test]
     fn numerical_failures_of_hb_core_exit_1_naming_the_stage_bad_input_exits_2() {

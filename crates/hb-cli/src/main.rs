@@ -7,6 +7,7 @@ mod interrupt;
 mod journal;
 mod output;
 mod progress;
+mod timed;
 
 use std::process::ExitCode;
 

@@ -1,13 +1,17 @@
-//! The TOML spec of `docs/CLI.md` as serde structs, exactly as written in the file.
+//! The TOML spec of docs/spec.md as serde structs, exactly as written in the file.
 //!
 //! Every table rejects unknown keys (`deny_unknown_fields`) and every value that a later
 //! semantic check may reject is wrapped in [`Spanned`], so that errors can point at the
 //! offending key or value by line and column. Nothing here checks meaning (names of
 //! parameters or states, ranges): that is [`crate::load`]'s job.
+//!
+//! The same types derive [`JsonSchema`] (each spanned field described by its plain type), so
+//! `hb schema` ([`schema`]) prints the keys the loader accepts and cannot drift from them.
 
 use std::collections::BTreeMap;
 use std::fmt;
 
+use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::Deserialize;
 use toml::Spanned;
@@ -16,62 +20,80 @@ use toml::Spanned;
 pub type Key = Spanned<String>;
 
 /// A whole spec file.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Spec {
     /// `[system]`: a builtin or a user-defined system.
+    #[schemars(with = "SystemSpec")]
     pub system: Spanned<SystemSpec>,
     /// `[parameters]`: parameter values by name.
+    #[schemars(with = "Option<BTreeMap<String, f64>>")]
     pub parameters: Option<Spanned<BTreeMap<Key, Spanned<f64>>>>,
     /// `[frequency]`: how the base frequency is fixed.
+    #[schemars(with = "Option<FrequencySpec>")]
     pub frequency: Option<Spanned<FrequencySpec>>,
     /// `[harmonics]`: the harmonic count, samples and per-state selections.
+    #[schemars(with = "Option<HarmonicsSpec>")]
     pub harmonics: Option<Spanned<HarmonicsSpec>>,
     /// `[solve]`: Newton's options and a starting guess.
+    #[schemars(with = "Option<SolveSpec>")]
     pub solve: Option<Spanned<SolveSpec>>,
     /// `[continuation]`: a branch in one parameter.
+    #[schemars(with = "Option<ContinuationSpec>")]
     pub continuation: Option<Spanned<ContinuationSpec>>,
     /// `[target]`: the inverse problem.
+    #[schemars(with = "Option<TargetSpec>")]
     pub target: Option<Spanned<TargetSpec>>,
     /// `[simulate]`: time integration.
+    #[schemars(with = "Option<SimulateSpec>")]
     pub simulate: Option<Spanned<SimulateSpec>>,
     /// `[sweep]`: a control map over one or two parameters.
+    #[schemars(with = "Option<SweepSpec>")]
     pub sweep: Option<Spanned<SweepSpec>>,
 }
 
 /// `[system]`: either `builtin = "name"` or `states` with `equations`.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SystemSpec {
     /// The name of a builtin system (see `hb systems`).
+    #[schemars(with = "Option<String>")]
     pub builtin: Option<Spanned<String>>,
     /// The state names of a user-defined system, in order.
+    #[schemars(with = "Option<Vec<String>>")]
     pub states: Option<Spanned<Vec<Spanned<String>>>>,
     /// One right-hand-side expression per state of a user-defined system.
+    #[schemars(with = "Option<BTreeMap<String, String>>")]
     pub equations: Option<Spanned<BTreeMap<Key, Spanned<String>>>>,
 }
 
 /// `[frequency]`.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FrequencySpec {
     /// A forced system: the parameter that is the base angular frequency.
+    #[schemars(with = "Option<String>")]
     pub parameter: Option<Spanned<String>>,
     /// A self-excited system: the frequency is an unknown.
+    #[schemars(with = "Option<bool>")]
     pub autonomous: Option<Spanned<bool>>,
     /// The first guess of an autonomous system's frequency.
+    #[schemars(with = "Option<f64>")]
     pub guess: Option<Spanned<f64>>,
 }
 
 /// `[harmonics]`.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HarmonicsSpec {
     /// `H`, the highest harmonic index kept (`--harmonics` overrides it).
+    #[schemars(with = "Option<usize>")]
     pub max: Option<Spanned<usize>>,
     /// Time samples per period (default: alias-free).
+    #[schemars(with = "Option<usize>")]
     pub samples: Option<Spanned<usize>>,
     /// Per-state harmonic selections.
+    #[schemars(with = "Option<BTreeMap<String, SelectionSpec>>")]
     pub select: Option<BTreeMap<Key, Spanned<SelectionSpec>>>,
 }
 
@@ -82,6 +104,22 @@ pub enum SelectionSpec {
     Named(String),
     /// An explicit list of harmonic indices, e.g. `[0, 2, 4]`.
     List(Vec<usize>),
+}
+
+impl JsonSchema for SelectionSpec {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Selection".into()
+    }
+
+    fn json_schema(_: &mut SchemaGenerator) -> Schema {
+        json_schema!({
+            "description": "The harmonics a state keeps: \"all\", \"even\", \"odd\" or a list of harmonic indices like [0, 2, 4].",
+            "anyOf": [
+                { "enum": ["all", "even", "odd"] },
+                { "type": "array", "items": { "type": "integer", "minimum": 0 } }
+            ]
+        })
+    }
 }
 
 impl<'de> Deserialize<'de> for SelectionSpec {
@@ -113,19 +151,22 @@ impl<'de> Deserialize<'de> for SelectionSpec {
 }
 
 /// `[solve]`.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SolveSpec {
     /// Newton's residual tolerance.
+    #[schemars(with = "Option<f64>")]
     pub tolerance: Option<Spanned<f64>>,
     /// Newton's iteration cap.
+    #[schemars(with = "Option<usize>")]
     pub max_iterations: Option<Spanned<usize>>,
     /// A starting guess per state.
+    #[schemars(with = "Option<BTreeMap<String, StateGuess>>")]
     pub guess: Option<BTreeMap<Key, Spanned<StateGuess>>>,
 }
 
 /// The starting guess of one state: `{ mean = .., cos = [..], sin = [..] }`, lists from `k = 1`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct StateGuess {
     /// The mean (`k = 0`).
@@ -137,39 +178,51 @@ pub struct StateGuess {
 }
 
 /// `[continuation]`.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ContinuationSpec {
     /// The continuation parameter.
+    #[schemars(with = "String")]
     pub parameter: Spanned<String>,
     /// Where the branch starts.
+    #[schemars(with = "f64")]
     pub from: Spanned<f64>,
     /// Where the branch ends.
+    #[schemars(with = "f64")]
     pub to: Spanned<f64>,
     /// The initial step.
+    #[schemars(with = "Option<f64>")]
     pub step: Option<Spanned<f64>>,
     /// The smallest step.
+    #[schemars(with = "Option<f64>")]
     pub min_step: Option<Spanned<f64>>,
     /// The largest step.
+    #[schemars(with = "Option<f64>")]
     pub max_step: Option<Spanned<f64>>,
     /// The most points computed.
+    #[schemars(with = "Option<usize>")]
     pub max_points: Option<Spanned<usize>>,
 }
 
 /// `[target]`: free parameters, demand output values (flags may complete it). Each of `free`,
 /// `output`, `value` and `guess` is one value or an array (several goals at once).
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TargetSpec {
     /// The parameter(s) set free.
+    #[schemars(with = "Option<OneOrMany<String>>")]
     pub free: Option<Spanned<OneOrMany<String>>>,
     /// The output(s) to match.
+    #[schemars(with = "Option<OneOrMany<String>>")]
     pub output: Option<Spanned<OneOrMany<String>>>,
     /// The demanded output value(s).
+    #[schemars(with = "Option<OneOrMany<f64>>")]
     pub value: Option<Spanned<OneOrMany<f64>>>,
     /// A first guess of the free parameter(s).
+    #[schemars(with = "Option<OneOrMany<f64>>")]
     pub guess: Option<Spanned<OneOrMany<f64>>>,
     /// `[a, b]`: where to look for the closest reachable value when a goal is out of reach.
+    #[schemars(with = "Option<Vec<f64>>")]
     pub range: Option<Spanned<Vec<Spanned<f64>>>>,
 }
 
@@ -180,6 +233,20 @@ pub enum OneOrMany<T> {
     One(T),
     /// An array.
     Many(Vec<Spanned<T>>),
+}
+
+impl<T: JsonSchema> JsonSchema for OneOrMany<T> {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        format!("OneOrMany_{}", T::schema_name()).into()
+    }
+
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        let one = generator.subschema_for::<T>();
+        json_schema!({
+            "description": "One value, or an array of values (one per goal).",
+            "anyOf": [one, { "type": "array", "items": one }]
+        })
+    }
 }
 
 impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
@@ -229,39 +296,100 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
 }
 
 /// `[sweep]`: a grid of one or two parameters and the outputs computed at every point.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SweepSpec {
     /// The first parameter (one grid row per value).
+    #[schemars(with = "AxisSpec")]
     pub rows: Spanned<AxisSpec>,
     /// The second parameter (one grid column per value), if any.
+    #[schemars(with = "Option<AxisSpec>")]
     pub columns: Option<Spanned<AxisSpec>>,
     /// The outputs evaluated at every point.
+    #[schemars(with = "Vec<String>")]
     pub outputs: Spanned<Vec<Spanned<String>>>,
 }
 
 /// One axis of a sweep: `{ parameter, from, to, count }`, evenly spaced, ends included.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AxisSpec {
     /// The parameter.
+    #[schemars(with = "String")]
     pub parameter: Spanned<String>,
     /// The first value.
+    #[schemars(with = "f64")]
     pub from: Spanned<f64>,
     /// The last value.
+    #[schemars(with = "f64")]
     pub to: Spanned<f64>,
     /// The number of values (at least 1).
+    #[schemars(with = "usize")]
     pub count: Spanned<usize>,
 }
 
 /// `[simulate]`.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SimulateSpec {
     /// The number of forcing periods integrated.
+    #[schemars(with = "Option<usize>")]
     pub periods: Option<Spanned<usize>>,
     /// The initial state by name (unnamed states start at 0).
+    #[schemars(with = "Option<BTreeMap<String, f64>>")]
     pub initial: Option<BTreeMap<Key, Spanned<f64>>>,
     /// For autonomous systems: the time span integrated (default 400).
+    #[schemars(with = "Option<f64>")]
     pub span: Option<Spanned<f64>>,
+}
+
+/// The JSON Schema of a spec (`hb schema`): every section and key of [`Spec`] with its type
+/// and documentation, unknown keys refused as the loader refuses them. TOML has no null: an
+/// optional key is simply not required, and the `null` that schemars allows for `Option`
+/// is removed.
+pub fn schema() -> serde_json::Value {
+    let mut schema = schemars::generate::SchemaSettings::draft2020_12()
+        .into_generator()
+        .into_root_schema_for::<Spec>();
+    schema.insert("title".into(), "hb spec".into());
+    schema.insert(
+        "description".into(),
+        "A TOML spec of the hb command (harmonic balance): see docs/spec.md.".into(),
+    );
+    let mut value = serde_json::Value::from(schema);
+    strip_null(&mut value);
+    value
+}
+
+/// Removes `null` from every `type` list and every `{ "type": "null" }` alternative (and an
+/// `anyOf` left with one alternative).
+fn strip_null(v: &mut serde_json::Value) {
+    use serde_json::Value;
+    match v {
+        Value::Object(map) => {
+            if let Some(Value::Array(types)) = map.get_mut("type") {
+                types.retain(|t| t != "null");
+                if let [only] = types.as_slice() {
+                    let only = only.clone();
+                    map.insert("type".into(), only);
+                }
+            }
+            for key in ["anyOf", "oneOf"] {
+                if let Some(Value::Array(alts)) = map.get_mut(key) {
+                    alts.retain(|a| a.get("type").is_none_or(|t| t != "null"));
+                    // One alternative left (an optional section): the alternative itself.
+                    if let [Value::Object(only)] = alts.as_slice() {
+                        let only = only.clone();
+                        map.remove(key);
+                        for (k, v) in only {
+                            map.entry(k).or_insert(v);
+                        }
+                    }
+                }
+            }
+            map.values_mut().for_each(strip_null);
+        }
+        Value::Array(items) => items.iter_mut().for_each(strip_null),
+        _ => {}
+    }
 }

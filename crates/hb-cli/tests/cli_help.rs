@@ -33,3 +33,30 @@ fn every_help_shows_an_example() {
         );
     }
 }
+
+#[test]
+fn systems_help_lists_only_the_flags_it_takes() {
+    let text = help(&["systems", "--help"]);
+    for refused in ["--set", "--harmonics", "--plot", "--force"] {
+        assert!(
+            !text.contains(refused),
+            "`hb systems --help` lists {refused}:\n{text}"
+        );
+    }
+    assert!(text.contains("--json") && text.contains("--out"), "{text}");
+    // The flag is unknown to clap (a usage error, exit 2), not accepted and then refused.
+    let o = hb(&["systems", "--set", "A=1"]);
+    assert_eq!(o.status.code(), Some(2));
+    // Spec commands still take every flag.
+    let text = help(&["solve", "--help"]);
+    for flag in [
+        "--set",
+        "--harmonics",
+        "--plot",
+        "--force",
+        "--json",
+        "--out",
+    ] {
+        assert!(text.contains(flag), "`hb solve --help` lacks {flag}");
+    }
+}

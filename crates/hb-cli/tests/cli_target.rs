@@ -465,7 +465,7 @@ fn a_heat_map_is_drawn_for_two_parameters() {
     }
     // The rows of the other shard are grey.
     let svg = std::fs::read_to_string(dir.join("heat.svg")).unwrap_or_default();
-    assert!(svg.contains("no solution"));
+    assert!(svg.contains("not converged"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -524,6 +524,8 @@ fn bad_sweeps_are_bad_input_with_a_location() {
     let o = hb(&["sweep", "examples/sleigh.toml"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("no [sweep] section"), "{}", stderr(&o));
+    // Nothing to point at: no caret under whatever line (a comment) happens to come first.
+    assert!(!stderr(&o).contains('^'), "{}", stderr(&o));
     for shard in ["2/2", "0/0", "a/2", "1"] {
         let o = hb(&["sweep", "examples/sleigh-map.toml", "--shard", shard]);
         assert_eq!(o.status.code(), Some(2), "--shard {shard}");

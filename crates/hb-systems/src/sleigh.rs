@@ -21,8 +21,8 @@ use hb_core::spectral::collocation::Collocation;
 use std::sync::LazyLock;
 
 use hb_core::{
-    Dynamics, FrequencyKind, HarmonicSelection, JacobianEntry, Orbit, Outputs, Parameter,
-    SimulationExtras, SystemInfo,
+    Coefficient, Dynamics, FrequencyKind, HarmonicSelection, JacobianEntry, Orbit, Outputs,
+    Parameter, SimulationExtras, SystemInfo,
 };
 
 /// Parameter indices, in the order of the sleigh's [`SystemInfo::parameters`].
@@ -135,6 +135,15 @@ static INFO: LazyLock<SystemInfo> = LazyLock::new(|| {
     // The half-period shift maps (u, w) to (u, -w); f is quadratic in the states.
     .with_harmonics(vec![HarmonicSelection::Even, HarmonicSelection::Odd])
     .with_polynomial_degree(Some(2))
+    // The paper's ansatz (11)-(12): u = u_c + A_u sin(2 Omega t) + B_u cos(2 Omega t),
+    // w = A_w sin(Omega t) + B_w cos(Omega t).
+    .with_coefficient_names(vec![
+        (0, Coefficient::Mean, "u_c".into()),
+        (0, Coefficient::Cos(2), "B_u".into()),
+        (0, Coefficient::Sin(2), "A_u".into()),
+        (1, Coefficient::Cos(1), "B_w".into()),
+        (1, Coefficient::Sin(1), "A_w".into()),
+    ])
 });
 
 /// The names of the sleigh's outputs: `v_net` of a periodic solution; `v_net` and `heading`

@@ -152,11 +152,14 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
         _ => None,
     };
     let mut write_error: Option<CliError> = None;
-    let mut progress = Progress::new();
+    // How far along `from -> to` the branch has got (the furthest point: a fold turns back).
+    let progress = Progress::fraction(&format!("{name} from {} to {}", c.from, c.to));
+    let mut furthest = 0.0f64;
     let mut on_point = |bp: &BranchPoint, events: &[Event]| -> bool {
         let p = PointReport::new(&problem, bp);
         let i = points.len();
-        progress.show(&progress_text(&name, i, &p));
+        furthest = furthest.max((p.parameter - c.from) / (c.to - c.from));
+        progress.set_fraction(furthest, progress_text(&name, i, &p));
         // The journal first: a CSV row never exists without its journal record.
         let written = journal
             .as_mut()

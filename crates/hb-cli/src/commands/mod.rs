@@ -1,7 +1,10 @@
 //! The subcommands: [`solve`], [`branch`] (`hb continue`), [`simulate`], [`validate`],
-//! [`target`], [`sweep`] and [`systems`].
+//! [`target`], [`sweep`], [`systems`], and for shells and editors [`completions`] and
+//! [`schema`].
 
 pub mod branch;
+pub mod completions;
+pub mod schema;
 pub mod simulate;
 pub mod solve;
 pub mod sweep;
@@ -20,16 +23,17 @@ use hb_cli::load::{Loaded, Overrides};
 
 /// Runs the parsed command line.
 pub fn run(cli: &Cli) -> Result<(), Ended> {
-    let g = &cli.global;
     let failed = |r: Result<(), CliError>| r.map_err(Ended::Failed);
     match &cli.command {
-        Command::Solve(a) => failed(solve::run(&a.spec, g)),
-        Command::Continue(a) => branch::run(a, g),
-        Command::Validate(a) => failed(validate::run(a, g)),
-        Command::Simulate(a) => failed(simulate::run(a, g)),
-        Command::Target(a) => failed(target::run(a, g)),
-        Command::Sweep(a) => sweep::run(a, g),
-        Command::Systems => failed(systems::run(g)),
+        Command::Solve(a) => failed(solve::run(&a.spec, &a.global)),
+        Command::Continue(a) => branch::run(a, &a.global),
+        Command::Validate(a) => failed(validate::run(a, &a.global)),
+        Command::Simulate(a) => failed(simulate::run(a, &a.global)),
+        Command::Target(a) => failed(target::run(a, &a.global)),
+        Command::Sweep(a) => sweep::run(a, &a.global),
+        Command::Systems(a) => failed(systems::run(a)),
+        Command::Completions(a) => failed(completions::run(a.shell)),
+        Command::Schema => failed(schema::run()),
     }
 }
 

@@ -7,12 +7,14 @@
 
 use hb_cli::plot::{self, Figure, LineStyle, Series};
 use hb_core::time::validation::{run_simulation, SimulationRun, SimulationSetup};
-use hb_core::{FrequencyKind, HbError};
+use hb_core::{Dynamics, FrequencyKind, HbError};
 
 use crate::cli::{GlobalArgs, SimulateArgs};
 use crate::commands::{check_files, overrides, warn};
 use crate::output::simulation::{samples_csv, simulate_json, simulate_table, SimulationReport};
 use crate::output::{plots, print_stdout, write_file, OutFormat};
+use crate::progress::{self, Progress};
+use crate::timed::Timed;
 use hb_cli::error::CliError;
 use hb_cli::load::{load, Loaded, Overrides, Purpose};
 
@@ -96,7 +98,29 @@ pub fn simulate_spec(loaded: &Loaded, until_steady: Option<f64>) -> Result<Simul
     setup.initial = Some(initial.clone());
     let p: Vec<f64> = loaded.parameters.iter().map(|(_, v)| *v).collect();
     let from_rest = initial.iter().all(|&x| x == 0.0);
-    let run = run_simulation(system, &p, &setup).map_err(|e| match e {
+    // The progress bar (a terminal only) follows the integration time up to its end (the cap
+    // with --until-steady).
+    let periods = if until_steady.is_some() {
+        setup.max_periods
+    } else {
+        setup.periods
+    };
+    let t_end = match system.info().frequency() {
+        FrequencyKind::Parameter(i) => {
+            periods as f64 * std::f64::consts::TAU / p.get(i).copied().unwrap_or(f64::NAN)
+        }
+        FrequencyKind::Autonomous => setup.span.unwrap_or(400.0),
+    };
+    let progress = Progress::fraction("the integration");
+    let timed = Timed::new(system, &progress, t_end);
+    let integrated: &dyn Dynamics = if progress::on_terminal() && t_end.is_finite() {
+        &timed
+    } else {
+        system
+    };
+    let run = run_simulation(integrated, &p, &setup);
+    progress.finish();
+    let run = run.map_err(|e| match e {
         HbError::InvalidInput(_) => CliError::from_core(file, e),
         HbError::Integration { stage, message } if autonomous && from_rest => {
             CliError::Numerical(HbError::integration(

@@ -36,7 +36,7 @@ pub fn run(spec: &Path, g: &GlobalArgs) -> Result<(), CliError> {
         write_file(path, &contents)?;
     }
     if let Some(path) = &g.plot {
-        plots::render_solution(&solution, path)?;
+        plots::render_solution(loaded.system.info().name(), &solution, path)?;
     }
     if !report.converged {
         return Err(not_converged(&report));
@@ -60,7 +60,7 @@ pub fn solve_problem(
         None
     };
     let report = SolveReport::new(
-        loaded.system.info().name(),
+        loaded.system.info(),
         &solution,
         problem.is_autonomous(),
         stability.as_ref(),

@@ -3,6 +3,7 @@
 //! each point warm-started from its neighbour; `--shard i/n` keeps every n-th row;
 //! `--resume` computes only the rows an interrupted run did not finish.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use hb_core::branch::sweep::{sweep_with, SweepPoint, SweepRun};
@@ -88,13 +89,12 @@ pub fn run(a: &SweepArgs, g: &GlobalArgs) -> Result<(), Ended> {
     let wanted = (0..rows.axis.values.len())
         .filter(|r| r % shard.1 == shard.0)
         .count();
-    let progress = Mutex::new((Progress::new(), done.rows.len()));
+    let progress = Progress::counted(wanted as u64, "rows");
+    let finished = AtomicUsize::new(done.rows.len());
+    progress.start_at(done.rows.len() as u64);
     let on_row = |row: &[SweepPoint]| {
-        if let Ok(mut p) = progress.lock() {
-            p.1 += 1;
-            let text = format!("row {} of {wanted} done", p.1);
-            p.0.show(&text);
-        }
+        let n = finished.fetch_add(1, Ordering::Relaxed) + 1;
+        progress.set_position(n as u64);
         let Some(s) = &stream else { return };
         let lines = out::csv_rows(row, two);
         // A poisoned lock means another row's writer panicked: nothing more to write.
@@ -121,9 +121,7 @@ pub fn run(a: &SweepArgs, g: &GlobalArgs) -> Result<(), Ended> {
     )
     .map_err(|e| loaded.core_error(e))?;
     let interrupted = interrupt::interrupted();
-    if let Ok(mut p) = progress.into_inner() {
-        p.0.finish();
-    }
+    progress.finish();
     let write_error = write_error
         .into_inner()
         .unwrap_or_else(std::sync::PoisonError::into_inner);

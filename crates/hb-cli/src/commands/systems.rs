@@ -6,7 +6,7 @@ use std::fmt::Write;
 use hb_core::{Dynamics, FrequencyKind, HarmonicSelection};
 use serde::Serialize;
 
-use crate::cli::GlobalArgs;
+use crate::cli::SystemsArgs;
 use crate::output::{json, print_stdout, write_file, OutFormat};
 use hb_cli::error::CliError;
 
@@ -151,17 +151,7 @@ fn text(list: &SystemsJson) -> String {
 }
 
 /// Runs `hb systems`.
-pub fn run(g: &GlobalArgs) -> Result<(), CliError> {
-    let unused = [
-        (!g.set.is_empty(), "--set"),
-        (g.harmonics.is_some(), "--harmonics"),
-        (g.plot.is_some(), "--plot"),
-    ];
-    if let Some((_, flag)) = unused.iter().find(|(given, _)| *given) {
-        return Err(CliError::Usage(format!(
-            "{flag} does not apply to `hb systems`"
-        )));
-    }
+pub fn run(g: &SystemsArgs) -> Result<(), CliError> {
     let list = all();
     if let Some(p) = &g.out {
         if OutFormat::of(p)? != OutFormat::Json {

@@ -77,7 +77,7 @@ pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
     };
     let report = TargetReport {
         solve: SolveReport::new(
-            loaded.system.info().name(),
+            loaded.system.info(),
             &found.solution,
             problem.is_autonomous(),
             stability.as_ref(),
@@ -111,7 +111,7 @@ pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
         write_file(path, &contents)?;
     }
     if let Some(path) = &g.plot {
-        plots::render_solution(&found.solution, path)?;
+        plots::render_solution(loaded.system.info().name(), &found.solution, path)?;
     }
     if converged {
         return Ok(());

@@ -12,7 +12,7 @@ use crate::commands::simulate::{check_until_steady, simulate_overrides, simulate
 use crate::commands::solve::solve_problem;
 use crate::commands::{check_files, not_converged, warn};
 use crate::output::simulation::{validate_csv, validate_json, validate_table, ValidationReport};
-use crate::output::{plots, print_stdout, write_file, OutFormat};
+use crate::output::{json, plots, print_stdout, table, write_file, OutFormat};
 use hb_cli::error::CliError;
 use hb_cli::load::{load, Purpose};
 
@@ -20,7 +20,8 @@ use hb_cli::load::{load, Purpose};
 const MAX_TRANSIENT_POINTS: usize = 40_000;
 
 /// Runs `hb validate`. An HB solve that does not converge is still compared, printed and
-/// written, then reported as [`CliError::NotConverged`] (exit 1).
+/// written, then reported as [`CliError::NotConverged`] (exit 1); a simulation that fails
+/// prints the HB solution (as `hb solve` would) before its error.
 pub fn run(a: &SimulateArgs, g: &GlobalArgs) -> Result<(), CliError> {
     let out = check_files(g)?;
     let until_steady = check_until_steady(a)?;
@@ -28,7 +29,19 @@ pub fn run(a: &SimulateArgs, g: &GlobalArgs) -> Result<(), CliError> {
     warn(&loaded.warnings);
     let problem = loaded.problem()?;
     let (solution, hb) = solve_problem(&loaded, &problem)?;
-    let sim = simulate_spec(&loaded, until_steady)?;
+    let sim = match simulate_spec(&loaded, until_steady) {
+        Ok(sim) => sim,
+        Err(e) => {
+            // Nothing to compare with, but the HB solution was computed: show it (exit 1
+            // prints what was computed).
+            print_stdout(&if g.json {
+                json::solve(&hb)?
+            } else {
+                table::solve(&hb)
+            })?;
+            return Err(e);
+        }
+    };
     let validation = compare(
         loaded.system.as_ref(),
         &solution.orbit,

@@ -283,8 +283,8 @@ impl Checker<'_> {
             None => None,
         };
         if purpose == Purpose::Continue && continuation.is_none() {
-            return Err(self.at(
-                &(0..0),
+            return Err(CliError::missing(
+                self.source,
                 "the spec has no [continuation] section, which `hb continue` needs \
                  (parameter, from, to)",
             ));
@@ -301,8 +301,8 @@ impl Checker<'_> {
             None => None,
         };
         if purpose == Purpose::Sweep && sweep.is_none() {
-            return Err(self.at(
-                &(0..0),
+            return Err(CliError::missing(
+                self.source,
                 "the spec has no [sweep] section, which `hb sweep` needs (rows = { parameter, \
                  from, to, count }, optional columns = { ... }, outputs = [...])",
             ));

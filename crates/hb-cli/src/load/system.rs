@@ -171,9 +171,11 @@ impl Checker<'_> {
                         self.at(
                             &p.span(),
                             format!(
-                                "the frequency parameter `{}` is not defined in [parameters] ({})",
+                                "the frequency parameter `{}` is not defined in [parameters] \
+                                 (it defines: {}); add it there, e.g. `{} = 1.0`",
                                 p.get_ref(),
-                                list(&param_names)
+                                list(&param_names),
+                                p.get_ref()
                             ),
                         )
                     })?;

@@ -1,5 +1,5 @@
 //! [`BranchReport`]: what `hb continue` shows, built point by point as the branch is traced,
-//! and its renderings: a readable table, the JSON object of docs/CLI.md and a CSV with one row
+//! and its renderings: a readable table, the JSON object of docs/cli.md and a CSV with one row
 //! per point (written row by row while the branch is traced).
 
 use std::fmt::Write;
@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use crate::output::json::{Ordered, StabilityJson};
 use crate::output::report::StabilityReport;
-use crate::output::table::{complex, num};
+use crate::output::table::{complex, fixed, num};
 
 /// One state at one branch point.
 #[derive(Clone, Debug, PartialEq)]
@@ -446,10 +446,10 @@ pub fn table(r: &BranchReport) -> String {
             });
             let _ = writeln!(
                 out,
-                "  {:<16} {} = {:.10}  (after point {}, frequency {}{mu})",
+                "  {:<16} {} = {}  (after point {}, frequency {}{mu})",
                 e.kind,
                 r.parameter,
-                e.parameter,
+                fixed(e.parameter, 10),
                 e.point,
                 num(e.frequency)
             );

@@ -1,4 +1,4 @@
-//! JSON renderings with the stable keys of docs/CLI.md. Maps keep the system's order (states,
+//! JSON renderings with the stable keys of docs/cli.md ("JSON keys"). Maps keep the system's order (states,
 //! parameters, outputs as the system lists them); non-finite numbers become `null`.
 
 use serde::ser::{SerializeMap, Serializer};
@@ -19,7 +19,7 @@ impl<T: Serialize> Serialize for Ordered<'_, T> {
     }
 }
 
-/// One harmonic in JSON: `{ k, cos, sin, amplitude }` (CLI.md), for solve and simulate alike.
+/// One harmonic in JSON: `{ k, cos, sin, amplitude }` (docs/cli.md), for solve and simulate alike.
 #[derive(Serialize)]
 pub struct HarmonicJson {
     k: usize,

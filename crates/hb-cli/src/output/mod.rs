@@ -1,5 +1,5 @@
 //! Presenting results: a neutral [`report::SolveReport`] built once from a solution, and its
-//! renderings as a readable table, as JSON (the keys of docs/CLI.md) and as tidy CSV; the
+//! renderings as a readable table, as JSON (the keys of docs/cli.md) and as tidy CSV; the
 //! same for a continuation branch in [`branch`].
 
 pub mod branch;

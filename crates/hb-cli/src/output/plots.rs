@@ -14,14 +14,24 @@ use hb_cli::error::CliError;
 /// Samples per period when an HB orbit is drawn.
 pub const ORBIT_SAMPLES: usize = 400;
 
-/// Renders `figures` on a `layout = (rows, cols)` grid into `path`, `size` pixels.
+/// Renders `figures` on a `layout = (rows, cols)` grid into `path`, `size` pixels, and says
+/// on stderr what was written.
 pub fn render(
     figures: &[Figure],
     layout: (usize, usize),
     path: &Path,
     size: (u32, u32),
 ) -> Result<(), CliError> {
-    plot::render(figures, layout, path, size).map_err(|e| plot_error(e, path))
+    plot::render(figures, layout, path, size).map_err(|e| plot_error(e, path))?;
+    let titles: Vec<&str> = figures.iter().map(|f| f.title.as_str()).collect();
+    wrote(path, &titles.join("; "));
+    Ok(())
+}
+
+/// Says on stderr (not to pollute stdout's table or JSON) that the plot `path` was written
+/// and what it shows.
+pub fn wrote(path: &Path, what: &str) {
+    eprintln!("plot written to {}: {what}", path.display());
 }
 
 /// A failure to draw into `path`: an unknown format is a usage error, anything else
@@ -50,15 +60,17 @@ pub fn sample_orbit_from(orbit: &Orbit, t0: f64, m: usize) -> (Vec<f64>, Vec<Vec
     (times, values)
 }
 
-/// `hb solve --plot`: every state over one period, and the phase plane of the first two.
-pub fn solve_figures(orbit: &Orbit, names: &[String]) -> Vec<Figure> {
+/// `hb solve --plot`: every state of `system` over one period, and the phase plane of the
+/// first two.
+pub fn solve_figures(system: &str, orbit: &Orbit, names: &[String]) -> Vec<Figure> {
     let (times, values) = sample_orbit(orbit);
     let states: Vec<(String, Vec<f64>)> = names.iter().cloned().zip(values).collect();
-    plot::orbit_figures(&times, &states)
+    plot::orbit_figures(system, &times, &states)
 }
 
-/// Renders [`solve_figures`] of `solution` into `path` (`hb solve --plot`, `hb target --plot`).
-pub fn render_solution(solution: &HbSolution, path: &Path) -> Result<(), CliError> {
-    let figures = solve_figures(&solution.orbit, &solution.state_names);
+/// Renders [`solve_figures`] of `solution` of `system` into `path` (`hb solve --plot`,
+/// `hb target --plot`).
+pub fn render_solution(system: &str, solution: &HbSolution, path: &Path) -> Result<(), CliError> {
+    let figures = solve_figures(system, &solution.orbit, &solution.state_names);
     render(&figures, (1, 2), path, (1400, 600))
 }

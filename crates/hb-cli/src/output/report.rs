@@ -1,7 +1,7 @@
 //! [`SolveReport`]: what `hb solve` shows, computed once from an [`HbSolution`] and rendered
 //! by the table, JSON and CSV writers.
 
-use hb_core::{HbSolution, Stability};
+use hb_core::{Coefficient, HbSolution, Stability, SystemInfo};
 
 /// One kept harmonic `k >= 1` of a state.
 #[derive(Clone, Debug, PartialEq)]
@@ -14,6 +14,8 @@ pub struct HarmonicReport {
     pub sin: f64,
     /// `sqrt(cos_k^2 + sin_k^2)`.
     pub amplitude: f64,
+    /// The system's own names of `cos_k` and `sin_k`, where it has them (the sleigh: `B_u`, `A_u`).
+    pub names: (Option<String>, Option<String>),
 }
 
 /// One state over one period.
@@ -25,6 +27,8 @@ pub struct StateReport {
     pub mean: f64,
     /// Whether the basis keeps the mean.
     pub mean_kept: bool,
+    /// The system's own name of the mean, where it has one (the sleigh: `u_c`).
+    pub mean_name: Option<String>,
     /// The minimum over one period (refined between samples).
     pub min: f64,
     /// The maximum over one period (refined between samples).
@@ -92,10 +96,10 @@ pub struct SolveReport {
 }
 
 impl SolveReport {
-    /// The report of `solution` of system `system` (`autonomous`: its frequency was solved
-    /// for) with its stability, if computed.
+    /// The report of `solution` of the system described by `info` (`autonomous`: its
+    /// frequency was solved for) with its stability, if computed.
     pub fn new(
-        system: &str,
+        info: &SystemInfo,
         solution: &HbSolution,
         autonomous: bool,
         stability: Option<&Stability>,
@@ -107,10 +111,12 @@ impl SolveReport {
             .enumerate()
             .map(|(i, name)| {
                 let (min, max) = orbit.extremes(i);
+                let named = |c| info.coefficient_name(i, c).map(str::to_string);
                 StateReport {
                     name: name.clone(),
                     mean: orbit.mean(i),
                     mean_kept: orbit.basis().state(i).has_mean,
+                    mean_name: named(Coefficient::Mean),
                     min,
                     max,
                     harmonics: orbit
@@ -120,13 +126,14 @@ impl SolveReport {
                             cos,
                             sin,
                             amplitude: cos.hypot(sin),
+                            names: (named(Coefficient::Cos(k)), named(Coefficient::Sin(k))),
                         })
                         .collect(),
                 }
             })
             .collect();
         Self {
-            system: system.to_string(),
+            system: info.name().to_string(),
             converged: solution.converged(),
             iterations: solution.report.iterations,
             residual_norm: solution.report.residual_norm,

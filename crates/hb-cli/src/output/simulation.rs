@@ -1,6 +1,6 @@
 //! What `hb simulate` and `hb validate` show: a [`SimulationReport`] built once from hb-core's
 //! [`SimulationRun`] and a [`ValidationReport`] from its [`Validation`], with their renderings
-//! as a readable table, the JSON objects of docs/CLI.md and CSV (the samples of a simulation;
+//! as a readable table, the JSON objects of docs/cli.md ("JSON keys") and CSV (the samples of a simulation;
 //! the comparison of a validation).
 //!
 //! The validate JSON embeds the solve object ([`SolveObject`]) and the simulate object
@@ -15,7 +15,7 @@ use serde::Serialize;
 
 use crate::output::json::{pretty, HarmonicJson, Ordered, SolveObject};
 use crate::output::report::SolveReport;
-use crate::output::table::num;
+use crate::output::table::{fixed, num};
 
 /// A simulation, ready to be shown.
 #[derive(Clone, Debug, PartialEq)]
@@ -260,7 +260,7 @@ pub fn simulate_table(r: &SimulationReport) -> String {
         let outs: Vec<String> = r
             .outputs
             .iter()
-            .map(|(n, v)| format!("{n} = {v:.10}"))
+            .map(|(n, v)| format!("{n} = {}", fixed(*v, 10)))
             .collect();
         let _ = writeln!(out, "outputs (last period): {}", outs.join(", "));
     }
@@ -424,8 +424,12 @@ pub fn validate_table(r: &ValidationReport<'_>) -> String {
     for s in &v.states {
         let _ = writeln!(
             out,
-            "  {:<width$}  {:>16.10}  {:>16.10}  {:>16.10}  {:>16.10}",
-            s.name, s.mean.0, s.mean.1, s.amplitude.0, s.amplitude.1
+            "  {:<width$}  {:>16}  {:>16}  {:>16}  {:>16}",
+            s.name,
+            fixed(s.mean.0, 10),
+            fixed(s.mean.1, 10),
+            fixed(s.amplitude.0, 10),
+            fixed(s.amplitude.1, 10)
         );
     }
     if !v.outputs.is_empty() {
@@ -433,7 +437,9 @@ pub fn validate_table(r: &ValidationReport<'_>) -> String {
         for (n, h, s, e) in &v.outputs {
             let _ = writeln!(
                 out,
-                "output {n}: HB {h:.10}, simulated {s:.10}, error {e:.3e}"
+                "output {n}: HB {}, simulated {}, error {e:.3e}",
+                fixed(*h, 10),
+                fixed(*s, 10)
             );
         }
     }
@@ -441,7 +447,7 @@ pub fn validate_table(r: &ValidationReport<'_>) -> String {
         .outputs
         .iter()
         .filter(|(n, _)| !v.outputs.iter().any(|o| &o.0 == n))
-        .map(|(n, x)| format!("{n} = {x:.10}"))
+        .map(|(n, x)| format!("{n} = {}", fixed(*x, 10)))
         .collect();
     if !others.is_empty() {
         let _ = writeln!(out, "simulation only: {}", others.join(", "));

@@ -217,7 +217,10 @@ pub fn plot(r: &SweepReport, path: &Path) -> Result<(), CliError> {
                 y: r.rows.axis.values.clone(),
                 values,
             };
-            heatmap::render_heatmap(&map, path, (1000, 800)).map_err(|e| plots::plot_error(e, path))
+            heatmap::render_heatmap(&map, path, (1000, 800))
+                .map_err(|e| plots::plot_error(e, path))?;
+            plots::wrote(path, &format!("heat map of {}", map.title));
+            Ok(())
         }
         None => {
             let figure = Figure {

@@ -1,5 +1,6 @@
 //! The readable table of `hb solve`: a convergence line, the discretisation, the parameters,
-//! per state the mean, min, max and every kept harmonic (cos, sin, amplitude), the outputs.
+//! per state the mean, min, max and every kept harmonic (cos, sin, amplitude; with the
+//! system's own names of the coefficients where it has them), the outputs.
 
 use std::fmt::Write;
 
@@ -13,6 +14,24 @@ pub fn num(v: f64) -> String {
         format!("{v:.6}")
     } else {
         format!("{v:.4e}")
+    }
+}
+
+/// `v` with `decimals` decimals, without the sign of a value that rounds to zero (round-off
+/// such as `-3e-17` prints `0.0000000000`, not `-0.0000000000`).
+pub fn fixed(v: f64, decimals: usize) -> String {
+    let s = format!("{v:.decimals$}");
+    match s.strip_prefix('-') {
+        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),
+        _ => s,
+    }
+}
+
+/// A value with the system's own name of it, when it has one (`B_u = 0.107134`).
+fn named(name: Option<&str>, v: f64) -> String {
+    match name {
+        Some(n) => format!("{n} = {}", num(v)),
+        None => num(v),
     }
 }
 
@@ -48,7 +67,7 @@ pub fn solve(r: &SolveReport) -> String {
     let width = r.states.iter().map(|s| s.name.len()).max().unwrap_or(1);
     for s in &r.states {
         let mean = if s.mean_kept {
-            num(s.mean)
+            named(s.mean_name.as_deref(), s.mean)
         } else {
             "0 (not kept)".to_string()
         };
@@ -73,8 +92,8 @@ pub fn solve(r: &SolveReport) -> String {
                 out,
                 "  {:>5}  {:>14}  {:>14}  {:>14}",
                 h.k,
-                num(h.cos),
-                num(h.sin),
+                named(h.names.0.as_deref(), h.cos),
+                named(h.names.1.as_deref(), h.sin),
                 num(h.amplitude)
             );
         }
@@ -138,7 +157,15 @@ pub fn stability(s: Option<&StabilityReport>) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::num;
+    use super::{fixed, num};
+
+    #[test]
+    fn round_off_prints_no_sign() {
+        assert_eq!(fixed(-3e-17, 10), "0.0000000000");
+        assert_eq!(fixed(-0.0, 4), "0.0000");
+        assert_eq!(fixed(-1e-3, 10), "-0.0010000000");
+        assert_eq!(fixed(2.5, 2), "2.50");
+    }
 
     #[test]
     fn numbers_are_readable() {

@@ -2,16 +2,16 @@
 
 use super::{Figure, LineStyle, Marker, Series};
 
-/// Figures for one periodic orbit.
+/// Figures for one periodic orbit of the system named `system` (named in the titles).
 ///
 /// `time` holds the sample instants over one period and `states` the
 /// `(name, samples)` of each state at those instants. Returns
 /// 1. every state against `t` in one figure, and
 /// 2. when there are at least two states, the phase plane of the first
 ///    state (horizontal) against the second (vertical), closed into a loop.
-pub fn orbit_figures(time: &[f64], states: &[(String, Vec<f64>)]) -> Vec<Figure> {
+pub fn orbit_figures(system: &str, time: &[f64], states: &[(String, Vec<f64>)]) -> Vec<Figure> {
     let mut figures = vec![Figure {
-        title: "Periodic orbit (one period)".to_owned(),
+        title: format!("{system}: periodic orbit (one period)"),
         x_label: "t".to_owned(),
         y_label: "state".to_owned(),
         series: states_vs_time(time, states),
@@ -20,7 +20,7 @@ pub fn orbit_figures(time: &[f64], states: &[(String, Vec<f64>)]) -> Vec<Figure>
     if let [(x_name, x), (y_name, y), ..] = states {
         let (x, y) = closed_loop(x, y);
         figures.push(Figure {
-            title: format!("Phase plane ({x_name}, {y_name})"),
+            title: format!("{system}: phase plane ({x_name}, {y_name})"),
             x_label: x_name.clone(),
             y_label: y_name.clone(),
             series: vec![Series {

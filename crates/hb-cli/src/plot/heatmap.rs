@@ -228,7 +228,7 @@ fn draw_scale<DB: DrawingBackend>(
         ))
         .map_err(backend_err)?;
         bar.draw(&Text::new(
-            "no solution",
+            "not converged",
             (x + size + 4, y),
             (FAMILY, m.tick).into_font(),
         ))
@@ -276,7 +276,7 @@ mod tests {
             assert!(std::fs::metadata(&path).unwrap().len() > 100);
         }
         let svg = std::fs::read_to_string(dir.join("map.svg")).unwrap();
-        assert!(svg.contains("no solution") && svg.contains("Omega"));
+        assert!(svg.contains("not converged") && svg.contains("Omega"));
         // Degenerate inputs draw without panicking.
         for m in [
             HeatMap::default(),

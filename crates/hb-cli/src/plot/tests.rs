@@ -121,7 +121,7 @@ fn branch_data() -> Vec<(f64, f64, bool)> {
 fn orbit_figures_render_svg_and_png() {
     let dir = TempDir::new("orbit");
     let (t, states) = orbit_data(200);
-    let figs = orbit_figures(&t, &states);
+    let figs = orbit_figures("osc", &t, &states);
     assert_eq!(figs.len(), 2);
     assert_eq!(figs[1].x_label, "position");
     assert_eq!(figs[1].y_label, "velocity");
@@ -130,7 +130,9 @@ fn orbit_figures_render_svg_and_png() {
     assert_eq!(s.x.len(), 201);
     assert_eq!(s.x[0], s.x[200]);
     let svg = render_both(&dir, "orbit", &figs, (1, 2), (1000, 450));
-    for label in ["position", "velocity", "orbit", "Phase plane"] {
+    // The titles name the system.
+    assert_eq!(figs[0].title, "osc: periodic orbit (one period)");
+    for label in ["position", "velocity", "orbit", "osc: phase plane"] {
         assert!(svg.contains(label), "svg lacks {label}");
     }
     // Nothing but the two plots is left in the directory.
@@ -333,9 +335,10 @@ fn degenerate_inputs_do_not_panic() {
 
     // Builders with empty or malformed inputs.
     let empty_states: Vec<(String, Vec<f64>)> = Vec::new();
-    let mut figs = orbit_figures(&[], &empty_states);
+    let mut figs = orbit_figures("empty", &[], &empty_states);
     assert_eq!(figs.len(), 1);
     figs.extend(orbit_figures(
+        "malformed",
         &[0.0, 1.0],
         &[("a".to_owned(), vec![nan, nan]), ("b".to_owned(), vec![])],
     ));

@@ -5,6 +5,7 @@
 //! [`std::sync::LazyLock`], a system built at run time keeps it as a field) and
 //! [`Dynamics::info`](crate::model::dynamics::Dynamics::info) hands it out by reference.
 
+use crate::spectral::basis::Coefficient;
 use crate::spectral::selection::HarmonicSelection;
 
 /// A named parameter with its default value.
@@ -88,6 +89,7 @@ pub struct SystemInfo {
     parameters: Vec<Parameter>,
     frequency: FrequencyKind,
     hints: Hints,
+    coefficient_names: Vec<(usize, Coefficient, String)>,
 }
 
 impl SystemInfo {
@@ -106,7 +108,34 @@ impl SystemInfo {
             parameters,
             frequency,
             hints: Hints::default(),
+            coefficient_names: Vec::new(),
         }
+    }
+
+    /// Names some coefficients in the system's own notation, as `(state, coefficient, name)`
+    /// (the sleigh: the paper's `u_c`, `A_u = sin_u2`, `B_u = cos_u2`, ...). Readable output
+    /// shows a name beside its value; coefficients without a name are shown as usual.
+    ///
+    /// ```
+    /// use hb_core::{Coefficient, FrequencyKind, SystemInfo};
+    ///
+    /// let info = SystemInfo::new("osc", ["x"], vec![], FrequencyKind::Autonomous)
+    ///     .with_coefficient_names(vec![(0, Coefficient::Cos(1), "a".into())]);
+    /// assert_eq!(info.coefficient_name(0, Coefficient::Cos(1)), Some("a"));
+    /// assert_eq!(info.coefficient_name(0, Coefficient::Sin(1)), None);
+    /// ```
+    pub fn with_coefficient_names(mut self, names: Vec<(usize, Coefficient, String)>) -> Self {
+        self.coefficient_names = names;
+        self
+    }
+
+    /// The name of `coefficient` of state `state` in the system's own notation, if it has one
+    /// (see [`SystemInfo::with_coefficient_names`]).
+    pub fn coefficient_name(&self, state: usize, coefficient: Coefficient) -> Option<&str> {
+        self.coefficient_names
+            .iter()
+            .find(|(s, c, _)| *s == state && *c == coefficient)
+            .map(|(_, _, n)| n.as_str())
     }
 
     /// Sets the harmonics of every state, in state order (see [`Hints::harmonics`]).

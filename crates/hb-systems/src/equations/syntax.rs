@@ -283,10 +283,20 @@ fn validate(toks: &[Tok<'_>]) -> Result<Vec<usize>, SyntaxError> {
                     }
                 }
                 Kind::Bin | Kind::Close => {
+                    // `x**3` (Python, Fortran) is the likely intent of `*` after `*`.
+                    let power = t.text == "*" && k > 0 && toks[k - 1].text == "*";
+                    let hint = if power {
+                        " (powers are written `^`: `x^3`, not `x**3`)"
+                    } else {
+                        ""
+                    };
                     return Err(SyntaxError::at(
                         t.start,
-                        format!("{} where a number, name or `(` was expected", describe(t)),
-                    ))
+                        format!(
+                            "{} where a number, name or `(` was expected{hint}",
+                            describe(t)
+                        ),
+                    ));
                 }
             }
         } else {
@@ -597,6 +607,17 @@ mod tests {
             prepare(&nested, role),
             Err(SyntaxError::TooComplex(_))
         ));
+    }
+
+    #[test]
+    fn python_powers_get_a_hint() {
+        let message = |eq: &str| match prepare(eq, role) {
+            Err(SyntaxError::Parse { message, .. }) => message,
+            other => panic!("{eq:?}: {other:?}"),
+        };
+        assert!(message("-x**3").contains("powers are written `^`: `x^3`, not `x**3`"));
+        // Not for other doubled operators.
+        assert!(!message("x*/v").contains("x^3"));
     }
 
     #[test]

@@ -1,0 +1,96 @@
+//! [`Timed`]: a system that reports how far a time integration has got, for the progress bar
+//! of `hb simulate` and `hb validate`. It is the system itself (every call is forwarded) and
+//! notes the largest time `t` its right-hand side has been evaluated at, so the integrator in
+//! hb-core needs no callback.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use hb_core::{Dynamics, JacobianEntry, Outputs, SimulationExtras, SystemInfo};
+
+use crate::progress::Progress;
+
+/// `inner`, with the progress of an integration from 0 to `t_end` drawn on `progress`.
+pub struct Timed<'a> {
+    inner: &'a dyn Dynamics,
+    progress: &'a Progress,
+    t_end: f64,
+    /// The next time (as f64 bits; times are non-negative, so their bits order as they do)
+    /// at which the bar is moved: every 1/1000 of the span, so the hot path is one atomic load.
+    next: AtomicU64,
+}
+
+impl<'a> Timed<'a> {
+    /// `inner` integrated from 0 to `t_end`, drawn on `progress` (a [`Progress::fraction`]).
+    pub fn new(inner: &'a dyn Dynamics, progress: &'a Progress, t_end: f64) -> Self {
+        Self {
+            inner,
+            progress,
+            t_end,
+            next: AtomicU64::new(0f64.to_bits()),
+        }
+    }
+
+    fn note(&self, t: f64) {
+        // Not yet due (or `t` is NaN: nothing to show).
+        let due = f64::from_bits(self.next.load(Ordering::Relaxed));
+        if t.partial_cmp(&due).is_none_or(|o| o.is_lt()) {
+            return;
+        }
+        let step = self.t_end / 1000.0;
+        self.next.store((t + step).to_bits(), Ordering::Relaxed);
+        self.progress
+            .set_fraction(t / self.t_end, format!("t = {t:.1} of {:.1}", self.t_end));
+    }
+}
+
+impl Dynamics for Timed<'_> {
+    fn info(&self) -> &SystemInfo {
+        self.inner.info()
+    }
+
+    fn rhs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
+        self.note(t);
+        self.inner.rhs(t, x, p, out);
+    }
+
+    fn jacobian(&self, t: f64, x: &[f64], p: &[f64], values: &mut [f64]) {
+        self.inner.jacobian(t, x, p, values);
+    }
+
+    fn jacobian_pattern(&self) -> Vec<JacobianEntry> {
+        self.inner.jacobian_pattern()
+    }
+
+    fn outputs(&self) -> Option<&dyn Outputs> {
+        self.inner.outputs()
+    }
+
+    fn simulation(&self) -> Option<&dyn SimulationExtras> {
+        self.inner.simulation()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hb_core::test_models::LinearOscillator;
+
+    #[test]
+    fn forwards_every_call() {
+        let inner = LinearOscillator;
+        let progress = Progress::fraction("the test");
+        let timed = Timed::new(&inner, &progress, 10.0);
+        let p = inner.info().defaults();
+        let (mut a, mut b) = (vec![0.0; 2], vec![0.0; 2]);
+        inner.rhs(0.3, &[1.0, 2.0], &p, &mut a);
+        timed.rhs(0.3, &[1.0, 2.0], &p, &mut b);
+        assert_eq!(a, b);
+        assert_eq!(timed.info().name(), inner.info().name());
+        assert_eq!(timed.jacobian_pattern(), inner.jacobian_pattern());
+        // The next update is due 1/1000 of the span later.
+        assert_eq!(
+            f64::from_bits(timed.next.load(Ordering::Relaxed)),
+            0.3 + 0.01
+        );
+    }
+}
