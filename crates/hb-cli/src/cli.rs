@@ -95,7 +95,8 @@ pub enum Command {
         events located between points: fold, period_doubling, neimark_sacker, branch_point. \
         The table has one line per point (parameter, frequency, stable, the amplitude \
         |x|_k of each state's first kept harmonic k), then the events and why the branch \
-        ended. A progress line is drawn on stderr when it is a terminal.\n\n\
+        ended. On a terminal, stderr shows a progress bar (the fraction of the interval \
+        covered, the time left); piped output has none.\n\n\
         --out FILE.csv writes one row per point as it is computed (header `point,parameter,\
         frequency,stable`, then per state NAME_mean, NAME_min, NAME_max, NAME_amplitude, then \
         the outputs), so an interrupted run keeps its points. --out FILE.json writes the JSON \

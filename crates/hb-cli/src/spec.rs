@@ -67,7 +67,8 @@ pub struct SystemSpec {
     pub equations: Option<Spanned<BTreeMap<Key, Spanned<String>>>>,
 }
 
-/// `[frequency]`.
+/// `[frequency]`: how the base angular frequency is fixed: a parameter (forced) or an unknown
+/// (autonomous, with a first guess).
 #[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FrequencySpec {
@@ -82,7 +83,8 @@ pub struct FrequencySpec {
     pub guess: Option<Spanned<f64>>,
 }
 
-/// `[harmonics]`.
+/// `[harmonics]`: the highest harmonic kept, the time samples per period and per-state
+/// selections.
 #[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HarmonicsSpec {
@@ -150,7 +152,7 @@ impl<'de> Deserialize<'de> for SelectionSpec {
     }
 }
 
-/// `[solve]`.
+/// `[solve]`: Newton's tolerance and iteration cap, and a starting guess per state.
 #[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SolveSpec {
@@ -177,7 +179,7 @@ pub struct StateGuess {
     pub sin: Option<Vec<f64>>,
 }
 
-/// `[continuation]`.
+/// `[continuation]`: a branch in one parameter from `from` to `to`, with its step control.
 #[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ContinuationSpec {
@@ -328,7 +330,8 @@ pub struct AxisSpec {
     pub count: Spanned<usize>,
 }
 
-/// `[simulate]`.
+/// `[simulate]`: time integration: forcing periods (forced) or a time span (autonomous),
+/// and the initial state.
 #[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SimulateSpec {
