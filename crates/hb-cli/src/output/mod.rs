@@ -64,9 +64,17 @@ pub fn write_file(path: &Path, contents: &str) -> Result<(), CliError> {
     result.map_err(CliError::writing(path))
 }
 
-/// Writes `text` to stdout; a closed pipe (`hb ... | head`) is not an error.
+/// Set by an embedding that takes results from `--out FILE.json` instead of stdout (the
+/// Python module): [`print_stdout`] then prints nothing.
+pub static QUIET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Writes `text` to stdout (unless [`QUIET`]); a closed pipe (`hb ... | head`) is not an
+/// error.
 pub fn print_stdout(text: &str) -> Result<(), CliError> {
     use std::io::Write;
+    if QUIET.load(std::sync::atomic::Ordering::Relaxed) {
+        return Ok(());
+    }
     let mut stdout = std::io::stdout().lock();
     match stdout
         .write_all(text.as_bytes())

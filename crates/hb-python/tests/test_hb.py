@@ -1,0 +1,112 @@
+"""The Python module against independent numbers (the paper, the literature) and the
+command's own contract: the same objects as --json, SpecError / NumericalError with the
+command's message and position, Ctrl-C between points."""
+
+import math
+import os
+import signal
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import hb
+
+ROOT = Path(__file__).resolve().parents[3]
+EX = ROOT / "examples"
+
+
+def test_solve_reproduces_the_papers_sleigh():
+    r = hb.solve(str(EX / "sleigh.toml"), harmonics=2)
+    assert r["converged"] and r["system"] == "sleigh"
+    u, w = r["states"]["u"], r["states"]["w"]
+    # Fedonyuk, Tallapragada & Wang: (u_c, A_u, B_u, A_w, B_w) = (0.6341, 0.1103, 0.1071, 0.2069, -0.7689)
+    (u2,) = u["harmonics"]
+    (w1,) = w["harmonics"]
+    assert u["mean"] == pytest.approx(0.6341, abs=6e-5)
+    assert (u2["k"], w1["k"]) == (2, 1)
+    assert u2["sin"] == pytest.approx(0.1103, abs=6e-5)
+    assert u2["cos"] == pytest.approx(0.1071, abs=6e-5)
+    assert w1["sin"] == pytest.approx(0.2069, abs=6e-5)
+    assert w1["cos"] == pytest.approx(-0.7689, abs=6e-5)
+    # The sampled orbit is a numpy array over one period; its extremes agree with the
+    # command's refined min/max (computed in Rust between collocation samples).
+    t, x = r["orbit"]["t"], r["orbit"]["u"]
+    assert isinstance(x, np.ndarray) and x.shape == t.shape
+    assert t[-1] < 2 * math.pi
+    assert x.max() == pytest.approx(u["max"], abs=1e-4)
+    assert x.min() == pytest.approx(u["min"], abs=1e-4)
+
+
+def test_toml_text_and_overrides():
+    text = (EX / "van-der-pol.toml").read_text()
+    r = hb.solve(text, harmonics=25, set={"mu": 1.0})
+    # Van der Pol at mu = 1: period 6.6632868593 (literature).
+    assert r["period"] == pytest.approx(6.6632868593, rel=1e-8)
+    assert r["parameters"]["mu"] == 1.0
+
+
+def test_continuation_returns_the_branch_as_arrays():
+    r = hb.continuation(str(EX / "duffing-frc.toml"))
+    b = r["branch"]
+    assert len(b["parameter"]) == len(r["points"]) > 10
+    assert b["stable"].dtype == bool
+    assert b["x_amplitude"][0] == r["points"][0]["states"]["x"]["amplitude"]
+    kinds = {e["kind"] for e in r["events"]}
+    assert "fold" in kinds
+    # A fold is a turning point of the parameter along the branch.
+    fold = next(e for e in r["events"] if e["kind"] == "fold")
+    i = fold["point"]
+    d = np.diff(b["parameter"])
+    assert np.sign(d[max(i - 3, 0)]) != np.sign(d[min(i + 3, len(d) - 1)])
+
+
+def test_target_simulate_and_sweep():
+    r = hb.target(str(EX / "sleigh.toml"), harmonics=2, free="A", output="v_net", value=0.2)
+    assert r["target"]["reached"] == pytest.approx(0.2, abs=1e-10)
+    # The paper's torque for v_net = 0.2 is |A| = 1.1403.
+    assert abs(r["target"]["value"]) == pytest.approx(1.1403, abs=1e-4)
+    s = hb.simulate(str(EX / "sleigh.toml"), periods=100)
+    # The simulated net speed agrees with HB at H = 2 to the paper's e_v (about 3e-4).
+    assert s["outputs"]["v_net"] == pytest.approx(0.5403, abs=1e-3)
+    m = hb.sweep(str(EX / "sleigh-map.toml"))
+    v = m["grid"]["v_net"]
+    assert v.shape == (len(m["grid"]["rows"]), len(m["grid"]["columns"]))
+    assert np.isfinite(v).all()
+
+
+def test_bad_input_raises_spec_error_with_the_position():
+    text = '[system]\nbuiltin = "sleigh"\n[harmonics]\nmax = 0\n'
+    with pytest.raises(hb.SpecError) as e:
+        hb.solve(text)
+    assert (e.value.line, e.value.column) == (4, 7)
+    assert "must be between 1 and 100000, got 0" in str(e.value)
+    assert isinstance(e.value, ValueError)
+    with pytest.raises(hb.SpecError):
+        hb.solve(str(EX / "sleigh.toml"), set={"Q": 1.0})
+    with pytest.raises(hb.SpecError):
+        hb.solve("no-such-file.toml")
+
+
+def test_numerical_failure_raises_with_what_was_computed():
+    with pytest.raises(hb.NumericalError) as e:
+        hb.target(str(EX / "sleigh-target.toml"), value=5)
+    assert "out of reach" in str(e.value)
+    assert e.value.result is not None and e.value.result["converged"] is False
+
+
+def test_ctrl_c_interrupts_a_long_continuation():
+    spec = str(EX / "van-der-pol.toml")
+    start = time.monotonic()
+    full = hb.continuation(spec, harmonics=61)
+    whole = time.monotonic() - start
+    timer = threading.Timer(whole / 4, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        hb.continuation(spec, harmonics=61)
+    assert time.monotonic() - start < 0.9 * whole
+    # The module is usable afterwards (the flag was reset).
+    assert len(hb.continuation(spec, harmonics=61)["points"]) == len(full["points"])
