@@ -1,4 +1,4 @@
-//! The command line (clap derive): subcommands and flags of docs/CLI.md.
+//! The command line (clap derive): subcommands and flags of docs/cli.md.
 
 use std::path::PathBuf;
 
@@ -33,32 +33,30 @@ pub struct Cli {
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
-    /// Flags every command takes.
-    #[command(flatten)]
-    pub global: GlobalArgs,
 }
 
-/// Flags every command takes (where they apply).
+/// Flags every spec command takes (`hb systems` takes only `--json` and `--out`, see
+/// [`SystemsArgs`], so that its help lists no flag it would refuse).
 #[derive(Clone, Debug, Args)]
 pub struct GlobalArgs {
     /// Override a parameter (repeatable), e.g. `--set A=2.5`.
-    #[arg(long = "set", value_name = "NAME=VALUE", global = true, value_parser = parse_assignment)]
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
     pub set: Vec<Assignment>,
     /// Override `[harmonics] max`: the highest harmonic index kept.
-    #[arg(long, value_name = "H", global = true)]
+    #[arg(long, value_name = "H")]
     pub harmonics: Option<usize>,
     /// Print the result as one JSON object on stdout instead of a table.
-    #[arg(long, global = true)]
+    #[arg(long)]
     pub json: bool,
     /// Also write the result to FILE (`.json`, or `.csv`: see the command's help).
-    #[arg(long, value_name = "FILE", global = true)]
+    #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// Plot the result to FILE (`.svg` or `.png`).
-    #[arg(long, value_name = "FILE", global = true)]
+    #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
     /// Run even when the estimated memory of the problem exceeds the limit (the estimate and
     /// the limit are in the refusal's message).
-    #[arg(long, global = true)]
+    #[arg(long)]
     pub force: bool,
 }
 
@@ -97,7 +95,8 @@ pub enum Command {
         events located between points: fold, period_doubling, neimark_sacker, branch_point. \
         The table has one line per point (parameter, frequency, stable, the amplitude \
         |x|_k of each state's first kept harmonic k), then the events and why the branch \
-        ended. A progress line is drawn on stderr when it is a terminal.\n\n\
+        ended. On a terminal, stderr shows a progress bar (the fraction of the interval \
+        covered, the time left); piped output has none.\n\n\
         --out FILE.csv writes one row per point as it is computed (header `point,parameter,\
         frequency,stable`, then per state NAME_mean, NAME_min, NAME_max, NAME_amplitude, then \
         the outputs), so an interrupted run keeps its points. --out FILE.json writes the JSON \
@@ -219,12 +218,50 @@ pub enum Command {
     #[command(after_help = "Examples:\n  hb systems\n  hb systems --json\n\n\
         Any other system is written in a spec as `states` with `equations` (see `hb --help` \
         and docs/spec.md).")]
-    Systems,
+    Systems(SystemsArgs),
+    /// Shell completions for hb: bash, zsh or fish (also elvish, powershell).
+    #[command(
+        after_help = "Examples:\n  hb completions bash > ~/.local/share/bash-completion/completions/hb\n  \
+        hb completions zsh > ~/.zfunc/_hb        (with `fpath+=~/.zfunc` before compinit)\n  \
+        hb completions fish > ~/.config/fish/completions/hb.fish\n\n\
+        Prints the completion script on stdout: subcommands, flags and spec files."
+    )]
+    Completions(CompletionsArgs),
+    /// A JSON Schema of the spec file, for editors that check and complete TOML.
+    #[command(after_help = "Examples:\n  hb schema > hb-spec.schema.json\n\n\
+        Prints on stdout the JSON Schema (draft 2020-12) of every section and key of a spec, \
+        generated from the types the loader reads specs into. Editors with TOML schema support \
+        (taplo, Even Better TOML) use it with a first line `#:schema ./hb-spec.schema.json` in \
+        the spec, or an association in their settings; see docs/cli.md. The schema checks keys \
+        and types; names, ranges and equations are checked by `hb` itself.")]
+    Schema,
+}
+
+/// `hb completions SHELL`.
+#[derive(Debug, Args)]
+pub struct CompletionsArgs {
+    /// The shell.
+    #[arg(value_name = "SHELL")]
+    pub shell: clap_complete::Shell,
+}
+
+/// `hb systems` arguments.
+#[derive(Debug, Args)]
+pub struct SystemsArgs {
+    /// Print the list as one JSON object on stdout instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the list to FILE (`.json`).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
 }
 
 /// A spec file argument.
 #[derive(Debug, Args)]
 pub struct SpecArgs {
+    /// The flags every spec command takes.
+    #[command(flatten)]
+    pub global: GlobalArgs,
     /// The TOML spec file.
     #[arg(value_name = "SPEC")]
     pub spec: PathBuf,
@@ -233,6 +270,9 @@ pub struct SpecArgs {
 /// `hb continue SPEC [--resume]`.
 #[derive(Debug, Args)]
 pub struct ContinueArgs {
+    /// The flags every spec command takes.
+    #[command(flatten)]
+    pub global: GlobalArgs,
     /// The TOML spec.
     #[arg(value_name = "SPEC")]
     pub spec: PathBuf,
@@ -244,6 +284,9 @@ pub struct ContinueArgs {
 /// `hb simulate` arguments.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
+    /// The flags every spec command takes.
+    #[command(flatten)]
+    pub global: GlobalArgs,
     /// The TOML spec file.
     #[arg(value_name = "SPEC")]
     pub spec: PathBuf,
@@ -259,6 +302,9 @@ pub struct SimulateArgs {
 /// `hb target` arguments.
 #[derive(Debug, Args)]
 pub struct TargetArgs {
+    /// The flags every spec command takes.
+    #[command(flatten)]
+    pub global: GlobalArgs,
     /// The TOML spec file.
     #[arg(value_name = "SPEC")]
     pub spec: PathBuf,
@@ -274,6 +320,20 @@ pub struct TargetArgs {
 }
 
 impl Command {
+    /// The flags of a command that takes them (every command but `systems`, `completions`
+    /// and `schema`).
+    pub fn global(&self) -> Option<&GlobalArgs> {
+        match self {
+            Command::Solve(a) => Some(&a.global),
+            Command::Continue(a) => Some(&a.global),
+            Command::Validate(a) | Command::Simulate(a) => Some(&a.global),
+            Command::Target(a) => Some(&a.global),
+            Command::Sweep(a) => Some(&a.global),
+            Command::Merge(a) => Some(&a.global),
+            Command::Systems(_) | Command::Completions(_) | Command::Schema => None,
+        }
+    }
+
     /// The files the command reads: an output must not be one of them.
     pub fn inputs(&self) -> Vec<&std::path::Path> {
         match self {
@@ -283,7 +343,8 @@ impl Command {
             Command::Target(a) => vec![a.spec.as_path()],
             Command::Sweep(a) => vec![a.spec.as_path()],
             Command::Merge(a) => a.parts.iter().map(PathBuf::as_path).collect(),
-            Command::Systems => Vec::new(),
+            Command::Systems(a) => a.out.iter().map(PathBuf::as_path).take(0).collect(),
+            Command::Completions(_) | Command::Schema => Vec::new(),
         }
     }
 }
@@ -291,6 +352,9 @@ impl Command {
 /// `hb merge` arguments.
 #[derive(Debug, Args)]
 pub struct MergeArgs {
+    /// The flags every spec command takes (`hb merge` reads `--out` and `--json`).
+    #[command(flatten)]
+    pub global: GlobalArgs,
     /// The shards' CSV files (`hb sweep --shard i/n --out PART.csv`), in any order.
     #[arg(value_name = "PART.csv", required = true)]
     pub parts: Vec<PathBuf>,
@@ -299,6 +363,9 @@ pub struct MergeArgs {
 /// `hb sweep` arguments.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
+    /// The flags every spec command takes.
+    #[command(flatten)]
+    pub global: GlobalArgs,
     /// The TOML spec file.
     #[arg(value_name = "SPEC")]
     pub spec: PathBuf,

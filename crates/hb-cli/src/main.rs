@@ -8,6 +8,7 @@ mod journal;
 mod output;
 mod progress;
 mod stderr;
+mod timed;
 
 use std::process::ExitCode;
 

@@ -1,9 +1,12 @@
 //! The subcommands: [`solve`], [`branch`] (`hb continue`), [`simulate`], [`validate`],
-//! [`target`], [`sweep`], [`merge`] and [`systems`].
+//! [`target`], [`sweep`], [`merge`], [`systems`], and for shells and editors [`completions`]
+//! and [`schema`].
 
 pub mod branch;
+pub mod completions;
 pub mod merge;
 pub mod outputs;
+pub mod schema;
 pub mod simulate;
 pub mod solve;
 pub mod sweep;
@@ -22,20 +25,28 @@ use hb_cli::load::{Loaded, Overrides};
 
 /// Runs the parsed command line.
 pub fn run(cli: &Cli) -> Result<(), Ended> {
-    let mut global = cli.global.clone();
-    // Held until the command ends: see [`outputs`].
-    let _claimed = outputs::claim(&mut global, &cli.command.inputs())?;
-    let g = &global;
+    // The outputs are claimed (checked, locked, links resolved) and held until the command
+    // ends: see [`outputs`]. The commands then read the claimed flags.
+    let mut claimed_flags = cli.command.global().cloned();
+    let _claimed = match claimed_flags.as_mut() {
+        Some(g) => Some(outputs::claim(g, &cli.command.inputs())?),
+        None => None,
+    };
+    let flags = |own: &'_ GlobalArgs| -> GlobalArgs {
+        claimed_flags.clone().unwrap_or_else(|| own.clone())
+    };
     let failed = |r: Result<(), CliError>| r.map_err(Ended::Failed);
     match &cli.command {
-        Command::Solve(a) => failed(solve::run(&a.spec, g)),
-        Command::Continue(a) => branch::run(a, g),
-        Command::Validate(a) => failed(validate::run(a, g)),
-        Command::Simulate(a) => failed(simulate::run(a, g)),
-        Command::Target(a) => failed(target::run(a, g)),
-        Command::Sweep(a) => sweep::run(a, g),
-        Command::Merge(a) => failed(merge::run(a, g)),
-        Command::Systems => failed(systems::run(g)),
+        Command::Solve(a) => failed(solve::run(&a.spec, &flags(&a.global))),
+        Command::Continue(a) => branch::run(a, &flags(&a.global)),
+        Command::Validate(a) => failed(validate::run(a, &flags(&a.global))),
+        Command::Simulate(a) => failed(simulate::run(a, &flags(&a.global))),
+        Command::Target(a) => failed(target::run(a, &flags(&a.global))),
+        Command::Sweep(a) => sweep::run(a, &flags(&a.global)),
+        Command::Merge(a) => failed(merge::run(a, &flags(&a.global))),
+        Command::Systems(a) => failed(systems::run(a)),
+        Command::Completions(a) => failed(completions::run(a.shell)),
+        Command::Schema => failed(schema::run()),
     }
 }
 

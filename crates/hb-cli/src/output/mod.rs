@@ -1,5 +1,5 @@
 //! Presenting results: a neutral [`report::SolveReport`] built once from a solution, and its
-//! renderings as a readable table, as JSON (the keys of docs/CLI.md) and as tidy CSV; the
+//! renderings as a readable table, as JSON (the keys of docs/cli.md) and as tidy CSV; the
 //! same for a continuation branch in [`branch`].
 
 pub mod branch;
@@ -67,9 +67,17 @@ pub fn write_file(path: &Path, contents: &str) -> Result<(), CliError> {
     result
 }
 
-/// Writes `text` to stdout; a closed pipe (`hb ... | head`) is not an error.
+/// Set by an embedding that takes results from `--out FILE.json` instead of stdout (the
+/// Python module): [`print_stdout`] then prints nothing.
+pub static QUIET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Writes `text` to stdout (unless [`QUIET`]); a closed pipe (`hb ... | head`) is not an
+/// error.
 pub fn print_stdout(text: &str) -> Result<(), CliError> {
     use std::io::Write;
+    if QUIET.load(std::sync::atomic::Ordering::Relaxed) {
+        return Ok(());
+    }
     let mut stdout = std::io::stdout().lock();
     match stdout
         .write_all(text.as_bytes())
