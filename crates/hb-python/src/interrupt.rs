@@ -5,7 +5,7 @@
 #[path = "../../hb-cli/src/interrupt.rs"]
 mod command;
 
-pub use command::{flag, interrupted, Ended, EXIT_INTERRUPTED};
+pub use command::{exit_code, finished_one, flag, interrupted, Ended};
 
 /// In Python, Ctrl-C stays Python's: nothing to install.
 pub fn catch() {}

@@ -21,6 +21,8 @@ mod journal;
 mod output;
 #[path = "../../hb-cli/src/progress.rs"]
 mod progress;
+#[path = "../../hb-cli/src/stderr.rs"]
+mod stderr;
 #[path = "../../hb-cli/src/timed.rs"]
 mod timed;
 

@@ -17,8 +17,10 @@
 //! than `n`, the best remaining ones fill up. For autonomous orbits the multiplier nearest 1 is
 //! the trivial one (the phase shift along the orbit) and is reported but not judged.
 
-use faer::linalg::solvers::Eigen;
-use faer::Mat;
+use faer::diag::Diag;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::evd;
+use faer::{Mat, Par};
 use num_complex::Complex64;
 
 use crate::balance::residual::Balance;
@@ -105,13 +107,7 @@ impl<'a> Hill<'a> {
         let m = full.len();
         let dense = self.balance.pattern().to_dense(&self.values);
         let hill = Mat::<f64>::from_fn(m, m, |i, j| -dense[i * m + j]);
-        let eig = Eigen::new_from_real(hill.as_ref()).map_err(|e| {
-            HbError::numerical(
-                Stage::new("the Hill eigenproblem"),
-                format!("Hill eigenproblem failed: {e:?}"),
-            )
-        })?;
-        let (vals, vecs) = (eig.S(), eig.U());
+        let (vals, vecs) = sequential_eigen(&hill)?;
         let period = orbit.period();
         // Rank by the modulus of the signed spectral centroid of each eigenvector.
         let mut ranked: Vec<(f64, Complex64)> = (0..m)
@@ -216,6 +212,66 @@ pub fn embed(orbit: &Orbit, full: &SpectralBasis) -> Vec<f64> {
     let mut x = vec![0.0; full.len()];
     embed_into(orbit, full, &mut x);
     x
+}
+
+/// The eigenvalues and eigenvectors of the real `hill`, computed sequentially (`Par::Seq`).
+///
+/// faer's `Eigen::new_from_real` uses the global parallelism, whose per-thread workspaces
+/// made the peak memory of one Hill eigenproblem vary from 21 MiB to 981 MiB on a loaded
+/// two-core machine (Duffing, H = 150), and which is slower than sequential at these sizes
+/// (docs/performance.md). The real eigenvectors are turned into complex ones as faer does:
+/// a complex pair `S_re +- i S_im` holds `U[:, j] +- i U[:, j + 1]`.
+fn sequential_eigen(hill: &Mat<f64>) -> Result<(Vec<Complex64>, Mat<Complex64>), HbError> {
+    let n = hill.nrows();
+    let mut u_real = Mat::<f64>::zeros(n, n);
+    let mut s_re = Diag::<f64>::zeros(n);
+    let mut s_im = Diag::<f64>::zeros(n);
+    let scratch = evd::evd_scratch::<f64>(
+        n,
+        evd::ComputeEigenvectors::No,
+        evd::ComputeEigenvectors::Yes,
+        Par::Seq,
+        Default::default(),
+    );
+    evd::evd_real(
+        hill.as_ref(),
+        s_re.as_mut(),
+        s_im.as_mut(),
+        None,
+        Some(u_real.as_mut()),
+        Par::Seq,
+        MemStack::new(&mut MemBuffer::new(scratch)),
+        Default::default(),
+    )
+    .map_err(|e| {
+        HbError::numerical(
+            Stage::new("the Hill eigenproblem"),
+            format!("Hill eigenproblem failed: {e:?}"),
+        )
+    })?;
+    let mut vals = vec![Complex64::new(0.0, 0.0); n];
+    let mut vecs = Mat::<Complex64>::zeros(n, n);
+    let mut j = 0;
+    while j < n {
+        let (re, im) = (s_re[j], s_im[j]);
+        if im == 0.0 || j + 1 == n {
+            vals[j] = Complex64::new(re, 0.0);
+            for i in 0..n {
+                vecs[(i, j)] = Complex64::new(u_real[(i, j)], 0.0);
+            }
+            j += 1;
+        } else {
+            vals[j] = Complex64::new(re, im);
+            vals[j + 1] = Complex64::new(re, -im);
+            for i in 0..n {
+                let (a, b) = (u_real[(i, j)], u_real[(i, j + 1)]);
+                vecs[(i, j)] = Complex64::new(a, b);
+                vecs[(i, j + 1)] = Complex64::new(a, -b);
+            }
+            j += 2;
+        }
+    }
+    Ok((vals, vecs))
 }
 
 /// For the first-order view of a structure, whose orbit carries the dofs `q` only: writes the
