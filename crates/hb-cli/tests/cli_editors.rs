@@ -171,6 +171,11 @@ fn the_schema_names_every_key_of_the_spec_reference() {
         let cells: Vec<&str> = line.split('|').map(str::trim).collect();
         let section = cells[1].trim_matches(|c| c == '`' || c == '[' || c == ']');
         let s = resolve(&schema, &schema["properties"][section]);
+        // An array of tables (`[[nonlinear]]`): the keys are those of its items.
+        let s = match s.get("items") {
+            Some(items) => resolve(&schema, items),
+            None => s,
+        };
         assert!(s.is_object(), "no section [{section}] in the schema");
         sections += 1;
         if section == "parameters" {
