@@ -41,6 +41,15 @@ const RUNS: &[(&str, &str, &str)] = &[
         "--free F --output amplitude(x) --value 1.5",
     ),
     ("sweep", "sleigh-map", ""),
+    // Structures (docs/mechanical.md and the examples' headers).
+    ("solve", "two-dof-cubic", ""),
+    ("continue", "two-dof-cubic", ""),
+    ("simulate", "two-dof-cubic", ""),
+    ("validate", "two-dof-cubic", ""),
+    ("solve", "contact", ""),
+    ("validate", "contact", ""),
+    ("solve", "jenkins-damper", ""),
+    ("continue", "jenkins-damper", ""),
 ];
 
 /// Documented sessions that show bad input on purpose, with their exit code: `hb sweep` on a
