@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 use hb_cli::assignment::{parse_assignment, Assignment};
+use hb_cli::harmonic_count::HarmonicCount;
 
 /// `hb`: periodic steady states of nonlinear ODEs by harmonic balance.
 #[derive(Debug, Parser)]
@@ -42,9 +43,10 @@ pub struct GlobalArgs {
     /// Override a parameter (repeatable), e.g. `--set A=2.5`.
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
     pub set: Vec<Assignment>,
-    /// Override `[harmonics] max`: the highest harmonic index kept.
+    /// Override `[harmonics] max`: the highest harmonic index kept, or `auto` (raised until
+    /// the orbit is resolved to `[harmonics] tolerance`).
     #[arg(long, value_name = "H")]
-    pub harmonics: Option<usize>,
+    pub harmonics: Option<HarmonicCount>,
     /// Print the result as one JSON object on stdout instead of a table.
     #[arg(long)]
     pub json: bool,

@@ -8,6 +8,7 @@
 
 pub mod assignment;
 pub mod error;
+pub mod harmonic_count;
 pub mod load;
 pub mod memory;
 pub mod output_name;

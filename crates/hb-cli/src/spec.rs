@@ -16,6 +16,8 @@ use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::Deserialize;
 use toml::Spanned;
 
+use crate::harmonic_count::HarmonicCount;
+
 /// A table key with its position in the document.
 pub type Key = Spanned<String>;
 
@@ -154,9 +156,13 @@ pub struct FrequencySpec {
 #[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HarmonicsSpec {
-    /// `H`, the highest harmonic index kept (`--harmonics` overrides it).
-    #[schemars(with = "Option<usize>")]
-    pub max: Option<Spanned<usize>>,
+    /// `H`, the highest harmonic index kept, or `"auto"` (`--harmonics` overrides it).
+    #[schemars(with = "Option<HarmonicCount>")]
+    pub max: Option<Spanned<HarmonicCount>>,
+    /// The resolution tolerance: the spectral tail (and, with `max = "auto"`, the change of
+    /// the reported quantities) above which an orbit is under-resolved. Default `1e-8`.
+    #[schemars(with = "Option<f64>")]
+    pub tolerance: Option<Spanned<f64>>,
     /// Time samples per period (default: alias-free).
     #[schemars(with = "Option<usize>")]
     pub samples: Option<Spanned<usize>>,
@@ -270,6 +276,9 @@ pub struct ContinuationSpec {
     /// The most points computed.
     #[schemars(with = "Option<usize>")]
     pub max_points: Option<Spanned<usize>>,
+    /// Whether Floquet multipliers (and the stability events) are computed at every point
+    /// (default true).
+    pub stability: Option<bool>,
 }
 
 /// `[target]`: free parameters, demand output values (flags may complete it). Each of `free`,

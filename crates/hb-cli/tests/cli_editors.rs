@@ -133,11 +133,12 @@ fn the_schema_refuses_what_the_loader_refuses_by_key_and_type() {
         ),
         (
             "[system]\nbuiltin = \"sleigh\"\n[harmonics]\nmax = \"two\"\n",
-            "is not of type integer",
+            // An integer or "auto".
+            "spec.harmonics.max: matches none of anyOf",
         ),
         (
             "[system]\nbuiltin = \"sleigh\"\n[harmonics]\nmax = -1\n",
-            "below 0",
+            "spec.harmonics.max: matches none of anyOf",
         ),
         (
             "[system]\nbuiltin = \"sleigh\"\n[harmonics]\nselect = { u = \"twice\" }\n",

@@ -20,6 +20,8 @@ const RUNS: &[(&str, &str, &str)] = &[
     ("solve", "van-der-pol", ""),
     ("solve", "van-der-pol-user", ""),
     ("solve", "rayleigh", ""),
+    ("solve", "brusselator", ""),
+    ("solve", "pendulum", ""),
     ("continue", "duffing-frc", ""),
     ("continue", "duffing-user", ""),
     ("continue", "van-der-pol", ""),

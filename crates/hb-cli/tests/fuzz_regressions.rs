@@ -61,7 +61,7 @@ fn spec_seeds_keep_the_fuzz_invariants() {
         dir.display()
     );
     let flags = Overrides {
-        harmonics: Some(3),
+        harmonics: Some(hb_cli::harmonic_count::HarmonicCount::Fixed(3)),
         ..Overrides::default()
     };
     for path in &files {

@@ -53,7 +53,7 @@ pub use model::output::{Output, Outputs};
 pub use model::simulation::SimulationExtras;
 pub use model::test_models;
 pub use problem::forced::ForcedBalance;
-pub use problem::solution::HbSolution;
+pub use problem::solution::{Fallback, FallbackMethod, HbSolution};
 pub use problem::HbProblem;
 pub use resources::{MemoryEstimate, Workload};
 pub use solver::linear::LinearSolverKind;

@@ -48,6 +48,18 @@ def test_toml_text_and_overrides():
     assert r["parameters"]["mu"] == 1.0
 
 
+def test_auto_harmonics_and_warnings():
+    # At mu = 3 the cycle needs more than a few harmonics: auto raises H until the tail meets
+    # 1e-8, and the period is the literature's 8.85909 (Van der Pol, mu = 3).
+    r = hb.solve(str(EX / "van-der-pol.toml"), harmonics="auto", set={"mu": 3.0})
+    assert r["tail"] <= 1e-8 and r["warnings"] == []
+    assert r["period"] == pytest.approx(8.85909, rel=2e-6)
+    # A fixed H = 5 leaves the tail large, and says so.
+    r = hb.solve(str(EX / "van-der-pol.toml"), harmonics=5, set={"mu": 3.0})
+    assert r["tail"] > 1e-8
+    assert any("under-resolved" in w for w in r["warnings"])
+
+
 def test_continuation_returns_the_branch_as_arrays():
     r = hb.continuation(str(EX / "duffing-frc.toml"))
     b = r["branch"]

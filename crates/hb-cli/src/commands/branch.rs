@@ -11,7 +11,7 @@ use hb_cli::plot::{self, Figure};
 use hb_core::{continuation_from, resume_continuation, BranchEnd, BranchPoint, Event, HbError};
 
 use crate::cli::{ContinueArgs, GlobalArgs};
-use crate::commands::{check_files, flags_text, overrides, warn, warn_unused_guess};
+use crate::commands::{check_files, flags_text, overrides, warn, warn_unused_guess, warnings};
 use crate::interrupt::{self, Ended};
 use crate::journal::{self, Journal};
 use crate::output::branch::{self, BranchReport, EndReport, EventReport, PointReport};
@@ -50,6 +50,15 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
     }
     let loaded = load(&a.spec, &overrides(g), Purpose::Continue)?;
     warn(&loaded.warnings);
+    if a.resume && loaded.resolution.is_some() {
+        return Err(CliError::Usage(
+            "a branch with --harmonics auto (or `max = \"auto\"`) cannot be resumed: its H \
+             was chosen at its first point; rerun it, or run with the fixed H it chose (its \
+             output's `harmonics`)"
+                .into(),
+        )
+        .into());
+    }
     let file = loaded.source.name.as_str();
     let Some(c) = loaded.continuation.clone() else {
         return Err(CliError::Usage(format!(
@@ -95,9 +104,21 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
                 .clone()
                 .with_parameter_index(index, c.from)
                 .map_err(core)?;
-            let first = start_problem
-                .solve(loaded.guess.as_deref())
-                .map_err(|e| loaded.core_error(e))?;
+            // With `--harmonics auto` the first point chooses H for the whole branch.
+            let (start_problem, first) = match &loaded.resolution {
+                Some(resolution) => {
+                    let r = start_problem
+                        .solve_resolved(loaded.guess.as_deref(), resolution, |_| Vec::new())
+                        .map_err(|e| loaded.core_error(e))?;
+                    (r.problem, r.solution)
+                }
+                None => {
+                    let first = start_problem
+                        .solve(loaded.guess.as_deref())
+                        .map_err(|e| loaded.core_error(e))?;
+                    (start_problem, first)
+                }
+            };
             if !first.converged() {
                 warn(&[format!(
                     "{file}: no periodic solution found at the start of the branch, {} = {}",
@@ -110,6 +131,8 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
                 }
                 .into());
             }
+            // The branch's problem at the first point's H (the spec's, or auto's choice).
+            let problem = start_problem;
             let problem = if autonomous {
                 problem
                     .with_frequency_guess(first.orbit.omega())
@@ -216,7 +239,16 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
         points,
         events,
         end,
+        warnings: Vec::new(),
     };
+    let mut report = report;
+    let mut computed: Vec<String> = first
+        .as_ref()
+        .and_then(warnings::fallback)
+        .into_iter()
+        .collect();
+    computed.extend(under_resolved_points(&report, loaded.tolerance));
+    report.warnings = warnings::report(&loaded, computed);
 
     let text = if g.json {
         branch::json(&report)?
@@ -279,6 +311,27 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
         .into()),
         _ => Ok(()),
     }
+}
+
+/// The warning of a branch with points whose spectral tail is above `tolerance`: how many,
+/// the largest and where.
+fn under_resolved_points(report: &BranchReport, tolerance: f64) -> Option<String> {
+    let over: Vec<&PointReport> = report
+        .points
+        .iter()
+        .filter(|p| p.tail > tolerance)
+        .collect();
+    let worst = over.iter().max_by(|a, b| a.tail.total_cmp(&b.tail))?;
+    Some(format!(
+        "{} of {} points may be under-resolved: their spectral tail is above the tolerance \
+         {tolerance:.0e} at H = {}, up to {:.1e} at {} = {}; raise H",
+        over.len(),
+        report.points.len(),
+        report.harmonics,
+        worst.tail,
+        report.parameter,
+        worst.parameter
+    ))
 }
 
 /// An hb-core error after some points were computed: a numerical failure whatever its kind.

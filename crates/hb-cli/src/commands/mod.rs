@@ -13,6 +13,7 @@ pub mod sweep;
 pub mod systems;
 pub mod target;
 pub mod validate;
+pub mod warnings;
 
 use std::path::PathBuf;
 
@@ -63,14 +64,19 @@ pub fn overrides(g: &GlobalArgs) -> Overrides {
 /// The `--set` and `--harmonics` flags as text, for the fingerprints of a branch's journal
 /// and a map's first line ([`crate::journal::fingerprint`]).
 pub fn flags_text(g: &GlobalArgs) -> String {
-    let mut t = format!("harmonics={:?}", g.harmonics);
+    // `Some(7)` as before `auto` existed, so that older journals and maps still match.
+    let h = g.harmonics.map(|h| h.to_string());
+    let mut t = format!(
+        "harmonics={}",
+        h.map_or("None".into(), |h| format!("Some({h})"))
+    );
     for a in &g.set {
         t.push_str(&format!(";{}={:e}", a.name, a.value));
     }
     t
 }
 
-/// Prints the loader's warnings to stderr.
+/// Prints warnings to stderr, one `warning: ...` line each.
 pub fn warn(warnings: &[String]) {
     for w in warnings {
         crate::stderr::line(&format!("warning: {w}"));

@@ -125,14 +125,16 @@ pub fn run(a: &SimulateArgs, g: &GlobalArgs) -> Result<(), CliError> {
     let loaded = load(&a.spec, &simulate_overrides(a, g)?, Purpose::Simulate)?;
     let until_steady = loaded.simulate.as_ref().and_then(|s| s.until_steady);
     warn(&loaded.warnings);
+    let mut warnings = loaded.warnings.clone();
     if g.harmonics.is_some() {
-        warn(&[
-            "--harmonics: not used by `hb simulate` (the last period is measured up to \
-                k = 8)"
-                .to_string(),
-        ]);
+        let unused = "--harmonics: not used by `hb simulate` (the last period is measured up to \
+                      k = 8)"
+            .to_string();
+        warn(std::slice::from_ref(&unused));
+        warnings.push(unused);
     }
-    let sim = simulate_spec(&loaded)?;
+    let mut sim = simulate_spec(&loaded)?;
+    sim.report.warnings = warnings;
     let text = if g.json {
         simulate_json(&sim.report)?
     } else {

@@ -5,7 +5,7 @@ use std::path::Path;
 use hb_core::{hill_stability, HbProblem, HbSolution, Stability};
 
 use crate::cli::GlobalArgs;
-use crate::commands::{check_files, not_converged, overrides, warn, warn_unused_guess};
+use crate::commands::{check_files, not_converged, overrides, warn, warn_unused_guess, warnings};
 use crate::output::report::SolveReport;
 use crate::output::{csv, json, plots, print_stdout, table, write_file, OutFormat};
 use hb_cli::error::CliError;
@@ -20,52 +20,72 @@ pub fn run(spec: &Path, g: &GlobalArgs) -> Result<(), CliError> {
     let problem = loaded.problem()?;
     let autonomous = problem.is_autonomous();
     warn_unused_guess(&loaded, autonomous);
-    let (solution, report) = solve_problem(&loaded, &problem)?;
+    let solved = solve_problem(&loaded, &problem)?;
+    let report = &solved.report;
 
     let text = if g.json {
-        json::solve(&report)?
+        json::solve(report)?
     } else {
-        table::solve(&report)
+        table::solve(report)
     };
     print_stdout(&text)?;
     if let Some((path, format)) = out {
         let contents = match format {
-            OutFormat::Json => json::solve(&report)?,
-            OutFormat::Csv => csv::solve(&report),
+            OutFormat::Json => json::solve(report)?,
+            OutFormat::Csv => csv::solve(report),
         };
         write_file(path, &contents)?;
     }
     if let Some(path) = &g.plot {
-        plots::render_solution(loaded.system.info().name(), &solution, path)?;
+        plots::render_solution(loaded.system.info().name(), &solved.solution, path)?;
     }
     if !report.converged {
-        return Err(not_converged(&report));
+        return Err(not_converged(report));
     }
     Ok(())
 }
 
-/// Solves `problem` (of `loaded`) from the spec's guess: the solution, and its report with
-/// the stability of a converged solution.
-pub fn solve_problem(
-    loaded: &Loaded,
-    problem: &HbProblem<'_>,
-) -> Result<(HbSolution, SolveReport), CliError> {
-    let solution = problem
-        .solve(loaded.guess.as_deref())
-        .map_err(|e| loaded.core_error(e))?;
+/// A solve of a spec: the solution (at the spec's `H`, or raised from it by `auto`) and its
+/// report.
+pub struct Solved {
+    /// The solution.
+    pub solution: HbSolution,
+    /// Its report, with its stability (when converged) and warnings.
+    pub report: SolveReport,
+}
+
+/// Solves `problem` (of `loaded`) from the spec's guess, raising `H` when the spec asks for
+/// `auto`: the solution and its report with the stability of a converged solution and every
+/// warning (the computed ones are printed to stderr here).
+pub fn solve_problem(loaded: &Loaded, problem: &HbProblem<'_>) -> Result<Solved, CliError> {
+    let guess = loaded.guess.as_deref();
+    let (problem, solution, auto) = match &loaded.resolution {
+        Some(resolution) => {
+            let r = problem
+                .solve_resolved(guess, resolution, |_| Vec::new())
+                .map_err(|e| loaded.core_error(e))?;
+            (r.problem, r.solution, true)
+        }
+        None => {
+            let s = problem.solve(guess).map_err(|e| loaded.core_error(e))?;
+            (problem.clone(), s, false)
+        }
+    };
     // The stability of an iterate that is not a solution means nothing.
     let stability = if solution.converged() {
-        stability_of(problem, &solution)
+        stability_of(&problem, &solution)
     } else {
         None
     };
-    let report = SolveReport::new(
+    let mut report = SolveReport::new(
         loaded.system.info(),
         &solution,
         problem.is_autonomous(),
         stability.as_ref(),
     );
-    Ok((solution, report))
+    let computed = warnings::of_solution(loaded, &solution, auto);
+    report.warnings = warnings::report(loaded, computed);
+    Ok(Solved { solution, report })
 }
 
 /// Hill stability of `solution`; a failure is a warning on stderr and `None`, not an error.

@@ -148,6 +148,7 @@ pub fn run(a: &SweepArgs, g: &GlobalArgs) -> Result<(), Ended> {
         shard,
         points,
         meta,
+        warnings: loaded.warnings.clone(),
     };
 
     let csv = out::csv(&report);

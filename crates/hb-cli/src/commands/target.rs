@@ -6,11 +6,11 @@
 //! reported ([`hb_core::HbProblem::closest_reachable`]).
 
 use hb_core::branch::target::Closest;
-use hb_core::{FrequencyKind, HbError, HbProblem, Output};
+use hb_core::{FrequencyKind, HbError, HbProblem, Output, TargetSolution};
 
 use crate::cli::{GlobalArgs, TargetArgs};
 use crate::commands::solve::stability_of;
-use crate::commands::{check_files, not_converged, overrides, warn};
+use crate::commands::{check_files, not_converged, overrides, warn, warnings};
 use crate::output::report::SolveReport;
 use crate::output::target::{self, ClosestReport, TargetReport};
 use crate::output::{plots, print_stdout, write_file, OutFormat};
@@ -48,13 +48,41 @@ pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
         .map(|(o, _)| o.clone())
         .zip(t.value.iter().copied())
         .collect();
-    let found = problem
-        .solve_target(&free, &goals, loaded.guess.as_deref())
-        .map_err(|e| match e {
-            // The forward solve at the starting parameters failed: a numerical failure.
-            HbError::NoConvergence { .. } => CliError::Numerical(e),
-            other => core(other),
-        })?;
+    let guess = loaded.guess.as_deref();
+    let (problem, found, resolved) = match &loaded.resolution {
+        None => {
+            let found = problem.solve_target(&free, &goals, guess);
+            (problem, found, None)
+        }
+        Some(resolution) => {
+            let r = problem.resolve_with(
+                resolution,
+                |p, previous: Option<&TargetSolution>| match previous {
+                    None => p.solve_target(&free, &goals, guess),
+                    // The raised problem starts where the last one ended.
+                    Some(t) => {
+                        let mut q = p.clone();
+                        for &(i, v) in &t.free {
+                            q = q.with_parameter_index(i, v)?;
+                        }
+                        let start = t.solution.orbit.coefficients_on(q.basis());
+                        q.solve_target(&free, &goals, Some(&start))
+                    }
+                },
+                |t| &t.solution,
+                |t| t.free.iter().map(|&(_, v)| v).collect(),
+            );
+            match r {
+                Ok(r) => (r.problem.clone(), Ok(r.solution.clone()), Some(r)),
+                Err(e) => (problem, Err(e), None),
+            }
+        }
+    };
+    let found = found.map_err(|e| match e {
+        // The forward solve at the starting parameters failed: a numerical failure.
+        HbError::NoConvergence { .. } => CliError::Numerical(e),
+        other => core(other),
+    })?;
     let converged = found.converged();
     let stability = if converged {
         stability_of(&problem, &found.solution)
@@ -87,6 +115,9 @@ pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
             .collect(),
         closest,
     };
+    let mut report = report;
+    let computed = warnings::of_solution(&loaded, &found.solution, resolved.is_some());
+    report.solve.warnings = warnings::report(&loaded, computed);
 
     let text = if g.json {
         target::json(&report)?

@@ -27,7 +27,8 @@ pub fn run(a: &SimulateArgs, g: &GlobalArgs) -> Result<(), CliError> {
     let loaded = load(&a.spec, &simulate_overrides(a, g)?, Purpose::Validate)?;
     warn(&loaded.warnings);
     let problem = loaded.problem()?;
-    let (solution, hb) = solve_problem(&loaded, &problem)?;
+    let solved = solve_problem(&loaded, &problem)?;
+    let (solution, hb) = (solved.solution, solved.report);
     let sim = match simulate_spec(&loaded) {
         Ok(sim) => sim,
         Err(e) => {

@@ -48,6 +48,9 @@ impl Checker<'_> {
             }
             o.max_points = *m.get_ref();
         }
+        if let Some(stability) = c.stability {
+            o.stability = stability;
+        }
         Ok(o)
     }
 }

@@ -5,18 +5,27 @@
 
 use std::ops::Range;
 
+use hb_core::problem::resolve::Resolution;
 use hb_core::spectral::basis::{BasisError, SpectralBasis, MAX_HARMONICS, MAX_SAMPLES};
 use hb_core::HarmonicSelection;
 use toml::Spanned;
 
 use super::Checker;
 use crate::error::CliError;
+use crate::harmonic_count::HarmonicCount;
 use crate::spec::{HarmonicsSpec, SelectionSpec};
+
+/// The first `H` of `auto` when the spec gives no number.
+pub const AUTO_START: usize = 4;
 
 /// The discretisation as written: values, and where each came from.
 pub(super) struct Discretisation {
-    /// `H`, from `--harmonics` or `max` (not yet checked).
+    /// `H`, from `--harmonics` or `max` (not yet checked): with `auto`, the first tried.
     pub harmonics: usize,
+    /// Whether `H` is raised until the orbit is resolved (`auto`).
+    pub auto: bool,
+    /// The resolution tolerance (`[harmonics] tolerance`).
+    pub tolerance: f64,
     /// `samples`, if given (not yet checked).
     pub samples: Option<usize>,
     /// The selections the spec sets, by state index, with the span of each.
@@ -38,19 +47,40 @@ impl Checker<'_> {
         system_span: &Range<usize>,
     ) -> Result<Discretisation, CliError> {
         let spec = h.map(Spanned::get_ref);
-        let (harmonics, harmonics_span) =
-            match (self.overrides.harmonics, spec.and_then(|s| s.max.as_ref())) {
-                (Some(n), _) => (n, system_span.clone()),
-                (None, Some(max)) => (*max.get_ref(), max.span()),
-                (None, None) => {
-                    let span = h.map_or(system_span.clone(), Spanned::span);
-                    return Err(self.at(
-                        &span,
-                        "the harmonic count is not given: set `max = H` in [harmonics] or pass \
-                         --harmonics H",
-                    ));
-                }
-            };
+        let max = spec.and_then(|s| s.max.as_ref());
+        let count = |c: HarmonicCount| match c {
+            HarmonicCount::Fixed(n) => (n, false),
+            // `auto` starts from the spec's own H when it gives one.
+            HarmonicCount::Auto => match max.map(Spanned::get_ref) {
+                Some(HarmonicCount::Fixed(n)) => (*n, true),
+                _ => (AUTO_START, true),
+            },
+        };
+        let ((harmonics, auto), harmonics_span) = match (self.overrides.harmonics, max) {
+            (Some(c), _) => (count(c), system_span.clone()),
+            (None, Some(m)) => (count(*m.get_ref()), m.span()),
+            (None, None) => {
+                let span = h.map_or(system_span.clone(), Spanned::span);
+                return Err(self.at(
+                    &span,
+                    "the harmonic count is not given: set `max = H` (or `max = \"auto\"`) in \
+                     [harmonics] or pass --harmonics H (or --harmonics auto)",
+                ));
+            }
+        };
+        let tolerance = match spec.and_then(|s| s.tolerance.as_ref()) {
+            Some(t) if !(t.get_ref().is_finite() && *t.get_ref() > 0.0) => {
+                return Err(self.at(
+                    &t.span(),
+                    format!(
+                        "the resolution `tolerance` must be a positive number, got {}",
+                        t.get_ref()
+                    ),
+                ))
+            }
+            Some(t) => *t.get_ref(),
+            None => Resolution::default().tolerance,
+        };
         let samples = spec.and_then(|s| s.samples.as_ref());
         let mut selections = Vec::new();
         if let Some(select) = spec.and_then(|s| s.select.as_ref()) {
@@ -75,6 +105,8 @@ impl Checker<'_> {
         }
         Ok(Discretisation {
             harmonics,
+            auto,
+            tolerance,
             samples: samples.map(|n| *n.get_ref()),
             selections,
             harmonics_span,

@@ -16,6 +16,7 @@
 use std::ops::Range;
 use std::path::Path;
 
+use hb_core::problem::resolve::Resolution;
 use hb_core::time::validation::SimulationSetup;
 use hb_core::{
     ContinuationOptions, Dynamics, FrequencyKind, HarmonicSelection, HbError, HbProblem,
@@ -25,6 +26,7 @@ use toml::Spanned;
 
 use crate::assignment::Assignment;
 use crate::error::CliError;
+use crate::harmonic_count::HarmonicCount;
 use crate::source::SourceFile;
 use crate::spec::{Key, Spec};
 
@@ -50,8 +52,8 @@ pub use target::Target;
 pub struct Overrides {
     /// `--set NAME=VALUE`, in order (a later one wins).
     pub set: Vec<Assignment>,
-    /// `--harmonics H`.
-    pub harmonics: Option<usize>,
+    /// `--harmonics H` or `--harmonics auto`.
+    pub harmonics: Option<HarmonicCount>,
     /// `--periods N` (simulate, validate).
     pub periods: Option<usize>,
     /// `--until-steady TOL` (simulate, validate).
@@ -107,8 +109,12 @@ pub struct Loaded {
     pub system: Box<dyn Dynamics>,
     /// Final parameter values (defaults, then `[parameters]`, then `--set`), system order.
     pub parameters: Vec<(String, f64)>,
-    /// The harmonic count `H`.
+    /// The harmonic count `H` (with `auto`, the first one tried).
     pub harmonics: usize,
+    /// `Some` when `H` is `auto`: how it is raised.
+    pub resolution: Option<Resolution>,
+    /// The resolution tolerance: a tail above it is warned of.
+    pub tolerance: f64,
     /// The sample count, if set.
     pub samples: Option<usize>,
     /// Selections set by `[harmonics] select`, by state index.
@@ -322,6 +328,17 @@ impl Checker<'_> {
         self.check_discretisation(&discretisation, &kept, sys.info().hints().polynomial_degree)?;
         self.kept = Some((discretisation.harmonics, kept.clone()));
         let (harmonics, samples) = (discretisation.harmonics, discretisation.samples);
+        let tolerance = discretisation.tolerance;
+        let resolution = discretisation.auto.then(|| Resolution {
+            tolerance,
+            ..Resolution::default()
+        });
+        if resolution.is_some() && matches!(purpose, Purpose::Sweep | Purpose::Simulate) {
+            self.warnings.push(format!(
+                "`auto` harmonics apply to solve, validate, target and continue; this command \
+                 uses H = {harmonics} throughout"
+            ));
+        }
         let selections: Vec<(usize, HarmonicSelection)> = discretisation
             .selections
             .iter()
@@ -395,6 +412,8 @@ impl Checker<'_> {
             system,
             parameters: values,
             harmonics,
+            resolution,
+            tolerance,
             samples,
             selections,
             newton,

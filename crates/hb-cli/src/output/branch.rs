@@ -40,6 +40,8 @@ pub struct PointReport {
     pub outputs: Vec<f64>,
     /// Corrector iterations.
     pub iterations: usize,
+    /// The orbit's relative spectral tail ([`hb_core::Orbit::tail`]).
+    pub tail: f64,
 }
 
 impl PointReport {
@@ -71,6 +73,7 @@ impl PointReport {
             states,
             outputs,
             iterations: point.iterations,
+            tail: orbit.tail(),
         }
     }
 
@@ -204,6 +207,15 @@ pub struct BranchReport {
     pub events: Vec<EventReport>,
     /// Why it ended.
     pub end: EndReport,
+    /// What the result warns of (JSON `warnings`).
+    pub warnings: Vec<String>,
+}
+
+impl BranchReport {
+    /// The largest spectral tail of the points (0 without points).
+    pub fn tail(&self) -> f64 {
+        self.points.iter().map(|p| p.tail).fold(0.0, f64::max)
+    }
 }
 
 /// Quotes a CSV field if it needs it (RFC 4180).
@@ -277,6 +289,7 @@ struct PointJson<'a> {
     outputs: Ordered<'a, f64>,
     stability: Option<StabilityJson>,
     iterations: usize,
+    tail: f64,
 }
 
 #[derive(Serialize)]
@@ -306,6 +319,8 @@ struct BranchJson<'a> {
     points: Vec<PointJson<'a>>,
     events: Vec<EventJson>,
     end: EndJson,
+    tail: f64,
+    warnings: &'a [String],
 }
 
 /// The `hb continue` JSON object (pretty-printed, with a trailing newline).
@@ -355,6 +370,7 @@ pub fn json(r: &BranchReport) -> Result<String, serde_json::Error> {
             outputs: Ordered(o),
             stability: p.stability.as_ref().map(StabilityJson::new),
             iterations: p.iterations,
+            tail: p.tail,
         })
         .collect();
     let events = r
@@ -382,6 +398,8 @@ pub fn json(r: &BranchReport) -> Result<String, serde_json::Error> {
             message: r.end.describe(&r.parameter),
             parameter: r.points.last().map(|p| p.parameter),
         },
+        tail: r.tail(),
+        warnings: &r.warnings,
     };
     crate::output::json::pretty(&json)
 }
@@ -495,6 +513,7 @@ mod tests {
             }],
             outputs: vec![2.0],
             iterations: 2,
+            tail: 1e-9,
         }
     }
 

@@ -62,6 +62,8 @@ struct SolveJson<'a> {
     states: Ordered<'a, StateJson>,
     outputs: Ordered<'a, f64>,
     stability: Option<StabilityJson>,
+    tail: f64,
+    warnings: &'a [String],
 }
 
 /// The `stability` object: the verdict, the multipliers as `[re, im]` pairs, the index of the
@@ -129,6 +131,8 @@ impl Serialize for SolveObject<'_> {
             states: Ordered(&states),
             outputs: Ordered(&report.outputs),
             stability: report.stability.as_ref().map(StabilityJson::new),
+            tail: report.tail,
+            warnings: &report.warnings,
         }
         .serialize(serializer)
     }

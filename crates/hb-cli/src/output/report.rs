@@ -93,11 +93,16 @@ pub struct SolveReport {
     pub autonomous: bool,
     /// The Floquet stability (`None` when it could not be computed).
     pub stability: Option<StabilityReport>,
+    /// The orbit's relative spectral tail ([`hb_core::Orbit::tail`]).
+    pub tail: f64,
+    /// What the result warns of (JSON `warnings`).
+    pub warnings: Vec<String>,
 }
 
 impl SolveReport {
     /// The report of `solution` of the system described by `info` (`autonomous`: its
-    /// frequency was solved for) with its stability, if computed.
+    /// frequency was solved for) with its stability, if computed, and no warnings (the
+    /// command sets [`SolveReport::warnings`]).
     pub fn new(
         info: &SystemInfo,
         solution: &HbSolution,
@@ -152,6 +157,8 @@ impl SolveReport {
             outputs: solution.outputs.clone(),
             autonomous,
             stability: stability.map(StabilityReport::new),
+            tail: orbit.tail(),
+            warnings: Vec::new(),
         }
     }
 }

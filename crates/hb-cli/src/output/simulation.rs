@@ -46,6 +46,8 @@ pub struct SimulationReport {
     pub steady: Option<bool>,
     /// The `--until-steady` tolerance, if asked.
     pub until_steady: Option<f64>,
+    /// What the result warns of (JSON `warnings`).
+    pub warnings: Vec<String>,
 }
 
 impl SimulationReport {
@@ -87,6 +89,7 @@ impl SimulationReport {
             change: run.change(),
             steady: run.steady,
             until_steady,
+            warnings: Vec::new(),
         }
     }
 }
@@ -128,6 +131,7 @@ struct SimulateJson<'a> {
     outputs: Ordered<'a, f64>,
     change: f64,
     steady: Option<bool>,
+    warnings: &'a [String],
 }
 
 /// The `hb simulate` JSON object of a report as a serializable value (also the
@@ -153,6 +157,7 @@ impl Serialize for SimulateObject<'_> {
             outputs: Ordered(&r.outputs),
             change: r.change,
             steady: r.steady,
+            warnings: &r.warnings,
         }
         .serialize(serializer)
     }
@@ -330,6 +335,7 @@ struct ValidateJson<'a> {
     outputs_error: Ordered<'a, f64>,
     max_pointwise: f64,
     shift: f64,
+    warnings: &'a [String],
 }
 
 /// The `hb validate` JSON object, pretty-printed with a trailing newline.
@@ -378,6 +384,7 @@ pub fn validate_json(r: &ValidationReport<'_>) -> Result<String, serde_json::Err
         outputs_error: Ordered(&errors),
         max_pointwise: v.max_pointwise,
         shift: v.shift,
+        warnings: &r.hb.warnings,
     })
 }
 

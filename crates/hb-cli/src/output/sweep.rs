@@ -33,6 +33,9 @@ pub struct SweepReport {
     pub points: Vec<SweepPoint>,
     /// The map's first CSV line: its fingerprint, grid and shard.
     pub meta: MapMeta,
+    /// What the result warns of (JSON `warnings`; not in the CSV map, which shards merge
+    /// byte for byte).
+    pub warnings: Vec<String>,
 }
 
 /// The CSV header: `row,col,<row parameter>[,<column parameter>],converged,<outputs...>`.
@@ -112,6 +115,7 @@ struct SweepJson<'a> {
     shard: [usize; 2],
     fingerprint: &'a str,
     points: Vec<PointJson<'a>>,
+    warnings: &'a [String],
 }
 
 /// The JSON object: `system`, `rows` and `columns` (`{ parameter, values }`, `columns` null
@@ -165,6 +169,7 @@ pub fn json(r: &SweepReport) -> Result<String, serde_json::Error> {
         shard: [r.shard.0, r.shard.1],
         fingerprint: &r.meta.fingerprint,
         points,
+        warnings: &r.warnings,
     })
 }
 

@@ -51,12 +51,13 @@ pub fn solve(r: &SolveReport) -> String {
     );
     let _ = writeln!(
         out,
-        "H = {}, {} samples per period, omega = {}{}, period = {}",
+        "H = {}, {} samples per period, omega = {}{}, period = {}, spectral tail {:.1e}",
         r.harmonics,
         r.samples,
         r.frequency,
         if r.autonomous { " (solved for)" } else { "" },
-        num(r.period)
+        num(r.period),
+        r.tail
     );
     let params: Vec<String> = r
         .parameters

@@ -98,7 +98,7 @@ impl<'a> Hill<'a> {
         let system = self.balance.system();
         let n = system.info().dim();
         let omega = orbit.omega();
-        embed_into(orbit, self.balance.basis(), &mut self.x);
+        orbit.write_on(self.balance.basis(), &mut self.x);
         if system.mechanical().is_some() && 2 * orbit.dim() == n {
             add_velocities(orbit, self.balance.basis(), &mut self.x);
         }
@@ -209,9 +209,7 @@ pub fn hill_stability(
 /// The orbit's coefficients in `full` (a basis with the same `H` keeping at least the orbit's
 /// harmonics), zero where the orbit keeps nothing.
 pub fn embed(orbit: &Orbit, full: &SpectralBasis) -> Vec<f64> {
-    let mut x = vec![0.0; full.len()];
-    embed_into(orbit, full, &mut x);
-    x
+    orbit.coefficients_on(full)
 }
 
 /// The eigenvalues and eigenvectors of the real `hill`, computed sequentially (`Par::Seq`).
@@ -290,19 +288,6 @@ fn add_velocities(orbit: &Orbit, full: &SpectralBasis, x: &mut [f64]) {
             let kw = omega * k as f64;
             x[vb.offset + b] = kw * x[a + 1];
             x[vb.offset + b + 1] = -kw * x[a];
-        }
-    }
-}
-
-/// [`embed`] into `x` (of length `full.len()`).
-fn embed_into(orbit: &Orbit, full: &SpectralBasis, x: &mut [f64]) {
-    x.iter_mut().for_each(|v| *v = 0.0);
-    let src = orbit.basis();
-    for (sb, fb) in src.states().iter().zip(full.states()) {
-        for a in 0..sb.len() {
-            if let Some(b) = fb.index(sb.describe(a)) {
-                x[fb.offset + b] = orbit.coefficients()[sb.offset + a];
-            }
         }
     }
 }

@@ -163,7 +163,13 @@ fn sweep_row(
             (Some(w), true) => at.with_frequency_guess(*w)?,
             _ => at,
         };
-        let sol = match at.solve(guess.as_deref()) {
+        // The neighbour's orbit first, without the time-domain fall-back (a failure there is
+        // retried from the spec's start, which may fall back).
+        let seeded = match guess.as_deref() {
+            Some(g) => at.clone().with_fallback(false).solve(Some(g)),
+            None => at.solve(None),
+        };
+        let sol = match seeded {
             Ok(s) if s.converged() => Some(s),
             _ if guess.is_some() => at.solve(None).ok().filter(|s| s.converged()),
             _ => None,

@@ -11,6 +11,7 @@ pub mod bordered;
 pub mod extended;
 pub mod forced;
 pub mod packed;
+pub mod resolve;
 pub mod solution;
 pub mod solve;
 
@@ -45,6 +46,8 @@ pub struct HbProblem<'a> {
     samples: Option<usize>,
     basis: Arc<SpectralBasis>,
     frequency_guess: Option<f64>,
+    /// Whether a forced solve that fails from its start falls back to a time integration.
+    fallback: bool,
     /// Options of Newton's method.
     pub newton: NewtonOptions,
 }
@@ -130,6 +133,7 @@ impl<'a> HbProblem<'a> {
             samples,
             basis,
             frequency_guess: None,
+            fallback: true,
             newton: NewtonOptions::default(),
         })
     }
@@ -194,6 +198,23 @@ impl<'a> HbProblem<'a> {
         }
         self.frequency_guess = Some(omega);
         Ok(self)
+    }
+
+    /// Whether [`HbProblem::solve`] of a forced system falls back to a start from a time
+    /// integration to steady state when Newton stalls from the start it was given (its line
+    /// search fails, its Jacobian is singular, or a numerical error stops it; an iteration
+    /// cap reached does not fall back) (default
+    /// `true`; the solution's [`fallback`](crate::HbSolution::fallback) then says so). A
+    /// sweep's neighbour-seeded attempts turn it off: a failure there is retried anyway.
+    pub fn with_fallback(mut self, fallback: bool) -> Self {
+        self.fallback = fallback;
+        self
+    }
+
+    /// Whether a failed forced solve falls back to a time integration
+    /// ([`HbProblem::with_fallback`]).
+    pub fn falls_back(&self) -> bool {
+        self.fallback
     }
 
     /// The first guess of the base angular frequency of an autonomous system, if set.

@@ -18,6 +18,53 @@ pub struct HbSolution {
     pub outputs: Vec<(String, f64)>,
     /// What Newton's method did.
     pub report: NewtonReport,
+    /// How the start was found when Newton failed from the one given (`None`: it did not).
+    pub fallback: Option<Fallback>,
+}
+
+/// A start found by a fall-back after Newton failed from the start it was given: what a
+/// report and its `warnings` say.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fallback {
+    /// Why Newton failed from the given start.
+    pub failure: String,
+    /// What found the start that converged.
+    pub method: FallbackMethod,
+}
+
+/// The fall-back that found a start.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum FallbackMethod {
+    /// A forced system integrated from rest until periodic at the forcing period
+    /// ([`crate::time::warmstart::guess_from_steady_state`]), over this many periods.
+    SteadyState {
+        /// The periods integrated.
+        periods: usize,
+    },
+    /// An autonomous system integrated until its period settled
+    /// ([`crate::time::warmstart::guess_from_simulation`]), after Newton failed from the
+    /// complete guess (`[solve] guess` and `[frequency] guess`).
+    Simulation,
+}
+
+impl std::fmt::Display for Fallback {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.method {
+            FallbackMethod::SteadyState { periods } => write!(
+                f,
+                "Newton failed from the given start ({}); the start that converged came from a \
+                 time integration from rest over {periods} forcing periods to a steady state",
+                self.failure
+            ),
+            FallbackMethod::Simulation => write!(
+                f,
+                "Newton failed from the given guess ({}); the start that converged came from a \
+                 time integration until the period settled",
+                self.failure
+            ),
+        }
+    }
 }
 
 impl HbSolution {

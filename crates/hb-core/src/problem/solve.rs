@@ -5,11 +5,12 @@ use crate::error::{HbError, Stage};
 use crate::model::output;
 use crate::problem::autonomous::AutonomousBalance;
 use crate::problem::forced::ForcedBalance;
-use crate::problem::solution::HbSolution;
+use crate::problem::solution::{Fallback, FallbackMethod, HbSolution};
 use crate::problem::HbProblem;
-use crate::solver::newton::{Newton, NewtonReport, NewtonSystem};
+use crate::solver::newton::{Newton, NewtonReport, NewtonSystem, StopReason};
 use crate::spectral::basis::SpectralBasis;
 use crate::spectral::orbit::Orbit;
+use crate::time::warmstart::guess_from_steady_state;
 
 impl HbProblem<'_> {
     /// Solves for the periodic orbit from `guess` (coefficients in the layout of
@@ -55,8 +56,46 @@ impl HbProblem<'_> {
             None => vec![0.0; self.basis().len()],
         };
         let mut newton = Newton::new(sys.pattern(), self.newton.clone())?;
-        let report = newton.solve(&mut sys, &mut x)?;
-        Ok(self.solution(x, sys.omega(), report))
+        let first = newton
+            .solve(&mut sys, &mut x)
+            .map(|report| self.solution(x, sys.omega(), report));
+        // A stall (the line search, a singular Jacobian) or a numerical error falls back; an
+        // iteration cap reached was progress the caller chose to stop.
+        let failure = match &first {
+            Ok(sol) if sol.converged() || sol.report.reason == StopReason::MaxIterations => {
+                return first
+            }
+            Err(e) if e.is_input() => return first,
+            _ if !self.falls_back() => return first,
+            Ok(sol) => newton_failure(sol),
+            Err(e) => e.to_string(),
+        };
+        match self.solve_from_steady_state(&mut sys, &mut newton) {
+            Some((mut sol, periods)) => {
+                sol.fallback = Some(Fallback {
+                    failure,
+                    method: FallbackMethod::SteadyState { periods },
+                });
+                Ok(sol)
+            }
+            None => first,
+        }
+    }
+
+    /// Newton from the steady state of a time integration from rest
+    /// ([`guess_from_steady_state`]): the converged solution and the periods integrated, or
+    /// `None` when the integration or Newton fails.
+    fn solve_from_steady_state(
+        &self,
+        sys: &mut ForcedBalance<'_>,
+        newton: &mut Newton,
+    ) -> Option<(HbSolution, usize)> {
+        let rest = vec![0.0; self.system().info().dim()];
+        let (mut x, periods) =
+            guess_from_steady_state(self.system(), self.parameters(), &rest, self.basis()).ok()?;
+        let report = newton.solve(sys, &mut x).ok()?;
+        let sol = self.solution(x, sys.omega(), report);
+        sol.converged().then_some((sol, periods))
     }
 
     /// The autonomous solve: unknowns `(X, omega)` with the phase condition of
@@ -88,6 +127,9 @@ impl HbProblem<'_> {
         };
         // A failure from the given guess, reported if the warm start fails too.
         let mut from_guess: Option<HbError> = None;
+        // Why Newton failed from the complete guess, for the report of a warm start that then
+        // converged.
+        let mut guess_failure: Option<String> = None;
         if let (Some(g), Some(w)) = (guess, self.frequency_guess()) {
             if g.len() != m {
                 return Err(HbError::InvalidInput(format!(
@@ -97,8 +139,11 @@ impl HbProblem<'_> {
             }
             match attempt(g, w) {
                 Ok(sol) if sol.converged() => return Ok(sol),
-                Ok(_) => {}
-                Err(e) if !e.is_input() => from_guess = Some(e),
+                Ok(sol) => guess_failure = Some(newton_failure(&sol)),
+                Err(e) if !e.is_input() => {
+                    guess_failure = Some(e.to_string());
+                    from_guess = Some(e);
+                }
                 Err(e) => return Err(e),
             }
         }
@@ -114,7 +159,15 @@ impl HbProblem<'_> {
             hint,
         );
         match (warm, from_guess) {
-            (Ok((g, w)), _) => attempt(&g, w),
+            (Ok((g, w)), _) => attempt(&g, w).map(|mut sol| {
+                if let Some(failure) = guess_failure.filter(|_| sol.converged()) {
+                    sol.fallback = Some(Fallback {
+                        failure,
+                        method: FallbackMethod::Simulation,
+                    });
+                }
+                sol
+            }),
             (Err(_), Some(e)) => Err(e),
             (Err(e), None) => Err(e),
         }
@@ -139,8 +192,19 @@ impl HbProblem<'_> {
             state_names: self.balanced_info().state_names().to_vec(),
             outputs,
             report,
+            fallback: None,
         }
     }
+}
+
+/// Why Newton stopped short on `sol`, in words.
+fn newton_failure(sol: &HbSolution) -> String {
+    format!(
+        "{} after {} iterations, residual norm {:.1e}",
+        sol.report.reason.describe(),
+        sol.report.iterations,
+        sol.report.residual_norm
+    )
 }
 
 /// The stage of the autonomous solve.

@@ -7,3 +7,4 @@ pub mod basis;
 pub mod collocation;
 pub mod orbit;
 pub mod selection;
+pub mod tail;

@@ -122,6 +122,27 @@ impl Orbit {
         (d1, d2)
     }
 
+    /// This orbit's coefficients in `basis` (the same states, any `H` and selections): each
+    /// coefficient both bases keep is copied, the others of `basis` are zero. Raising `H` from
+    /// a solution, or embedding it in the full basis of Hill's method.
+    pub fn coefficients_on(&self, basis: &SpectralBasis) -> Vec<f64> {
+        let mut x = vec![0.0; basis.len()];
+        self.write_on(basis, &mut x);
+        x
+    }
+
+    /// [`Orbit::coefficients_on`] into `x` (of length `basis.len()`), without allocating.
+    pub fn write_on(&self, basis: &SpectralBasis, x: &mut [f64]) {
+        x.iter_mut().for_each(|v| *v = 0.0);
+        for (sb, fb) in self.basis.states().iter().zip(basis.states()) {
+            for a in 0..sb.len() {
+                if let Some(b) = fb.index(sb.describe(a)) {
+                    x[fb.offset + b] = self.coefficients[sb.offset + a];
+                }
+            }
+        }
+    }
+
     /// The minimum and maximum of state `i` over one period: located on a grid of at least
     /// `16 (2H + 1)` samples (eight per half-period of the highest harmonic), computed by one
     /// inverse real FFT, and refined by Newton's method on `x' = 0` within a grid step of the

@@ -2,7 +2,9 @@
 //! period, and project the last period onto the basis.
 //!
 //! Used when an autonomous system comes without a frequency guess (or Newton fails from it),
-//! so that e.g. Van der Pol at `mu = 10` solves from its spec alone.
+//! so that e.g. Van der Pol at `mu = 10` solves from its spec alone; and, for a forced system,
+//! as the fall-back start when Newton fails from the spec's start ([`guess_from_steady_state`]):
+//! a forced pendulum at `Omega = 0.8` that Newton cannot reach from rest.
 
 use std::f64::consts::PI;
 
@@ -12,6 +14,7 @@ use crate::model::simulation;
 use crate::spectral::basis::SpectralBasis;
 use crate::spectral::collocation::Collocation;
 use crate::time::simulate::{simulate, SimulationOptions, Trajectory};
+use crate::time::validation::{run_simulation, SimulationSetup};
 
 /// The step budget of each time integration of [`guess_from_simulation`].
 pub const WARM_START_MAX_STEPS: u32 = 5_000_000;
@@ -113,13 +116,7 @@ pub fn guess_from_simulation(
                     "too few samples over one period",
                 ));
             }
-            let mut col = Collocation::new(ns);
-            let mut x = vec![0.0; basis.len()];
-            for (i, sb) in basis.states().iter().enumerate() {
-                let samples: Vec<f64> = one.values[..ns].iter().map(|v| v[i]).collect();
-                col.to_coeffs(sb, &samples, &mut x[sb.offset..sb.offset + sb.len()]);
-            }
-            return Ok((x, 2.0 * PI / t));
+            return Ok((project(basis, &one.values[..ns]), 2.0 * PI / t));
         }
         settled_at = equilibrium_spread(&traj, n)
             .map(|spread| (spread, traj.times.last().copied().unwrap_or(span)));
@@ -163,4 +160,79 @@ fn equilibrium_spread(traj: &Trajectory, n: usize) -> Option<f64> {
         size = size.max(lo.abs()).max(hi.abs());
     }
     (!tail.is_empty() && spread <= 1e-5 * (1.0 + size)).then_some(spread)
+}
+
+/// The coefficients on `basis` of one period sampled at the basis' grid: `values[j]` holds
+/// the states at `t0 + j T / N` (at least the basis' states first; more are ignored).
+fn project(basis: &SpectralBasis, values: &[Vec<f64>]) -> Vec<f64> {
+    let mut col = Collocation::new(basis.samples());
+    let mut x = vec![0.0; basis.len()];
+    for (i, sb) in basis.states().iter().enumerate() {
+        let samples: Vec<f64> = values.iter().map(|v| v[i]).collect();
+        col.to_coeffs(sb, &samples, &mut x[sb.offset..sb.offset + sb.len()]);
+    }
+    x
+}
+
+/// The periods a steady-state fall-back integrates at most ([`guess_from_steady_state`]).
+pub const STEADY_STATE_MAX_PERIODS: usize = 2_000;
+
+/// The period-to-period change below which the fall-back's motion counts as settled.
+pub const STEADY_STATE_CHANGE: f64 = 1e-7;
+
+/// The stage of a failed steady-state fall-back.
+const STEADY_STATE: &str = "the fall-back start by time integration to a steady state";
+
+/// A start for a forced system at parameters `p` (its forcing period `T = 2 pi / Omega` from
+/// them): integrate from `x0` (DOP853 at `1e-10`) in chunks of 10 periods until the state at
+/// the forcing phase changes by less than [`STEADY_STATE_CHANGE`] (absolute, largest over the
+/// states) from one period to the next, at most [`STEADY_STATE_MAX_PERIODS`] periods, then project the
+/// last period (sampled at whole multiples of `T`, so the phase is the forcing's) onto `basis`.
+///
+/// Returns the coefficients and the periods integrated. A motion that does not settle at the
+/// forcing period in the budget (a subharmonic, quasi-periodic or chaotic response, or a slow
+/// transient) is an integration error that says so.
+pub fn guess_from_steady_state(
+    system: &dyn Dynamics,
+    p: &[f64],
+    x0: &[f64],
+    basis: &SpectralBasis,
+) -> Result<(Vec<f64>, usize), HbError> {
+    let ns = basis.samples();
+    let setup = SimulationSetup {
+        samples_per_period: ns,
+        until_steady: Some(STEADY_STATE_CHANGE),
+        max_periods: STEADY_STATE_MAX_PERIODS,
+        initial: Some(x0.to_vec()),
+        // No measures are needed; 0 keeps the samples per period at the basis' own.
+        harmonics: 0,
+        integrator: SimulationOptions {
+            rtol: 1e-10,
+            atol: 1e-10,
+            max_steps: WARM_START_MAX_STEPS,
+        },
+        keep_samples: false,
+        ..SimulationSetup::default()
+    };
+    let run = run_simulation(system, p, &setup)?;
+    if run.steady != Some(true) {
+        return Err(HbError::integration(
+            Stage::new(STEADY_STATE),
+            format!(
+                "the motion from rest did not settle at the forcing period in {} periods (last \
+                 period-to-period change {:.1e}): the response may be subharmonic, \
+                 quasi-periodic or chaotic, or its transient slower than that",
+                run.periods,
+                run.change()
+            ),
+        ));
+    }
+    let (_, values) = run.last_period_samples();
+    if values.len() < ns {
+        return Err(HbError::integration(
+            Stage::new(STEADY_STATE),
+            "too few samples over the last period",
+        ));
+    }
+    Ok((project(basis, &values[..ns]), run.periods))
 }

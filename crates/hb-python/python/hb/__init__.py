@@ -1,7 +1,7 @@
 """Harmonic balance from Python: the ``hb`` command's results as dictionaries.
 
 Each function takes a spec, as a path to a TOML file or as the TOML text itself, plus
-``harmonics=`` (``--harmonics``) and ``set={name: value}`` (``--set``), runs the same code as
+``harmonics=`` (``--harmonics``: an integer or ``"auto"``) and ``set={name: value}`` (``--set``), runs the same code as
 the ``hb`` command and returns the object ``hb COMMAND SPEC --json`` prints, as a dict. Sampled
 quantities are added as numpy arrays: ``"orbit"`` (one period of every state, from the
 coefficients) for ``solve`` and ``target``, ``"branch"`` (one array per column of the branch)
@@ -71,7 +71,9 @@ def _run(command: str, spec: str, harmonics, set, extra=()) -> dict:
         out = os.path.join(tmp, "result.json")
         args = [command, path, "--out", out]
         if harmonics is not None:
-            args += ["--harmonics", str(int(harmonics))]
+            # An integer H, or "auto" (raised until the orbit is resolved).
+            count = "auto" if harmonics == "auto" else str(int(harmonics))
+            args += ["--harmonics", count]
         for name, value in (set or {}).items():
             args += ["--set", f"{name}={float(value)!r}"]
         args += list(extra)
