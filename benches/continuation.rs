@@ -6,6 +6,8 @@
 //!
 //! - `duffing_frc/stability`: with Hill stability and stability events at every point (the
 //!   default).
+//! - `duffing_frc/stability_unchecked`: Hill stability without the monodromy check of each
+//!   verdict (`options.check_stability = Some(false)`), what the check costs.
 //! - `duffing_frc/no_stability`: `options.stability = false`.
 //!
 //! The number of points (printed to stderr) over the time gives points per second.
@@ -23,13 +25,15 @@ use hb::{continuation, ContinuationOptions, HbProblem};
 fn frc(c: &mut Criterion) {
     let problem = HbProblem::new(&Duffing, 7).expect("problem");
     let mut group = c.benchmark_group("continuation");
-    for (name, stability) in [
-        ("duffing_frc/stability", true),
-        ("duffing_frc/no_stability", false),
+    for (name, stability, check) in [
+        ("duffing_frc/stability", true, None),
+        ("duffing_frc/stability_unchecked", true, Some(false)),
+        ("duffing_frc/no_stability", false, None),
     ] {
         let mut options =
             ContinuationOptions::new(problem.parameter_index("Omega").expect("Omega"), 0.5, 2.5);
         options.stability = stability;
+        options.check_stability = check;
         let branch = continuation(&problem, &options, None, &mut |_, _| true).expect("branch");
         eprintln!(
             "{name}: {} points, {} events, end {:?}",

@@ -549,13 +549,15 @@ fn demanding_users() {
     assert!(drift.orbit.coefficients().iter().all(|&v| v == 0.0));
 
     // A Newton that fails from zero, far from the strongly nonlinear orbit: the last iterate
-    // and its residual, which matches the residual recomputed by direct sums.
+    // and its residual, which matches the residual recomputed by direct sums. (Without the
+    // fall-back: with it, the steady state from rest is a start that converges.)
     let stuck = guarded("Duffing, F = 3 at Omega = 0.3, from zero", || {
         let problem = HbProblem::new(&Duffing, 21)?
             .with_parameter("F", 3.0)?
             .with_parameter("gamma", 1.0)?
             .with_parameter("zeta", 0.03)?
-            .with_parameter("Omega", 0.3)?;
+            .with_parameter("Omega", 0.3)?
+            .with_fallback(false);
         let sol = problem.solve(None)?;
         Ok::<_, HbError>((sol, problem.parameters().to_vec()))
     })

@@ -131,6 +131,9 @@ struct StabilityRecord {
     exponents: Vec<[Num; 2]>,
     trivial: Option<usize>,
     unstable: usize,
+    /// Absent in journals written before the monodromy check existed.
+    #[serde(default)]
+    trusted: Option<bool>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -203,6 +206,7 @@ impl PointRecord {
                 exponents: complexes(&s.exponents),
                 trivial: s.trivial,
                 unstable: s.unstable,
+                trusted: s.trusted,
             }),
             tangent_parameter: Num(p.tangent_parameter),
             iterations: p.iterations,
@@ -300,6 +304,7 @@ impl PointRecord {
                 exponents: from_pairs(&s.exponents),
                 trivial: s.trivial,
                 unstable: s.unstable,
+                trusted: s.trusted,
             }),
             tangent_parameter: self.tangent_parameter.0,
             iterations: self.iterations,

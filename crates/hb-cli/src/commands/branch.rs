@@ -248,6 +248,19 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
         .into_iter()
         .collect();
     computed.extend(under_resolved_points(&report, loaded.tolerance));
+    let untrusted = report
+        .points
+        .iter()
+        .filter(|p| {
+            p.stability
+                .as_ref()
+                .is_some_and(|s| s.trusted == Some(false))
+        })
+        .count();
+    computed.extend(warnings::untrusted_stability(
+        untrusted,
+        report.points.len(),
+    ));
     report.warnings = warnings::report(&loaded, computed);
 
     let text = if g.json {

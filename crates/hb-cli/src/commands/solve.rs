@@ -83,7 +83,7 @@ pub fn solve_problem(loaded: &Loaded, problem: &HbProblem<'_>) -> Result<Solved,
         problem.is_autonomous(),
         stability.as_ref(),
     );
-    let computed = warnings::of_solution(loaded, &solution, auto);
+    let computed = warnings::of_solution(loaded, &solution, auto, stability.as_ref());
     report.warnings = warnings::report(loaded, computed);
     Ok(Solved { solution, report })
 }

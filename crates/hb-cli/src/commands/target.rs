@@ -5,7 +5,7 @@
 //! parameter is followed by continuation across a range and the closest reachable value is
 //! reported ([`hb_core::HbProblem::closest_reachable`]).
 
-use hb_core::branch::target::Closest;
+use hb_core::branch::closest::Closest;
 use hb_core::{FrequencyKind, HbError, HbProblem, Output, TargetSolution};
 
 use crate::cli::{GlobalArgs, TargetArgs};
@@ -83,16 +83,35 @@ pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
         HbError::NoConvergence { .. } => CliError::Numerical(e),
         other => core(other),
     })?;
+    // A single goal Newton did not reach: follow the branch; the goal may be reached along
+    // it (then that is the answer), else the closest value is reported.
+    let (found, closest, along) = if found.converged() || t.free.len() != 1 {
+        (found, None, None)
+    } else {
+        match closest(&problem, &t) {
+            Some((c, Some(reached))) => {
+                let start = t
+                    .free
+                    .first()
+                    .and_then(|(i, _)| problem.parameters().get(*i))
+                    .copied()
+                    .unwrap_or(f64::NAN);
+                let note = format!(
+                    "Newton did not reach {} = {} from the starting value {} = {}; the goal \
+                     was reached by following {} along the branch, at {} = {}",
+                    c.output, c.goal, c.free, start, c.free, c.free, c.parameter
+                );
+                (reached, None, Some(note))
+            }
+            Some((c, None)) => (found, Some(c), None),
+            None => (found, None, None),
+        }
+    };
     let converged = found.converged();
     let stability = if converged {
         stability_of(&problem, &found.solution)
     } else {
         None
-    };
-    let closest = if converged || t.free.len() != 1 {
-        None
-    } else {
-        closest(&problem, &t)
     };
     let report = TargetReport {
         solve: SolveReport::new(
@@ -116,7 +135,13 @@ pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
         closest,
     };
     let mut report = report;
-    let computed = warnings::of_solution(&loaded, &found.solution, resolved.is_some());
+    let mut computed = warnings::of_solution(
+        &loaded,
+        &found.solution,
+        resolved.is_some(),
+        stability.as_ref(),
+    );
+    computed.extend(along);
     report.solve.warnings = warnings::report(&loaded, computed);
 
     let text = if g.json {
@@ -168,12 +193,13 @@ pub fn search_range(problem: &HbProblem<'_>, t: &Target) -> Option<(f64, f64)> {
 }
 
 /// Follows the single free parameter across the search range and reports where its goal
-/// comes closest; a failure of that search is a warning and `None`.
+/// comes closest, with the inverse problem's solution when the goal is crossed along the
+/// branch; a failure of that search is a warning and `None`.
 ///
 /// The branch starts where the forward problem is known to be solvable, at the starting
 /// value, and is followed from there to each end of the range (a start inside the range) or
 /// across it (a start outside); the two halves are merged.
-fn closest(problem: &HbProblem<'_>, t: &Target) -> Option<ClosestReport> {
+fn closest(problem: &HbProblem<'_>, t: &Target) -> Option<(ClosestReport, Option<TargetSolution>)> {
     let ((index, free), (out, output), goal) =
         (t.free.first()?, t.output.first()?, *t.value.first()?);
     let range = search_range(problem, t)?;
@@ -190,9 +216,13 @@ fn closest(problem: &HbProblem<'_>, t: &Target) -> Option<ClosestReport> {
             Ok(c) => {
                 best = Some(match best {
                     None => c,
+                    // A leg that reached the goal wins.
+                    Some(b) if b.reached.is_some() => b,
                     Some(b) => {
                         let seen = (b.seen.0.min(c.seen.0), b.seen.1.max(c.seen.1));
-                        let nearer = if (c.value - goal).abs() < (b.value - goal).abs() {
+                        let nearer = if c.reached.is_some()
+                            || (c.value - goal).abs() < (b.value - goal).abs()
+                        {
                             c
                         } else {
                             b
@@ -205,15 +235,18 @@ fn closest(problem: &HbProblem<'_>, t: &Target) -> Option<ClosestReport> {
         }
     }
     match best {
-        Some(c) => Some(ClosestReport {
-            free: free.clone(),
-            output: output.clone(),
-            goal,
-            range,
-            parameter: c.parameter,
-            value: c.value,
-            seen: c.seen,
-        }),
+        Some(c) => Some((
+            ClosestReport {
+                free: free.clone(),
+                output: output.clone(),
+                goal,
+                range,
+                parameter: c.parameter,
+                value: c.value,
+                seen: c.seen,
+            },
+            c.reached,
+        )),
         None => {
             warn(&[format!(
                 "the goal {output} = {goal} was not reached, and no closest value was found \

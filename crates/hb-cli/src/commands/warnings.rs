@@ -3,7 +3,7 @@
 //! verdict that cannot be trusted.
 
 use hb_cli::load::Loaded;
-use hb_core::HbSolution;
+use hb_core::{HbSolution, Stability};
 
 /// The warning of an orbit whose spectral tail `tail` at `h` harmonics is above `tolerance`
 /// (`auto`: `H` was raised to its cap without meeting it), or `None`.
@@ -31,14 +31,21 @@ pub fn fallback(solution: &HbSolution) -> Option<String> {
 }
 
 /// What one solution warns of beyond the loader's warnings: its start's, its resolution's
-/// (`auto`: it came from `--harmonics auto`).
-pub fn of_solution(loaded: &Loaded, solution: &HbSolution, auto: bool) -> Vec<String> {
+/// (`auto`: it came from `--harmonics auto`), its stability verdict's.
+pub fn of_solution(
+    loaded: &Loaded,
+    solution: &HbSolution,
+    auto: bool,
+    stability: Option<&Stability>,
+) -> Vec<String> {
     let h = solution.orbit.basis().harmonics();
     let mut warnings: Vec<String> = fallback(solution).into_iter().collect();
     if solution.converged() {
         let tail = solution.orbit.tail();
         warnings.extend(under_resolved(tail, loaded.tolerance, h, auto));
     }
+    let untrusted = stability.is_some_and(|s| s.trusted == Some(false));
+    warnings.extend(untrusted_stability(usize::from(untrusted), 1));
     warnings
 }
 
@@ -49,4 +56,22 @@ pub fn report(loaded: &Loaded, computed: Vec<String>) -> Vec<String> {
     let mut all = loaded.warnings.clone();
     all.extend(computed);
     all
+}
+
+/// The warning of `untrusted` stability verdicts among `total` (points of a branch, or 1 for a
+/// solve), or `None`.
+pub fn untrusted_stability(untrusted: usize, total: usize) -> Option<String> {
+    (untrusted > 0).then(|| {
+        let what = if total == 1 {
+            "the stability verdict".to_string()
+        } else {
+            format!("the stability verdict of {untrusted} of {total} points")
+        };
+        format!(
+            "{what} of Hill's method was contradicted by a monodromy check from the orbit's \
+             initial state (the eigenvalue sorting is unreliable at this H): the verdict \
+             reported is the monodromy's (`trusted`: false), and no bifurcation event is \
+             made from it; raise H"
+        )
+    })
 }

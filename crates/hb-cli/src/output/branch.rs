@@ -504,6 +504,7 @@ mod tests {
                 multipliers: vec![(0.5, 0.1), (0.5, -0.1)],
                 trivial: None,
                 unstable: 0,
+                trusted: None,
             }),
             states: vec![PointState {
                 mean: 0.0,

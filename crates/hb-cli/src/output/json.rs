@@ -75,6 +75,7 @@ pub struct StabilityJson {
     #[serde(skip_serializing_if = "Option::is_none")]
     trivial_index: Option<usize>,
     unstable_count: usize,
+    trusted: Option<bool>,
 }
 
 impl StabilityJson {
@@ -85,6 +86,7 @@ impl StabilityJson {
             floquet_multipliers: s.multipliers.iter().map(|&(re, im)| [re, im]).collect(),
             trivial_index: s.trivial,
             unstable_count: s.unstable,
+            trusted: s.trusted,
         }
     }
 }

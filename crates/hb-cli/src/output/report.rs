@@ -48,6 +48,8 @@ pub struct StabilityReport {
     pub trivial: Option<usize>,
     /// How many non-trivial multipliers lie outside the unit circle.
     pub unstable: usize,
+    /// Whether the monodromy check confirmed Hill's verdict (`None`: not checked).
+    pub trusted: Option<bool>,
 }
 
 impl StabilityReport {
@@ -58,6 +60,7 @@ impl StabilityReport {
             multipliers: s.multipliers.iter().map(|m| (m.re, m.im)).collect(),
             trivial: s.trivial,
             unstable: s.unstable,
+            trusted: s.trusted,
         }
     }
 }

@@ -2,6 +2,7 @@
 //! ([`continuation`]), judging their stability by Hill's method ([`stability`]), maps over
 //! parameter grids ([`sweep`]) and inverse problems ([`target`]).
 
+pub mod closest;
 pub mod continuation;
 pub mod hopf;
 pub mod stability;

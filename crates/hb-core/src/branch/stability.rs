@@ -45,10 +45,25 @@ pub struct Stability {
     pub trivial: Option<usize>,
     /// How many (non-trivial) multipliers lie outside the unit circle.
     pub unstable: usize,
+    /// Whether the verdict of Hill's method was confirmed by the monodromy check (see
+    /// [`Hill`]): `Some(false)` when it disagreed, and the verdict and multipliers above are
+    /// then the monodromy's; `None` when no check was made (more than
+    /// [`CHECKED_STATES`] states, or an unsupported system).
+    pub trusted: Option<bool>,
 }
 
 /// Tolerance on `|mu| - 1` for calling a multiplier unstable.
 pub const UNIT_CIRCLE_TOLERANCE: f64 = 1e-6;
+
+/// Systems with at most this many states have every Hill verdict checked against the
+/// monodromy matrix over one period from the orbit's initial state (its `n + n^2` variational
+/// equations make the check costly beyond that).
+pub const CHECKED_STATES: usize = 16;
+
+/// Multipliers within this distance of the unit circle count on either side when Hill's
+/// verdict is compared with the monodromy check (near a bifurcation both are legitimately
+/// borderline).
+pub const CHECK_BORDER: f64 = 1e-3;
 
 /// The Hill set-up of one system on one orbit basis, made once and reused for every orbit on
 /// that basis (every point of a branch, every bisection trial): the full basis, its
@@ -57,6 +72,8 @@ pub struct Hill<'a> {
     balance: Balance<'a>,
     x: Vec<f64>,
     values: Vec<f64>,
+    /// Whether each verdict is checked against the monodromy matrix.
+    check: bool,
 }
 
 impl<'a> Hill<'a> {
@@ -90,7 +107,15 @@ impl<'a> Hill<'a> {
             x: vec![0.0; balance.len()],
             values: vec![0.0; balance.pattern().nnz()],
             balance,
+            check: n <= CHECKED_STATES,
         })
+    }
+
+    /// Turns the monodromy check of every verdict on or off (default: on for systems with at
+    /// most [`CHECKED_STATES`] states).
+    pub fn with_check(mut self, check: bool) -> Self {
+        self.check = check;
+        self
     }
 
     /// Hill's method on `orbit` (on the basis this set-up was made for) at parameters `p`.
@@ -181,18 +206,91 @@ impl<'a> Hill<'a> {
                 .map(|(i, _)| i),
             FrequencyKind::Parameter(_) => None,
         };
-        let unstable = multipliers
+        let hill = verdict(multipliers, exponents, trivial, None);
+        if !self.check {
+            return Ok(hill);
+        }
+        Ok(checked(system, orbit, p, hill))
+    }
+}
+
+/// The verdict of `multipliers` (descending modulus) with their `exponents`, the trivial
+/// one's index and whether it was confirmed.
+fn verdict(
+    multipliers: Vec<Complex64>,
+    exponents: Vec<Complex64>,
+    trivial: Option<usize>,
+    trusted: Option<bool>,
+) -> Stability {
+    let unstable = multipliers
+        .iter()
+        .enumerate()
+        .filter(|(i, mu)| Some(*i) != trivial && mu.norm() > 1.0 + UNIT_CIRCLE_TOLERANCE)
+        .count();
+    Stability {
+        stable: unstable == 0,
+        multipliers,
+        exponents,
+        trivial,
+        unstable,
+        trusted,
+    }
+}
+
+/// The non-trivial multipliers of `s` counted outside `1 + border` and outside `1 - border`.
+fn outside(s: &Stability, border: f64) -> (usize, usize) {
+    let count = |radius: f64| {
+        s.multipliers
             .iter()
             .enumerate()
-            .filter(|(i, mu)| Some(*i) != trivial && mu.norm() > 1.0 + UNIT_CIRCLE_TOLERANCE)
-            .count();
-        Ok(Stability {
-            stable: unstable == 0,
-            multipliers,
-            exponents,
-            trivial,
-            unstable,
-        })
+            .filter(|(i, mu)| Some(*i) != s.trivial && mu.norm() > radius)
+            .count()
+    };
+    (count(1.0 + border), count(1.0 - border))
+}
+
+/// Hill's verdict `hill` on `orbit` checked against the monodromy matrix of `system` over one
+/// period from the orbit's state at `t = 0` (DOP853 at `1e-10`; for the first-order view of a
+/// structure, from the dofs and their velocities). The two agree when neither counts more
+/// multipliers clearly outside the unit circle (beyond `1 + CHECK_BORDER`) than the other
+/// counts outside `1 - CHECK_BORDER`. On agreement Hill's verdict is returned, trusted; on
+/// disagreement the monodromy's (the sorting of the Hill spectrum fails first at low `H`),
+/// marked untrusted; when the check itself fails, Hill's, unchecked.
+fn checked(system: &dyn Dynamics, orbit: &Orbit, p: &[f64], hill: Stability) -> Stability {
+    let n = system.info().dim();
+    let mut x0: Vec<f64> = (0..orbit.dim()).map(|i| orbit.eval(i, 0.0, 0)).collect();
+    if x0.len() * 2 == n && system.mechanical().is_some() {
+        x0.extend((0..orbit.dim()).map(|i| orbit.eval(i, 0.0, 1)));
+    }
+    let options = crate::time::simulate::SimulationOptions {
+        rtol: 1e-10,
+        atol: 1e-10,
+        ..Default::default()
+    };
+    let period = orbit.period();
+    let Ok(m) = crate::time::shooting::monodromy(system, p, &x0, 0.0, period, &options) else {
+        return hill;
+    };
+    let trivial = match system.info().frequency() {
+        FrequencyKind::Autonomous => m
+            .multipliers
+            .iter()
+            .enumerate()
+            .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
+            .map(|(i, _)| i),
+        FrequencyKind::Parameter(_) => None,
+    };
+    let exponents = m.multipliers.iter().map(|mu| mu.ln() / period).collect();
+    let mono = verdict(m.multipliers, exponents, trivial, Some(false));
+    let (hill_out, hill_near) = outside(&hill, CHECK_BORDER);
+    let (mono_out, mono_near) = outside(&mono, CHECK_BORDER);
+    if hill_out <= mono_near && mono_out <= hill_near {
+        Stability {
+            trusted: Some(true),
+            ..hill
+        }
+    } else {
+        mono
     }
 }
 

@@ -10,7 +10,6 @@
 
 use std::sync::Arc;
 
-use crate::branch::continuation::{continuation, ContinuationOptions};
 use crate::error::{HbError, Stage};
 use crate::model::output::Output;
 use crate::problem::bordered::{Bordered, DifferenceColumns};
@@ -235,63 +234,6 @@ impl HbProblem<'_> {
             solution,
             free: found,
             goals: reached,
-        })
-    }
-}
-
-/// Where an unreachable goal comes closest.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Closest {
-    /// The free parameter's value there.
-    pub parameter: f64,
-    /// The output's value there.
-    pub value: f64,
-    /// The range of the output seen along the branch (min, max).
-    pub seen: (f64, f64),
-}
-
-impl HbProblem<'_> {
-    /// Follows the forward problem in the parameter `free` (its index) across `range` (by
-    /// continuation, which passes folds) and returns where `output` comes closest to `goal`:
-    /// what to report when [`HbProblem::solve_target`] cannot reach the goal.
-    pub fn closest_reachable(
-        &self,
-        free: usize,
-        output: &Output,
-        goal: f64,
-        range: (f64, f64),
-    ) -> Result<Closest, HbError> {
-        let name = self.parameter_name(free)?;
-        let mut opts = ContinuationOptions::new(free, range.0, range.1);
-        opts.stability = false;
-        let branch = continuation(self, &opts, None, &mut |_, _| true)?;
-        let mut best: Option<Closest> = None;
-        let mut seen = (f64::INFINITY, f64::NEG_INFINITY);
-        for pt in &branch.points {
-            let v = output.eval(self.system(), &pt.orbit, &pt.parameters);
-            if !v.is_finite() {
-                continue;
-            }
-            seen = (seen.0.min(v), seen.1.max(v));
-            if best
-                .as_ref()
-                .is_none_or(|b| (v - goal).abs() < (b.value - goal).abs())
-            {
-                best = Some(Closest {
-                    parameter: pt.parameter,
-                    value: v,
-                    seen,
-                });
-            }
-        }
-        best.map(|b| Closest { seen, ..b }).ok_or_else(|| {
-            HbError::numerical(
-                Stage::new("the search for the closest reachable value"),
-                format!(
-                    "no periodic solution along {name} in [{}, {}]",
-                    range.0, range.1
-                ),
-            )
         })
     }
 }

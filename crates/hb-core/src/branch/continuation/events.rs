@@ -13,7 +13,7 @@ use num_complex::Complex64;
 
 use crate::branch::continuation::tracer::{dot, Tracer};
 use crate::branch::continuation::{BranchPoint, Event, EventKind};
-use crate::branch::stability::Stability;
+use crate::branch::stability::{Stability, UNIT_CIRCLE_TOLERANCE};
 use crate::error::HbError;
 
 /// A side test for bisection: which side of an event a corrected point `(y, t)` lies on.
@@ -122,6 +122,37 @@ pub(super) fn critical(st: &Stability) -> Option<Complex64> {
 /// Whether `mu` is real up to the classification's tolerance.
 fn is_real(mu: Complex64) -> bool {
     mu.im.abs() <= 1e-6 * (1.0 + mu.norm())
+}
+
+/// The non-trivial multipliers of `s` outside the unit circle: `(real, complex)` counts.
+fn outside_by_kind(s: &Stability) -> (usize, usize) {
+    let out = s
+        .multipliers
+        .iter()
+        .enumerate()
+        .filter(|(i, mu)| Some(*i) != s.trivial && mu.norm() > 1.0 + UNIT_CIRCLE_TOLERANCE);
+    out.fold(
+        (0, 0),
+        |(r, c), (_, mu)| {
+            if is_real(*mu) {
+                (r + 1, c)
+            } else {
+                (r, c + 1)
+            }
+        },
+    )
+}
+
+/// Whether going from verdict `a` to verdict `b` is a change one codimension-one bifurcation
+/// makes: one real multiplier crossing (a fold, branch point or period doubling) or one complex
+/// pair (Neimark-Sacker), the others staying on their side. Anything else (a complex pair
+/// inside turning into a real multiplier outside, two real ones at once) means the sorting of
+/// a Hill spectrum changed families between the points: the verdicts cannot both be trusted,
+/// and no event is made from them.
+pub fn consistent_change(a: &Stability, b: &Stability) -> bool {
+    let (ra, ca) = outside_by_kind(a);
+    let (rb, cb) = outside_by_kind(b);
+    (ra.abs_diff(rb) == 1 && ca == cb) || (ra == rb && ca.abs_diff(cb) == 2)
 }
 
 impl<'p, 'a> Tracer<'p, 'a> {
@@ -262,7 +293,12 @@ impl<'p, 'a> Tracer<'p, 'a> {
                 fold_here = true;
             }
         }
-        if let (Some(sa), Some(sb)) = (&prev.stability, &point.stability) {
+        // A verdict the monodromy check contradicted does not make events.
+        let trusted = |s: &&Stability| s.trusted != Some(false);
+        if let (Some(sa), Some(sb)) = (
+            prev.stability.as_ref().filter(trusted),
+            point.stability.as_ref().filter(trusted),
+        ) {
             // A fold moves one real multiplier through +1: when the count changes by one and
             // the fold's own multiplier is that real one, with the other multipliers counted
             // as on the stable side of the change, the fold is the stability change, and the
@@ -273,9 +309,16 @@ impl<'p, 'a> Tracer<'p, 'a> {
                     && sa.unstable.abs_diff(sb.unstable) == 1
                     && st.unstable == sa.unstable.min(sb.unstable)
             });
-            if sa.unstable != sb.unstable && !fold_explains {
+            if sa.unstable != sb.unstable && !fold_explains && consistent_change(sa, sb) {
                 let count_a = sa.unstable;
-                if let Some((ye, mu)) = self.locate_crossing(y, t, sigma_b, count_a) {
+                // A real multiplier crossing is located at a real one, a pair at a complex
+                // one: a located multiplier of the other kind is a sorting that changed
+                // families during the bisection, not an event.
+                let pair = outside_by_kind(sa).1 != outside_by_kind(sb).1;
+                let located = self
+                    .locate_crossing(y, t, sigma_b, count_a)
+                    .filter(|(_, mu)| mu.is_none_or(|mu| is_real(mu) != pair));
+                if let Some((ye, mu)) = located {
                     let kind = match mu {
                         Some(mu) if !is_real(mu) => EventKind::NeimarkSacker,
                         Some(mu) if mu.re < 0.0 => EventKind::PeriodDoubling,
@@ -367,6 +410,7 @@ mod tests {
             exponents: vec![Complex64::new(0.0, 0.0); 3],
             trivial: Some(0),
             unstable: 1,
+            trusted: None,
         };
         assert_eq!(critical(&st), Some(Complex64::new(-1.02, 0.0)));
         assert!(is_real(Complex64::new(-1.02, 1e-9)));

@@ -26,6 +26,10 @@ pub struct ContinuationOptions {
     pub stability: bool,
     /// The corrector's iteration cap. Default 12.
     pub max_corrector_iterations: usize,
+    /// Whether each Hill verdict is checked against the monodromy matrix
+    /// ([`crate::Hill::with_check`]); `None` (the default) checks systems with at most
+    /// [`crate::branch::stability::CHECKED_STATES`] states.
+    pub check_stability: Option<bool>,
 }
 
 impl ContinuationOptions {
@@ -42,6 +46,7 @@ impl ContinuationOptions {
             max_points: DEFAULT_MAX_POINTS,
             stability: true,
             max_corrector_iterations: 12,
+            check_stability: None,
         }
     }
 }

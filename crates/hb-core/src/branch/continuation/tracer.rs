@@ -62,7 +62,11 @@ impl<'p, 'a> Tracer<'p, 'a> {
             .mechanical()
             .is_some_and(|m| m.hysteretic());
         let hill = if options.stability && !hysteretic {
-            Some(Hill::new(start_problem.system(), start_problem.basis())?)
+            let hill = Hill::new(start_problem.system(), start_problem.basis())?;
+            Some(match options.check_stability {
+                Some(check) => hill.with_check(check),
+                None => hill,
+            })
         } else {
             None
         };
