@@ -281,6 +281,12 @@ pub struct ContinueArgs {
     /// Continue an interrupted branch from the journal next to `--out FILE` (`FILE.journal`).
     #[arg(long)]
     pub resume: bool,
+    /// Follow the branch that starts at event K (1-based, as printed) of the spec's branch:
+    /// the doubled-period branch at a period_doubling (its `frequency` is half the
+    /// forcing's), the other branch at a branch_point. Repeatable: `--switch 1 --switch 1`
+    /// switches again at event 1 of the switched branch (a period-doubling cascade).
+    #[arg(long, value_name = "K")]
+    pub switch: Vec<usize>,
 }
 
 /// `hb simulate` arguments.

@@ -26,6 +26,7 @@ const RUNS: &[(&str, &str, &str)] = &[
     ("continue", "duffing-user", ""),
     ("continue", "van-der-pol", ""),
     ("continue", "rayleigh", ""),
+    ("continue", "two-well-duffing", ""),
     ("simulate", "sleigh", ""),
     ("simulate", "van-der-pol", ""),
     ("validate", "sleigh", "--harmonics 2"),

@@ -11,7 +11,9 @@ use hb_cli::plot::{self, Figure};
 use hb_core::{continuation_from, resume_continuation, BranchEnd, BranchPoint, Event, HbError};
 
 use crate::cli::{ContinueArgs, GlobalArgs};
-use crate::commands::{check_files, flags_text, overrides, warn, warn_unused_guess, warnings};
+use crate::commands::{
+    check_files, flags_text, overrides, switch, warn, warn_unused_guess, warnings,
+};
 use crate::interrupt::{self, Ended};
 use crate::journal::{self, Journal};
 use crate::output::branch::{self, BranchReport, EndReport, EventReport, PointReport};
@@ -50,6 +52,14 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
     }
     let loaded = load(&a.spec, &overrides(g), Purpose::Continue)?;
     warn(&loaded.warnings);
+    if a.resume && !a.switch.is_empty() {
+        return Err(CliError::Usage(
+            "--switch cannot be combined with --resume: a switched branch starts from an \
+             event of the spec's branch, which a journal does not keep; rerun it"
+                .into(),
+        )
+        .into());
+    }
     if a.resume && loaded.resolution.is_some() {
         return Err(CliError::Usage(
             "a branch with --harmonics auto (or `max = \"auto\"`) cannot be resumed: its H \
@@ -60,7 +70,7 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
         .into());
     }
     let file = loaded.source.name.as_str();
-    let Some(c) = loaded.continuation.clone() else {
+    let Some(mut c) = loaded.continuation.clone() else {
         return Err(CliError::Usage(format!(
             "{file}: the spec has no [continuation] section, which `hb continue` needs"
         ))
@@ -74,7 +84,9 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
     warn_unused_guess(&loaded, autonomous);
     interrupt::catch();
 
-    let fingerprint = journal::fingerprint(&loaded.source.text, &flags_text(g));
+    // `--switch K` shapes the branch too: its journal is not the spec branch's.
+    let switch_text: String = a.switch.iter().map(|k| format!(";switch={k}")).collect();
+    let fingerprint = journal::fingerprint(&loaded.source.text, &(flags_text(g) + &switch_text));
     let resumed = match out {
         Some((path, _)) if a.resume => {
             let r = Journal::resume(
@@ -133,6 +145,12 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
             }
             // The branch's problem at the first point's H (the spec's, or auto's choice).
             let problem = start_problem;
+            // `--switch K`: the branch from event K of this one instead.
+            let (mut problem, mut first) = (problem, first);
+            for &k in &a.switch {
+                let (p, f, o) = switch::switched(&problem, &first, &c, k, file)?;
+                (problem, first, c) = (p, f, o);
+            }
             let problem = if autonomous {
                 problem
                     .with_frequency_guess(first.orbit.omega())

@@ -10,6 +10,7 @@ pub mod schema;
 pub mod simulate;
 pub mod solve;
 pub mod sweep;
+pub mod switch;
 pub mod systems;
 pub mod target;
 pub mod validate;

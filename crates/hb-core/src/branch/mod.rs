@@ -7,4 +7,5 @@ pub mod continuation;
 pub mod hopf;
 pub mod stability;
 pub mod sweep;
+pub mod switch;
 pub mod target;

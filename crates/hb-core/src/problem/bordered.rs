@@ -29,6 +29,8 @@ pub struct Bordered<'a> {
     free: Vec<usize>,
     /// `Some(i)`: forced with frequency parameter `i`; `None`: autonomous.
     frequency: Option<usize>,
+    /// The base frequency is the forcing's divided by this ([`HbProblem::subharmonic`]).
+    subharmonic: f64,
     layout: PackedLayout,
     pattern: SparsityPattern,
     inner_slots: Vec<usize>,
@@ -79,6 +81,7 @@ impl<'a> Bordered<'a> {
             free: free.to_vec(),
             layout,
             frequency,
+            subharmonic: problem.subharmonic() as f64,
             pattern,
             inner_slots,
             omega_col,
@@ -141,10 +144,13 @@ impl<'a> Bordered<'a> {
     pub fn omega_at(&self, y: &[f64]) -> f64 {
         match self.frequency {
             None => self.layout.omega(y).unwrap_or(f64::NAN),
-            Some(i) => match self.free.iter().position(|&k| k == i) {
-                Some(j) => self.layout.parameter(y, j),
-                None => self.parameters[i],
-            },
+            Some(i) => {
+                let forcing = match self.free.iter().position(|&k| k == i) {
+                    Some(j) => self.layout.parameter(y, j),
+                    None => self.parameters[i],
+                };
+                forcing / self.subharmonic
+            }
         }
     }
 

@@ -48,6 +48,9 @@ pub struct HbProblem<'a> {
     frequency_guess: Option<f64>,
     /// Whether a forced solve that fails from its start falls back to a time integration.
     fallback: bool,
+    /// The base frequency of a forced system is the forcing's divided by this (1: the
+    /// forcing's own period; 2: orbits of twice the period, after a period doubling).
+    subharmonic: usize,
     /// Options of Newton's method.
     pub newton: NewtonOptions,
 }
@@ -134,6 +137,7 @@ impl<'a> HbProblem<'a> {
             basis,
             frequency_guess: None,
             fallback: true,
+            subharmonic: 1,
             newton: NewtonOptions::default(),
         })
     }
@@ -212,9 +216,31 @@ impl<'a> HbProblem<'a> {
     }
 
     /// Whether a failed forced solve falls back to a time integration
-    /// ([`HbProblem::with_fallback`]).
+    /// ([`HbProblem::with_fallback`]; never for a subharmonic problem, whose period is not
+    /// the forcing's).
     pub fn falls_back(&self) -> bool {
-        self.fallback
+        self.fallback && self.subharmonic == 1
+    }
+
+    /// Makes the base frequency of a forced system the forcing frequency divided by `order`
+    /// (`order >= 1`): orbits of `order` forcing periods, e.g. `2` for the branch born at a
+    /// period doubling. Harmonic `k` of such an orbit oscillates at `k Omega / order`. An
+    /// autonomous system is refused (its frequency is an unknown already).
+    pub fn with_subharmonic(mut self, order: usize) -> Result<Self, HbError> {
+        if order == 0 || self.is_autonomous() {
+            return Err(HbError::InvalidInput(format!(
+                "a subharmonic order must be at least 1 and the system forced (got {order} for `{}`)",
+                self.system.info().name()
+            )));
+        }
+        self.subharmonic = order;
+        Ok(self)
+    }
+
+    /// The subharmonic order: the base frequency is the forcing's divided by it (1 unless
+    /// [`HbProblem::with_subharmonic`] set it).
+    pub fn subharmonic(&self) -> usize {
+        self.subharmonic
     }
 
     /// The first guess of the base angular frequency of an autonomous system, if set.
@@ -299,7 +325,8 @@ impl<'a> HbProblem<'a> {
         })
     }
 
-    /// The base angular frequency of a forced system (the value of its frequency parameter).
+    /// The base angular frequency of a forced system: the value of its frequency parameter,
+    /// divided by the [subharmonic order](HbProblem::subharmonic).
     pub fn forcing_frequency(&self) -> Result<f64, HbError> {
         match self.system.info().frequency() {
             FrequencyKind::Parameter(i) => {
@@ -307,7 +334,7 @@ impl<'a> HbProblem<'a> {
                     HbError::InvalidInput(format!("frequency parameter index {i} is out of range"))
                 })?;
                 if omega > 0.0 && omega.is_finite() {
-                    Ok(omega)
+                    Ok(omega / self.subharmonic as f64)
                 } else {
                     Err(HbError::InvalidInput(format!(
                         "the base frequency `{}` must be positive and finite, got {omega}",

@@ -3,7 +3,7 @@
 use std::cell::RefCell;
 use std::sync::Arc;
 
-use crate::spectral::basis::{next_fast_size, SpectralBasis};
+use crate::spectral::basis::{next_fast_size, Coefficient, SpectralBasis};
 use crate::spectral::collocation::Collocation;
 
 /// A periodic orbit `x_i(t) = mean_i + sum_k (cos_ik cos(k omega t) + sin_ik sin(k omega t))`.
@@ -133,10 +133,23 @@ impl Orbit {
 
     /// [`Orbit::coefficients_on`] into `x` (of length `basis.len()`), without allocating.
     pub fn write_on(&self, basis: &SpectralBasis, x: &mut [f64]) {
+        self.write_on_multiple(basis, 1, x);
+    }
+
+    /// This orbit written on `basis` whose base frequency is this orbit's divided by
+    /// `factor`: harmonic `k` becomes harmonic `factor k` (the same function of time, seen
+    /// as `factor`-times periodic), the other coefficients of `basis` zero. `factor = 1` is
+    /// [`Orbit::write_on`].
+    pub fn write_on_multiple(&self, basis: &SpectralBasis, factor: usize, x: &mut [f64]) {
         x.iter_mut().for_each(|v| *v = 0.0);
         for (sb, fb) in self.basis.states().iter().zip(basis.states()) {
             for a in 0..sb.len() {
-                if let Some(b) = fb.index(sb.describe(a)) {
+                let c = match sb.describe(a) {
+                    Coefficient::Mean => Coefficient::Mean,
+                    Coefficient::Cos(k) => Coefficient::Cos(k * factor),
+                    Coefficient::Sin(k) => Coefficient::Sin(k * factor),
+                };
+                if let Some(b) = fb.index(c) {
                     x[fb.offset + b] = self.coefficients[sb.offset + a];
                 }
             }

@@ -1,0 +1,220 @@
+//! Branch switching: the start of the other branch at a period doubling or a branch point.
+//!
+//! **Period doubling.** The branch born there has twice the period. Written with half the
+//! base frequency (`Omega / 2`, or `Omega / 4` on a branch that doubled already:
+//! [`HbProblem::with_subharmonic`]) and `2H` harmonics, the old orbit
+//! is a solution whose odd harmonics are zero, and the period doubling is a symmetry-breaking
+//! branch point: the Jacobian's block on the odd harmonics (which decouples from the even one
+//! on such an orbit) is singular there, its null vector the doubled-period mode.
+//!
+//! **Branch point.** The Jacobian `dR/dX` of the orbit is singular; its null vector is the
+//! direction of the other branch (a pitchfork of a symmetric structure, a transcritical
+//! crossing).
+//!
+//! In both cases the null vector comes from inverse iteration (three sparse or dense LU solves
+//! with the Jacobian at the event), and the start is a Newton solve from the event's orbit
+//! plus a multiple of it, a small step in the parameter to either side, accepted when it
+//! converges away from the old branch. The branch is then followed from that start by
+//! [`continuation_from`](crate::continuation_from) like any other.
+
+use crate::branch::continuation::{Event, EventKind};
+use crate::error::{HbError, Stage};
+use crate::problem::forced::ForcedBalance;
+use crate::problem::solution::HbSolution;
+use crate::problem::HbProblem;
+use crate::solver::linear::{LinearSolver, LinearSolverKind};
+use crate::solver::newton::NewtonSystem;
+use crate::spectral::basis::{Coefficient, SpectralBasis};
+
+/// The start of a switched branch: its problem (for a period doubling, the doubled-period
+/// one) and its first solution.
+pub struct SwitchStart<'a> {
+    /// The problem the new branch is followed in.
+    pub problem: HbProblem<'a>,
+    /// The first solution of the new branch, near the event.
+    pub solution: HbSolution,
+}
+
+/// The stage of a failed switch.
+const SWITCH: &str = "the branch switch";
+
+/// Relative parameter steps tried away from the event, smallest first.
+const STEPS: [f64; 4] = [1e-4, 1e-3, 1e-2, 3e-2];
+
+/// Amplitudes of the null vector tried, relative to the orbit's coefficient norm.
+const AMPLITUDES: [f64; 4] = [1e-2, 3e-2, 1e-1, 3e-1];
+
+/// The start of the other branch at `event` (a period doubling or a branch point) of a branch
+/// of `problem` in the parameter with index `parameter`. Forced systems only.
+///
+/// Errors: [`HbError::InvalidInput`] for another kind of event or an autonomous system;
+/// [`HbError::Numerical`] when no start away from the old branch converges.
+pub fn switch_start<'a>(
+    problem: &HbProblem<'a>,
+    event: &Event,
+    parameter: usize,
+) -> Result<SwitchStart<'a>, HbError> {
+    if problem.is_autonomous() {
+        return Err(HbError::InvalidInput(
+            "branch switching is implemented for forced systems only".into(),
+        ));
+    }
+    let doubled = match event.kind {
+        EventKind::PeriodDoubling => true,
+        EventKind::BranchPoint => false,
+        other => {
+            return Err(HbError::InvalidInput(format!(
+                "a branch can be switched at a period_doubling or a branch_point, not at a {}",
+                other.name()
+            )))
+        }
+    };
+    let mut at = problem.clone();
+    for (i, &v) in event.parameters.iter().enumerate() {
+        at = at.with_parameter_index(i, v)?;
+    }
+    let factor = if doubled { 2 } else { 1 };
+    if doubled {
+        let (h, order) = (at.basis().harmonics(), at.subharmonic());
+        at = at.with_subharmonic(2 * order)?.with_harmonics(2 * h)?;
+    }
+    let mut x0 = vec![0.0; at.basis().len()];
+    event.orbit.write_on_multiple(at.basis(), factor, &mut x0);
+    // Only the odd harmonics of the doubled basis carry the new mode.
+    let carries = |c: Coefficient| match c {
+        Coefficient::Mean => !doubled,
+        Coefficient::Cos(k) | Coefficient::Sin(k) => !doubled || k % 2 == 1,
+    };
+    let null = null_vector(&at, &x0, &carries)?;
+    let norm = x0.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-12);
+    let lambda = event.parameter;
+    for &step in &STEPS {
+        for side in [1.0, -1.0] {
+            let value = lambda + side * step * lambda.abs().max(1e-3);
+            let Ok(there) = at.clone().with_parameter_index(parameter, value) else {
+                continue;
+            };
+            // The old branch there, to tell the new one from it.
+            let old = there.clone().with_fallback(false).solve(Some(&x0)).ok();
+            for &a in &AMPLITUDES {
+                for sign in [1.0, -1.0] {
+                    let start: Vec<f64> = x0
+                        .iter()
+                        .zip(&null)
+                        .map(|(x, v)| x + sign * a * norm * v)
+                        .collect();
+                    let Ok(sol) = there.clone().with_fallback(false).solve(Some(&start)) else {
+                        continue;
+                    };
+                    if sol.converged() && away(&sol, old.as_ref(), at.basis(), &carries, norm) {
+                        return Ok(SwitchStart {
+                            problem: there,
+                            solution: sol,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    Err(HbError::numerical(
+        Stage::new(SWITCH),
+        format!(
+            "no solution of the other branch was found near the {} at {lambda}: Newton from the \
+             event's orbit plus its critical mode came back to the old branch at every \
+             step and amplitude tried",
+            event.kind.name()
+        ),
+    ))
+}
+
+/// Whether `sol` lies off the old branch: for a period doubling, its odd harmonics are not
+/// negligible; for a branch point, it differs from the old branch's solution `old` there.
+fn away(
+    sol: &HbSolution,
+    old: Option<&HbSolution>,
+    basis: &SpectralBasis,
+    carries: &dyn Fn(Coefficient) -> bool,
+    norm: f64,
+) -> bool {
+    let x = sol.orbit.coefficients();
+    let mode: f64 = basis
+        .states()
+        .iter()
+        .flat_map(|sb| (0..sb.len()).map(move |a| (sb.offset + a, sb.describe(a))))
+        .filter(|&(_, c)| carries(c))
+        .map(|(i, _)| x[i] * x[i])
+        .sum::<f64>()
+        .sqrt();
+    match old {
+        // A branch point: every coefficient carries the mode; compare with the old branch.
+        Some(o)
+            if basis
+                .states()
+                .iter()
+                .all(|sb| (0..sb.len()).all(|a| carries(sb.describe(a)))) =>
+        {
+            let d: f64 = x
+                .iter()
+                .zip(o.orbit.coefficients())
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt();
+            !o.converged() || d > 1e-4 * norm
+        }
+        _ => mode > 1e-6 * norm,
+    }
+}
+
+/// The null vector of the Jacobian of `problem` at `x` restricted to the coefficients that
+/// `carries` (zero elsewhere), normalised: inverse iteration, three solves.
+fn null_vector(
+    problem: &HbProblem<'_>,
+    x: &[f64],
+    carries: &dyn Fn(Coefficient) -> bool,
+) -> Result<Vec<f64>, HbError> {
+    let mut sys = ForcedBalance::new(problem)?;
+    let mut values = vec![0.0; sys.pattern().nnz()];
+    sys.jacobian(x, &mut values)?;
+    let mut lu = LinearSolver::new(sys.pattern(), LinearSolverKind::Auto)
+        .map_err(|e| HbError::InvalidInput(e.to_string()))?;
+    let singular = |_| HbError::numerical(Stage::new(SWITCH), "the Jacobian at the event");
+    // An exactly singular Jacobian cannot be factored: shift the diagonal slightly.
+    if lu.factor(&values).is_err() {
+        let pattern = sys.pattern();
+        for (slot, (r, c)) in pattern.positions().enumerate() {
+            if r == c {
+                values[slot] += 1e-10;
+            }
+        }
+        lu.factor(&values).map_err(singular)?;
+    }
+    let basis = problem.basis();
+    let mask: Vec<bool> = basis
+        .states()
+        .iter()
+        .flat_map(|sb| (0..sb.len()).map(move |a| carries(sb.describe(a))))
+        .collect();
+    // A start with every carried coefficient, deterministic and generic.
+    let mut v: Vec<f64> = mask
+        .iter()
+        .enumerate()
+        .map(|(i, &m)| if m { 1.0 + 0.1 * (i as f64).sin() } else { 0.0 })
+        .collect();
+    for _ in 0..3 {
+        lu.solve_in_place(&mut v).map_err(singular)?;
+        for (vi, &m) in v.iter_mut().zip(&mask) {
+            if !m {
+                *vi = 0.0;
+            }
+        }
+        let n = v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        if !(n.is_finite() && n > 0.0) {
+            return Err(HbError::numerical(
+                Stage::new(SWITCH),
+                "the critical mode at the event vanished",
+            ));
+        }
+        v.iter_mut().for_each(|a| *a /= n);
+    }
+    Ok(v)
+}
