@@ -250,7 +250,7 @@ fn outside(s: &Stability, border: f64) -> (usize, usize) {
 }
 
 /// Hill's verdict `hill` on `orbit` checked against the monodromy matrix of `system` over one
-/// period from the orbit's state at `t = 0` (DOP853 at `1e-10`; for the first-order view of a
+/// period from the orbit's state at `t = 0` (DOP853 at `1e-7`; for the first-order view of a
 /// structure, from the dofs and their velocities). The two agree when neither counts more
 /// multipliers clearly outside the unit circle (beyond `1 + CHECK_BORDER`) than the other
 /// counts outside `1 - CHECK_BORDER`. On agreement Hill's verdict is returned, trusted; on
@@ -262,9 +262,11 @@ fn checked(system: &dyn Dynamics, orbit: &Orbit, p: &[f64], hill: Stability) -> 
     if x0.len() * 2 == n && system.mechanical().is_some() {
         x0.extend((0..orbit.dim()).map(|i| orbit.eval(i, 0.0, 1)));
     }
+    // The verdict compares counts beyond 1 -+ CHECK_BORDER (1e-3): multipliers to about 1e-6
+    // are plenty, and cost a fifth of the steps of 1e-10.
     let options = crate::time::simulate::SimulationOptions {
-        rtol: 1e-10,
-        atol: 1e-10,
+        rtol: 1e-7,
+        atol: 1e-7,
         ..Default::default()
     };
     let period = orbit.period();
