@@ -10,6 +10,7 @@ pub mod assignment;
 pub mod error;
 pub mod load;
 pub mod memory;
+pub mod number;
 pub mod output_name;
 pub mod plot;
 pub mod size;

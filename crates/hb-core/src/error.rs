@@ -17,8 +17,14 @@ use thiserror::Error;
 /// `v` for a message: the shortest round-trip decimal, in exponent form when it would
 /// otherwise be long (`1e-300`, not three hundred zeros; `0.01` stays `0.01`).
 pub fn number(v: f64) -> String {
+    decimal_below(v, 1e15)
+}
+
+/// `v` as the shortest round-trip decimal, in exponent form when its magnitude is below
+/// `1e-4` or at least `upper` (the CLI's tables use `1e6`, messages [`number`]'s `1e15`).
+pub fn decimal_below(v: f64, upper: f64) -> String {
     let a = v.abs();
-    if a != 0.0 && a.is_finite() && !(1e-4..1e15).contains(&a) {
+    if a != 0.0 && a.is_finite() && !(1e-4..upper).contains(&a) {
         format!("{v:e}")
     } else {
         format!("{v}")

@@ -150,7 +150,11 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
     };
     let mut write_error: Option<CliError> = None;
     // How far along `from -> to` the branch has got (the furthest point: a fold turns back).
-    let progress = Progress::fraction(&format!("{name} from {} to {}", c.from, c.to));
+    let progress = Progress::fraction(&format!(
+        "{name} from {} to {}",
+        hb_cli::number::exact(c.from),
+        hb_cli::number::exact(c.to)
+    ));
     let mut furthest = 0.0f64;
     let mut on_point = |bp: &BranchPoint, events: &[Event]| -> bool {
         let p = PointReport::new(&problem, bp);

@@ -9,6 +9,7 @@ use toml::Spanned;
 use super::parameters::Origin;
 use super::Checker;
 use crate::error::CliError;
+use crate::number::exact;
 use crate::spec::Spec;
 
 impl Checker<'_> {
@@ -108,5 +109,87 @@ impl Checker<'_> {
                 }
             }
         }
+    }
+}
+
+/// The widest spread of scales Newton's LU resolves: it calls a Jacobian singular when its
+/// smallest pivot is at most 1e-14 of its largest (hb-core's `solver/linear.rs`).
+const RESOLVED: f64 = 1e14;
+
+/// Below this `Omega * H` the frequency is not checked against the system's rates (it could
+/// exceed them by 1e14 only for rates under 1e-8, and a miss is still a numerical failure).
+const CHECKED_ABOVE: f64 = 1e6;
+
+impl Checker<'_> {
+    /// Refuses, at the value that set it, a base frequency (a forced system's parameter, an
+    /// autonomous system's guess) for which the harmonic-balance Jacobian cannot be factored
+    /// in double precision: the highest harmonic's rate `Omega * H` overflows, or exceeds the
+    /// system's largest rate `|df/dx|` at the zero state by more than [`RESOLVED`], so that the
+    /// mean's block is below the LU's pivot tolerance and every Newton step is a "singular
+    /// Jacobian".
+    pub(super) fn frequency_scale(
+        &self,
+        spec: &Spec,
+        sys: &dyn Dynamics,
+        system_span: &Range<usize>,
+        params: &[(String, f64, Origin)],
+        harmonics: usize,
+    ) -> Result<(), CliError> {
+        let (name, omega, at) = match sys.info().frequency() {
+            FrequencyKind::Parameter(i) => match params.get(i) {
+                Some((n, v, Origin::File(span))) => (n.clone(), *v, Some(span.clone())),
+                Some((n, v, Origin::Flag)) => (n.clone(), *v, None),
+                Some((n, v, Origin::Default)) => (n.clone(), *v, Some(system_span.clone())),
+                None => return Ok(()),
+            },
+            FrequencyKind::Autonomous => {
+                let guess = spec
+                    .frequency
+                    .as_ref()
+                    .and_then(|f| f.get_ref().guess.as_ref());
+                match guess {
+                    Some(g) => (
+                        "the frequency guess".to_string(),
+                        *g.get_ref(),
+                        Some(g.span()),
+                    ),
+                    None => return Ok(()),
+                }
+            }
+        };
+        let rate = omega * harmonics as f64;
+        if rate <= CHECKED_ABOVE {
+            return Ok(());
+        }
+        let refuse = |msg: String| match &at {
+            Some(span) => self.at(span, msg),
+            None => self.at(system_span, format!("--set {name}={}: {msg}", exact(omega))),
+        };
+        if !rate.is_finite() {
+            return Err(refuse(format!(
+                "{name} = {} is too large for H = {harmonics}: Omega * H overflows; expected \
+                 Omega * H below 1.8e308",
+                exact(omega)
+            )));
+        }
+        let p: Vec<f64> = params.iter().map(|(_, v, _)| *v).collect();
+        let n = sys.info().dim();
+        let mut values = vec![0.0; sys.jacobian_pattern().len()];
+        sys.jacobian(0.0, &vec![0.0; n], &p, &mut values);
+        let largest = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if largest > 0.0 && largest.is_finite() && rate > RESOLVED * largest {
+            return Err(refuse(format!(
+                "{name} = {} is too large for this system at H = {harmonics}: the highest \
+                 harmonic's rate Omega * H = {} exceeds the system's largest rate |df/dx| = {} \
+                 (at the zero state) by more than the 1e14 that double precision resolves, and \
+                 the harmonic-balance Jacobian would be singular; expected {name} below {:.2e} (or \
+                 rescale time so that the rates are comparable)",
+                exact(omega),
+                exact(rate),
+                exact(largest),
+                RESOLVED * largest / harmonics as f64
+            )));
+        }
+        Ok(())
     }
 }

@@ -164,11 +164,15 @@ impl EndReport {
                 "turned back and left the interval through `from`".to_string()
             }
             EndReport::Hopf(v) => {
-                format!("the cycle shrank onto an equilibrium at a Hopf point, {parameter} = {v}")
+                format!(
+                    "the cycle shrank onto an equilibrium at a Hopf point, {parameter} = {}",
+                    hb_cli::number::exact(*v)
+                )
             }
             EndReport::PointBudget => "the point budget (`max_points`) ran out".to_string(),
             EndReport::StepTooSmall(v) => format!(
-                "the step fell below `min_step` at {parameter} = {v} (the corrector failed)"
+                "the step fell below `min_step` at {parameter} = {} (the corrector failed)",
+                hb_cli::number::exact(*v)
             ),
             EndReport::Stopped => "stopped".to_string(),
             EndReport::Interrupted => "interrupted by Ctrl-C".to_string(),

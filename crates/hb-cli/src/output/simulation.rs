@@ -175,7 +175,7 @@ pub fn simulate_table(r: &SimulationReport) -> String {
     } else {
         r.initial
             .iter()
-            .map(|(n, v)| format!("{n} = {v}"))
+            .map(|(n, v)| format!("{n} = {}", hb_cli::number::exact(*v)))
             .collect::<Vec<_>>()
             .join(", ")
     };

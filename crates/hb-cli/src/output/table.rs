@@ -4,6 +4,8 @@
 
 use std::fmt::Write;
 
+use hb_cli::number::exact;
+
 use crate::output::report::{SolveReport, StabilityReport};
 
 /// A number in a fixed-width-friendly form: 6 decimals in `[1e-4, 1e6)`, otherwise scientific.
@@ -18,8 +20,12 @@ pub fn num(v: f64) -> String {
 }
 
 /// `v` with `decimals` decimals, without the sign of a value that rounds to zero (round-off
-/// such as `-3e-17` prints `0.0000000000`, not `-0.0000000000`).
+/// such as `-3e-17` prints `0.0000000000`, not `-0.0000000000`); a magnitude of `1e15` or
+/// more in scientific form with as many decimals (not hundreds of digits).
 pub fn fixed(v: f64, decimals: usize) -> String {
+    if v.is_finite() && v.abs() >= 1e15 {
+        return format!("{v:.decimals$e}");
+    }
     let s = format!("{v:.decimals$}");
     match s.strip_prefix('-') {
         Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),
@@ -54,14 +60,14 @@ pub fn solve(r: &SolveReport) -> String {
         "H = {}, {} samples per period, omega = {}{}, period = {}",
         r.harmonics,
         r.samples,
-        r.frequency,
+        exact(r.frequency),
         if r.autonomous { " (solved for)" } else { "" },
         num(r.period)
     );
     let params: Vec<String> = r
         .parameters
         .iter()
-        .map(|(n, v)| format!("{n} = {v}"))
+        .map(|(n, v)| format!("{n} = {}", exact(*v)))
         .collect();
     let _ = writeln!(out, "parameters: {}", params.join(", "));
     let width = r.states.iter().map(|s| s.name.len()).max().unwrap_or(1);
@@ -165,6 +171,8 @@ mod tests {
         assert_eq!(fixed(-0.0, 4), "0.0000");
         assert_eq!(fixed(-1e-3, 10), "-0.0010000000");
         assert_eq!(fixed(2.5, 2), "2.50");
+        assert_eq!(fixed(1e300, 4), "1.0000e300");
+        assert_eq!(fixed(-2.5e20, 2), "-2.50e20");
     }
 
     #[test]
@@ -173,5 +181,39 @@ mod tests {
         assert_eq!(num(0.63412), "0.634120");
         assert_eq!(num(-1.5e-9), "-1.5000e-9");
         assert_eq!(num(f64::NAN), "NaN");
+        assert_eq!(num(1e300), "1.0000e300");
+    }
+
+    #[test]
+    fn a_huge_frequency_or_parameter_prints_in_a_few_characters() {
+        let r = crate::output::report::SolveReport {
+            system: "duffing".to_string(),
+            converged: false,
+            iterations: 0,
+            residual_norm: 1.0,
+            stop_reason: "singular Jacobian",
+            harmonics: 1,
+            samples: 4,
+            frequency: 1e300,
+            period: std::f64::consts::TAU / 1e300,
+            parameters: vec![("Omega".to_string(), 1e300), ("F".to_string(), 1e-300)],
+            states: Vec::new(),
+            outputs: Vec::new(),
+            autonomous: false,
+            stability: None,
+        };
+        let text = super::solve(&r);
+        assert!(text.contains("omega = 1e300,"), "{text}");
+        assert!(
+            text.contains("parameters: Omega = 1e300, F = 1e-300"),
+            "{text}"
+        );
+        // No line holds a long run of digits.
+        let longest = text
+            .split(|c: char| !c.is_ascii_digit())
+            .map(str::len)
+            .max()
+            .unwrap_or(0);
+        assert!(longest < 20, "{text}");
     }
 }

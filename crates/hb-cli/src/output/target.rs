@@ -39,7 +39,7 @@ impl ClosestReport {
             "{} = {} is out of reach for {} in [{}, {}]: the closest reachable value is {} at \
              {} = {} (seen range {} .. {})",
             self.output,
-            self.goal,
+            hb_cli::number::exact(self.goal),
             self.free,
             short(self.range.0),
             short(self.range.1),
@@ -167,7 +167,13 @@ pub fn table(r: &TargetReport) -> String {
     let goals: Vec<String> = r
         .goals
         .iter()
-        .map(|(n, goal, reached)| format!("{n} = {} (goal {goal})", num(*reached)))
+        .map(|(n, goal, reached)| {
+            format!(
+                "{n} = {} (goal {})",
+                num(*reached),
+                hb_cli::number::exact(*goal)
+            )
+        })
         .collect();
     let verb = if r.solve.converged {
         "gives"
