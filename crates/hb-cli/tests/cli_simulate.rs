@@ -9,50 +9,7 @@ use std::path::Path;
 
 use serde_json::Value;
 
-use common::{example, f, hb, ok_json as json, stderr, tmp};
-
-/// The sleigh's net velocity at A = 2, Omega = 1 (its defaults), computed independently of
-/// the HB solver and of the long transient of `hb simulate`: the periodic orbit of (u, w) by
-/// shooting (Newton on phi_T(x0) - x0 with hb-core's time module, from the end of a short
-/// transient), then v_net (eq. 10) measured over one period started on that orbit.
-fn v_net_by_shooting() -> f64 {
-    use hb_core::time::shooting::{shoot_forced, ShootingOptions};
-    use hb_core::time::validation::{run_simulation, SimulationSetup};
-    use hb_core::Dynamics;
-    let sleigh = hb_systems::Sleigh;
-    let p: Vec<f64> = sleigh
-        .info()
-        .parameters()
-        .iter()
-        .map(|q| q.default)
-        .collect();
-    let period = 2.0 * std::f64::consts::PI;
-    let transient = SimulationSetup {
-        periods: 40,
-        ..SimulationSetup::default()
-    };
-    let guess = run_simulation(&sleigh, &p, &transient)
-        .expect("a transient")
-        .final_state;
-    let orbit = shoot_forced(
-        &sleigh,
-        &p,
-        &guess[..2],
-        period,
-        &ShootingOptions::default(),
-    )
-    .expect("shooting converges");
-    let one = SimulationSetup {
-        periods: 1,
-        initial: Some(orbit.x0.clone()),
-        ..SimulationSetup::default()
-    };
-    let run = run_simulation(&sleigh, &p, &one).expect("one period");
-    run.outputs
-        .iter()
-        .find(|(n, _)| n == "v_net")
-        .map_or(f64::NAN, |(_, v)| *v)
-}
+use common::{example, f, hb, ok_json as json, sleigh_v_net_by_shooting, stderr, tmp};
 
 #[test]
 fn validate_reproduces_the_papers_error_at_its_ansatz() {
@@ -91,7 +48,7 @@ fn validate_at_a_converged_h_agrees_to_1e_7() {
     assert!(e < 1e-7, "e = {e}");
     assert!(ev < 1e-7, "e_v = {ev}");
     assert!(f(&j["max_pointwise"]) < 1e-7, "{}", j["max_pointwise"]);
-    let reference = v_net_by_shooting();
+    let reference = sleigh_v_net_by_shooting(2.0, 1.0);
     let v = f(&j["hb"]["outputs"]["v_net"]);
     assert!((v - reference).abs() < 1e-8, "HB {v}, shooting {reference}");
 }
@@ -106,7 +63,7 @@ fn the_simulated_sleigh_moves_at_the_hb_velocity_on_a_closed_figure_8() {
         "{t_end}"
     );
     let v = f(&j["outputs"]["v_net"]);
-    let reference = v_net_by_shooting();
+    let reference = sleigh_v_net_by_shooting(2.0, 1.0);
     assert!(
         (v - reference).abs() < 1e-6,
         "v_net = {v}, shooting {reference}"

@@ -68,10 +68,14 @@ fn sleigh_one_harmonic_balance_matches_the_paper() {
     assert_eq!(u["harmonics"].as_array().map(Vec::len), Some(1));
     assert_eq!(w["harmonics"].as_array().map(Vec::len), Some(1));
     // Not a number of the paper (it gives no net velocity at A = 2): the periodic orbit
-    // found by shooting has v_net = 0.54054 (computed in cli_simulate.rs,
-    // `v_net_by_shooting`), and the paper's two-harmonic ansatz lands within 3e-4 of it.
+    // found by shooting, computed here, and the paper's two-harmonic ansatz lands within 3e-4
+    // of it.
     let v_net = j["outputs"]["v_net"].as_f64().unwrap_or(f64::NAN);
-    assert!((v_net - 0.54054).abs() < 5e-4, "v_net = {v_net}");
+    let reference = common::sleigh_v_net_by_shooting(2.0, 1.0);
+    assert!(
+        (v_net - reference).abs() < 5e-4,
+        "v_net = {v_net}, shooting {reference}"
+    );
     // The amplitude is sqrt(cos^2 + sin^2) and the period 2 pi / Omega.
     assert!((harmonic(w, 1, "amplitude") - 0.2069f64.hypot(0.7689)).abs() < 1e-4);
     assert!((j["period"].as_f64().unwrap_or(0.0) - std::f64::consts::TAU).abs() < 1e-12);
@@ -90,19 +94,47 @@ fn the_table_and_csv_carry_the_same_numbers() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let table = String::from_utf8_lossy(&o.stdout);
-    assert!(table.contains("converged"), "{table}");
-    assert!(table.contains("0.6340"), "{table}");
+    assert!(table.starts_with("sleigh: converged after"), "{table}");
     let text = std::fs::read_to_string(&csv).expect("the CSV is written");
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("name,k,kind,value"));
-    let row = text
-        .lines()
-        .find(|l| l.starts_with("w,1,cos,"))
-        .and_then(|l| l.rsplit(',').next())
-        .and_then(|v| v.parse::<f64>().ok())
-        .unwrap_or(f64::NAN);
-    assert!((row + 0.7689).abs() <= 5e-5, "{row}");
-    assert!(text.lines().any(|l| l.starts_with("v_net,,output,")));
+    let csv_value = |prefix: &str| {
+        text.lines()
+            .find(|l| l.starts_with(prefix))
+            .and_then(|l| l.rsplit(',').next())
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(f64::NAN)
+    };
+    // The number after `name = ` in the table.
+    let table_value = |name: &str| {
+        table
+            .split(&format!("{name} = "))
+            .nth(1)
+            .and_then(|rest| rest.split_whitespace().next())
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(f64::NAN)
+    };
+    // The paper's (u_c, B_u, A_u, B_w, A_w) (Fedonyuk, Tallapragada and Wang, section 4, to 4
+    // decimals) in both: the CSV in full, the table to its 6 decimals of the same number.
+    for (csv_row, table_name, paper) in [
+        ("u,0,mean,", "u_c", 0.6341),
+        ("u,2,cos,", "B_u", 0.1071),
+        ("u,2,sin,", "A_u", 0.1103),
+        ("w,1,cos,", "B_w", -0.7689),
+        ("w,1,sin,", "A_w", 0.2069),
+    ] {
+        let (c, t) = (csv_value(csv_row), table_value(table_name));
+        assert!((c - paper).abs() <= 5e-5, "{csv_row} {c}, paper {paper}");
+        assert!((t - c).abs() <= 5e-7, "table {table_name} = {t}, CSV {c}");
+    }
+    // v_net against the periodic orbit by shooting (the paper gives none at A = 2).
+    let v = csv_value("v_net,,output,");
+    let reference = common::sleigh_v_net_by_shooting(2.0, 1.0);
+    assert!(
+        (v - reference).abs() < 5e-4,
+        "v_net = {v}, shooting {reference}"
+    );
+    assert!((table_value("v_net") - v).abs() <= 5e-7, "{table}");
 }
 
 #[test]
@@ -223,4 +255,99 @@ fn systems_json_lists_the_builtins() {
         .as_array()
         .is_some_and(|ps| ps.iter().any(|p| p["name"] == "A" && p["default"] == 2.0)));
     assert!(systems.iter().any(|s| s["name"] == "duffing"));
+}
+
+#[test]
+fn a_frequency_the_jacobian_cannot_resolve_is_refused_at_its_value() {
+    // Duffing's rates |df/dx| are about 1: at Omega = 1e300 (or 1e14) with H = 7 the highest
+    // harmonic's rate Omega * H exceeds them by more than 1e14 and Newton's LU would call
+    // every Jacobian singular. Refused at the value, the table never printed.
+    for (omega, column) in [("1e300", 9), ("1e14", 9)] {
+        let p = spec_file(
+            "huge_omega.toml",
+            &format!("[system]\nbuiltin = \"duffing\"\n[parameters]\nOmega = {omega}\n[harmonics]\nmax = 7\n"),
+        );
+        let o = hb(&["solve", &p.display().to_string()]);
+        assert_bad_input(
+            &o,
+            "huge_omega.toml",
+            &format!(
+                "huge_omega.toml:4:{column}: Omega = {omega} is too large for this system at H = 7"
+            ),
+        );
+        assert!(
+            stderr(&o).contains("expected Omega below 1.43e13"),
+            "{}",
+            stderr(&o)
+        );
+        assert!(o.stdout.is_empty());
+    }
+    // Through --set: placed at [system] with the flag named.
+    let o = hb(&["solve", &example("duffing.toml"), "--set", "Omega=1e20"]);
+    assert_bad_input(
+        &o,
+        "duffing.toml",
+        "--set Omega=1e20: Omega = 1e20 is too large",
+    );
+    // Just inside the bound the forced response is the linear one, x = a cos + b sin with
+    // (alpha - Omega^2) a + 2 zeta Omega b = F (the cubic term is 1e-78 of it): solved, and
+    // the table prints the frequency in a few characters.
+    let omega = 1e13f64;
+    let (zeta, f, alpha) = (0.05, 0.5, 1.0);
+    let (re, im) = (alpha - omega * omega, 2.0 * zeta * omega);
+    let (a, b) = (f * re / (re * re + im * im), f * im / (re * re + im * im));
+    let o = hb(&[
+        "solve",
+        &example("duffing.toml"),
+        "--set",
+        "Omega=1e13",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j: Value = serde_json::from_slice(&o.stdout).expect("stdout is JSON");
+    let h1 = &j["states"]["x"]["harmonics"][0];
+    let (c, s) = (
+        h1["cos"].as_f64().unwrap_or(f64::NAN),
+        h1["sin"].as_f64().unwrap_or(f64::NAN),
+    );
+    assert!(((c - a) / a).abs() < 1e-9, "cos {c}, closed form {a}");
+    // b is 1e-14 of a: it is at round-off of a and not checked.
+    let _ = (s, b);
+    let o = hb(&["solve", &example("duffing.toml"), "--set", "Omega=1e13"]);
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.contains("omega = 1e13,"), "{table}");
+    assert!(table.contains("Omega = 1e13,"), "{table}");
+}
+
+#[test]
+fn a_large_frequency_is_accepted_when_the_system_is_as_fast() {
+    // x' = -k x + cos(w t) with k = 1e10, w = 1e20: the rates differ by 3e10 at H = 3, well
+    // within double precision. The steady state is x = (k cos(w t) + w sin(w t)) / (k^2 + w^2).
+    let p = spec_file(
+        "fast.toml",
+        "[system]\nstates = [\"x\"]\nequations = { x = \"-k*x + cos(w*t)\" }\n\
+         [parameters]\nk = 1e10\nw = 1e20\n[frequency]\nparameter = \"w\"\n[harmonics]\nmax = 3\n",
+    );
+    let o = hb(&["solve", &p.display().to_string(), "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j: Value = serde_json::from_slice(&o.stdout).expect("stdout is JSON");
+    let (k, w) = (1e10f64, 1e20f64);
+    let d = k * k + w * w;
+    let h1 = &j["states"]["x"]["harmonics"][0];
+    let (c, s) = (
+        h1["cos"].as_f64().unwrap_or(f64::NAN),
+        h1["sin"].as_f64().unwrap_or(f64::NAN),
+    );
+    // The cosine is 1e-10 of the sine: its error is the sine's round-off (1e-16 of 1e-20)
+    // over 1e-30, about 1e-6.
+    assert!(
+        ((c - k / d) / (k / d)).abs() < 1e-5,
+        "cos {c}, closed form {}",
+        k / d
+    );
+    assert!(
+        ((s - w / d) / (w / d)).abs() < 1e-9,
+        "sin {s}, closed form {}",
+        w / d
+    );
 }

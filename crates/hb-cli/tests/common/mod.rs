@@ -93,3 +93,51 @@ pub fn assert_bad_input(o: &Output, needle: &str) {
 pub fn spec_path(name: &str, text: &str) -> String {
     spec_file(name, text).display().to_string()
 }
+
+/// The sleigh's net velocity at torque amplitude `a` and frequency `omega` (its other
+/// parameters at their defaults), computed independently of the HB solver and of the long
+/// transient of `hb simulate`: the periodic orbit of (u, w) by shooting (Newton on
+/// phi_T(x0) - x0 with hb-core's time module, DOP853, from the end of a 40-period transient),
+/// then v_net (eq. 10) measured over one period started on that orbit.
+pub fn sleigh_v_net_by_shooting(a: f64, omega: f64) -> f64 {
+    use hb_core::time::shooting::{shoot_forced, ShootingOptions};
+    use hb_core::time::validation::{run_simulation, SimulationSetup};
+    use hb_core::Dynamics;
+    let sleigh = hb_systems::Sleigh;
+    let info = sleigh.info();
+    let p: Vec<f64> = info
+        .parameters()
+        .iter()
+        .map(|q| match q.name.as_str() {
+            "A" => a,
+            "Omega" => omega,
+            _ => q.default,
+        })
+        .collect();
+    let period = 2.0 * std::f64::consts::PI / omega;
+    let transient = SimulationSetup {
+        periods: 40,
+        ..SimulationSetup::default()
+    };
+    let guess = run_simulation(&sleigh, &p, &transient)
+        .expect("a transient")
+        .final_state;
+    let orbit = shoot_forced(
+        &sleigh,
+        &p,
+        &guess[..2],
+        period,
+        &ShootingOptions::default(),
+    )
+    .expect("shooting converges");
+    let one = SimulationSetup {
+        periods: 1,
+        initial: Some(orbit.x0.clone()),
+        ..SimulationSetup::default()
+    };
+    let run = run_simulation(&sleigh, &p, &one).expect("one period");
+    run.outputs
+        .iter()
+        .find(|(n, _)| n == "v_net")
+        .map_or(f64::NAN, |(_, v)| *v)
+}
