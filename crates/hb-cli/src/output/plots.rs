@@ -32,7 +32,7 @@ pub fn render(
 /// Says on stderr (not to pollute stdout's table or JSON) that the plot `path` was written
 /// and what it shows.
 pub fn wrote(path: &Path, what: &str) {
-    eprintln!("plot written to {}: {what}", path.display());
+    crate::stderr::line(&format!("plot written to {}: {what}", path.display()));
 }
 
 /// A failure to draw into `path`: an unknown format is a usage error, a file that cannot be
