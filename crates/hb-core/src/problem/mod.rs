@@ -27,11 +27,13 @@ use crate::spectral::selection::HarmonicSelection;
 /// A harmonic-balance problem: what to solve, not how far a solver has got.
 ///
 /// ```
-/// # use hb_core::{HbProblem, Dynamics};
-/// # fn demo(system: &dyn Dynamics) -> Result<(), hb_core::HbError> {
-/// let problem = HbProblem::new(system, 4)?.with_parameter("Omega", 1.2)?;
+/// use hb_core::test_models::LinearOscillator;
+/// use hb_core::HbProblem;
+///
+/// let problem = HbProblem::new(&LinearOscillator, 4)?.with_parameter("Omega", 1.2)?;
 /// assert_eq!(problem.basis().harmonics(), 4);
-/// # Ok(()) }
+/// assert_eq!(problem.forcing_frequency()?, 1.2);
+/// # Ok::<(), hb_core::HbError>(())
 /// ```
 #[derive(Clone)]
 pub struct HbProblem<'a> {

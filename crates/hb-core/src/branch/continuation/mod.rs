@@ -169,18 +169,25 @@ pub type OnPoint<'c> = dyn FnMut(&BranchPoint, &[Event]) -> bool + 'c;
 /// from it instead.
 ///
 /// ```
-/// # use hb_core::{continuation, ContinuationOptions, Dynamics, HbProblem};
-/// # fn demo(duffing: &dyn Dynamics) -> Result<(), hb_core::HbError> {
-/// let problem = HbProblem::new(duffing, 7)?;
+/// use hb_core::test_models::LinearOscillator;
+/// use hb_core::{continuation, BranchEnd, ContinuationOptions, HbProblem};
+///
+/// // x'' + 0.2 x' + x = cos(Omega t) from Omega = 0.5 to 2.5, through its resonance.
+/// let problem = HbProblem::new(&LinearOscillator, 3)?;
 /// let options = ContinuationOptions::new(problem.parameter_index("Omega")?, 0.5, 2.5);
-/// let branch = continuation(&problem, &options, None, &mut |point, events| {
-///     for e in events {
-///         println!("{} at Omega = {}", e.kind.name(), e.parameter);
-///     }
+/// let mut events = 0;
+/// let branch = continuation(&problem, &options, None, &mut |point, located| {
+///     events += located.len();
 ///     point.parameter.is_finite() // `false` would stop the run here
 /// })?;
-/// println!("{} points, ended by {:?}", branch.points.len(), branch.end);
-/// # Ok(()) }
+/// assert_eq!(branch.end, BranchEnd::ReachedEnd);
+/// assert_eq!(events, 0); // a linear oscillator has no fold or bifurcation
+/// let last = &branch.points[branch.points.len() - 1];
+/// assert!((last.parameter - 2.5).abs() < 1e-12);
+/// // Its amplitude there: F / sqrt((1 - Omega^2)^2 + (2 zeta Omega)^2).
+/// let (a, b) = last.orbit.harmonic(0, 1).expect("k = 1 is kept");
+/// assert!((a.hypot(b) - 1.0 / (5.25f64.powi(2) + 0.25).sqrt()).abs() < 1e-12);
+/// # Ok::<(), hb_core::HbError>(())
 /// ```
 pub fn continuation(
     problem: &HbProblem<'_>,
@@ -202,15 +209,16 @@ pub fn continuation(
 /// [`HbError::NoConvergence`].
 ///
 /// ```
-/// # use hb_core::{continuation_from, ContinuationOptions, Dynamics, HbProblem};
-/// # fn demo(duffing: &dyn Dynamics) -> Result<(), hb_core::HbError> {
-/// let problem = HbProblem::new(duffing, 7)?;
+/// use hb_core::test_models::LinearOscillator;
+/// use hb_core::{continuation_from, ContinuationOptions, HbProblem};
+///
+/// let problem = HbProblem::new(&LinearOscillator, 3)?;
 /// let omega = problem.parameter_index("Omega")?;
 /// let first = problem.clone().with_parameter_index(omega, 0.5)?.solve(None)?;
 /// let options = ContinuationOptions::new(omega, 0.5, 2.5);
 /// let branch = continuation_from(&problem, &first, &options, &mut |_, _| true)?;
 /// assert_eq!(branch.points[0].orbit.coefficients(), first.orbit.coefficients());
-/// # Ok(()) }
+/// # Ok::<(), hb_core::HbError>(())
 /// ```
 pub fn continuation_from(
     problem: &HbProblem<'_>,
@@ -278,15 +286,20 @@ pub fn continuation_from(
 /// a history that already reached the end of its interval is returned as it is.
 ///
 /// ```
-/// # use hb_core::{continuation, resume_continuation, ContinuationOptions, Dynamics, HbProblem};
-/// # fn demo(duffing: &dyn Dynamics) -> Result<(), hb_core::HbError> {
-/// let problem = HbProblem::new(duffing, 7)?;
+/// use hb_core::test_models::LinearOscillator;
+/// use hb_core::{continuation, resume_continuation, BranchEnd, ContinuationOptions, HbProblem};
+///
+/// let problem = HbProblem::new(&LinearOscillator, 3)?;
 /// let options = ContinuationOptions::new(problem.parameter_index("Omega")?, 0.5, 2.5);
 /// // A run stopped at its first point (as an interrupted one would be)...
 /// let part = continuation(&problem, &options, None, &mut |_, _| false)?;
-/// // ...goes on from its last point to the end of the interval.
+/// assert_eq!((part.end.clone(), part.points.len()), (BranchEnd::Stopped, 1));
+/// // ...goes on from its last point to the end of the interval, as the whole run would.
 /// let whole = resume_continuation(&problem, &options, part, &mut |_, _| true)?;
-/// # Ok(()) }
+/// let direct = continuation(&problem, &options, None, &mut |_, _| true)?;
+/// assert_eq!(whole.end, BranchEnd::ReachedEnd);
+/// assert_eq!(whole.points, direct.points);
+/// # Ok::<(), hb_core::HbError>(())
 /// ```
 pub fn resume_continuation(
     problem: &HbProblem<'_>,
