@@ -841,7 +841,6 @@ fn hostile_equations_do_not_panic() {
         .copied()
         .chain(generated.iter().map(String::as_str))
     {
-        let start = std::time::Instant::now();
         let r = catch_unwind(AssertUnwindSafe(|| {
             let r = one(eq);
             if let Ok(sys) = &r {
@@ -857,14 +856,6 @@ fn hostile_equations_do_not_panic() {
         }));
         let shown = eq.chars().take(40).collect::<String>();
         assert!(r.is_ok(), "panic on {shown:?}");
-        let ms = start.elapsed().as_secs_f64() * 1e3;
-        if ms > 50.0 {
-            println!(
-                "{ms:.0} ms for {shown:?}... ({} chars): {:?}",
-                eq.len(),
-                r.unwrap().err()
-            );
-        }
     }
 }
 
@@ -946,7 +937,6 @@ mod counting {
 #[test]
 fn evaluation_does_not_allocate() {
     let sys = user_duffing();
-    let big = one(&("x*v+".repeat(20) + "a")).unwrap(); // > 32 nodes: exmex allocates
     let p = defaults(&sys);
     let (mut out, mut jac) = ([0.0; 2], [0.0; 3]);
     let before = counting::count();
@@ -956,43 +946,4 @@ fn evaluation_does_not_allocate() {
         sys.jacobian(t, &[0.3, -0.2], &p, &mut jac);
     }
     assert_eq!(counting::count() - before, 0, "rhs/jacobian allocated");
-    let before = counting::count();
-    let mut out2 = [0.0; 2];
-    big.rhs(0.0, &[0.3, -0.2], &[0.7, -1.3], &mut out2);
-    println!(
-        "an expression with 41 leaves allocates {} time(s) per rhs",
-        counting::count() - before
-    );
-}
-
-#[test]
-fn cost_of_one_evaluation() {
-    // Printed with --nocapture; not asserted.
-    fn time(sys: &dyn Dynamics, n: usize) -> f64 {
-        let p = defaults(sys);
-        let (mut out, mut jac) = ([0.0; 2], [0.0; 3]);
-        let mut acc = 0.0;
-        let start = std::time::Instant::now();
-        for k in 0..n {
-            let x = [0.3 + 1e-6 * k as f64, -0.2];
-            sys.rhs(k as f64 * 1e-3, &x, &p, &mut out);
-            sys.jacobian(k as f64 * 1e-3, &x, &p, &mut jac);
-            acc += out[1] + jac[1];
-        }
-        std::hint::black_box(acc);
-        start.elapsed().as_secs_f64() / n as f64 * 1e9
-    }
-    let user = builtin_like();
-    let n = 200_000;
-    let (u, b) = (time(&user, n), time(&crate::Duffing, n));
-    println!(
-        "rhs + jacobian: user Duffing {u:.0} ns, builtin {b:.1} ns, ratio {:.0}",
-        u / b
-    );
-    let start = std::time::Instant::now();
-    let _ = user_duffing();
-    println!(
-        "construction of the user Duffing: {:.2} ms",
-        start.elapsed().as_secs_f64() * 1e3
-    );
 }
