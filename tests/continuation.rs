@@ -1,6 +1,9 @@
 //! Continuation and stability against independent time-domain references: the Duffing
-//! frequency-response curve through its folds, Hill multipliers against monodromy matrices,
-//! and a period doubling of the two-well Duffing oscillator checked by simulation.
+//! frequency-response curve through its folds, Hill multipliers against monodromy matrices
+//! (stable and unstable orbits, and the orbits at a period doubling, a Neimark-Sacker point
+//! and two branch points, each with a length check), a period doubling of the two-well
+//! Duffing oscillator checked by simulation, and the symmetry-breaking pitchforks of a
+//! two-mass structure checked by shooting.
 
 use hb::systems::equations::EquationSystem;
 use hb::systems::{Duffing, VanDerPol};
@@ -173,6 +176,51 @@ fn compare_with_monodromy(system: &dyn Dynamics, problem: &HbProblem, tol: f64) 
     assert_same_multipliers(system.info().name(), &st.multipliers, &m.multipliers, tol);
 }
 
+/// Hill against monodromy at the period doubling of `period_doubling_is_located_on_the_unit_circle`
+/// (H = 20): 7.9e-13 measured; the smooth orbit is converged in H to round-off.
+const PD_TOLERANCE: f64 = 1e-10;
+
+/// Hill against monodromy at the Neimark-Sacker point of
+/// `neimark_sacker_is_located_on_the_unit_circle` (H = 15): 1.2e-13 measured.
+const NS_TOLERANCE: f64 = 1e-10;
+
+/// Hill against monodromy at the branch points of
+/// `branch_points_are_symmetry_breaking_pitchforks_as_shooting_shows` (H = 15): 3.1e-10 and
+/// 8.0e-10 measured (at H = 7 the truncation leaves 4e-5).
+const BP_TOLERANCE: f64 = 1e-8;
+
+/// Hill's multipliers of an event's orbit against the monodromy matrix of a DOP853 run over
+/// one period from its start (as many, each to `tol`).
+fn event_against_monodromy(system: &dyn Dynamics, event: &hb::Event, tol: f64) {
+    let st = hill_stability(system, &event.orbit, &event.parameters).unwrap();
+    let x0: Vec<f64> = (0..system.info().dim())
+        .map(|i| event.orbit.eval(i, 0.0, 0))
+        .collect();
+    let m = monodromy(
+        system,
+        &event.parameters,
+        &x0,
+        0.0,
+        event.orbit.period(),
+        &SimulationOptions::default(),
+    )
+    .unwrap();
+    assert_same_multipliers(
+        &format!("{:?} at {}", event.kind, event.parameter),
+        &st.multipliers,
+        &m.multipliers,
+        tol,
+    );
+}
+
+/// Multipliers sorted by modulus, then imaginary part.
+fn sorted(m: &[Complex64]) -> Vec<Complex64> {
+    let mut m = m.to_vec();
+    let key = |c: &Complex64| (c.norm(), c.im);
+    m.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
+    m
+}
+
 /// Hill's multipliers `hill` and the monodromy matrix's `mono`: as many, and equal to `tol`
 /// once sorted by modulus and imaginary part.
 fn assert_same_multipliers(name: &str, hill: &[Complex64], mono: &[Complex64], tol: f64) {
@@ -181,11 +229,7 @@ fn assert_same_multipliers(name: &str, hill: &[Complex64], mono: &[Complex64], t
         mono.len(),
         "{name}: Hill {hill:?} vs monodromy {mono:?}"
     );
-    let mut a = hill.to_vec();
-    let mut b = mono.to_vec();
-    let key = |c: &Complex64| (c.norm(), c.im);
-    a.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
-    b.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
+    let (a, b) = (sorted(hill), sorted(mono));
     for (x, y) in a.iter().zip(&b) {
         assert!(
             (x - y).norm() < tol,
@@ -377,6 +421,9 @@ fn period_doubling_is_located_on_the_unit_circle() {
     let pd = two_well_period_doublings(20, 0.01, 0.4);
     let (f_hb, orbit) = (pd[0].parameter, pd[0].orbit.clone());
     assert!((pd[0].multiplier.unwrap() + 1.0).norm() < 1e-10);
+    // Hill against monodromy on the orbit at the period doubling: both multipliers, one of
+    // them -1.
+    event_against_monodromy(&Duffing, &pd[0], PD_TOLERANCE);
 
     let period = TWO_PI / 1.2;
     let options = ShootingOptions {
@@ -448,6 +495,9 @@ fn neimark_sacker_is_located_on_the_unit_circle() {
     assert_eq!(ns.len(), 1, "{:?}", branch.events);
     let (f_hb, orbit) = (ns[0].parameter, ns[0].orbit.clone());
     assert!((ns[0].multiplier.unwrap().norm() - 1.0).abs() < 1e-10);
+    // Hill against monodromy on the orbit at the Neimark-Sacker point: the complex pair on
+    // the unit circle.
+    event_against_monodromy(&vdp, ns[0], NS_TOLERANCE);
 
     let period = TWO_PI / 1.15;
     let options = ShootingOptions {
@@ -469,4 +519,125 @@ fn neimark_sacker_is_located_on_the_unit_circle() {
         (f_hb - f_ref).abs() < 1e-9,
         "Neimark-Sacker at F = {f_hb} by HB, {f_ref} by shooting"
     );
+}
+
+/// The structure of examples/two-dof-cubic.toml in first-order form, written out here (not
+/// through hb's mechanical assembly): `M = I`, `K = [[2, -1], [-1, 2]]`, `D = 0.02 K`, a cubic
+/// spring `0.5 q1^3` to ground and `kc (q1 - q2)^3` between the masses, `F cos(Omega t)` on
+/// `q1`. Every force is odd in `q`, so `q(t) -> -q(t + T/2)` maps orbits to orbits: an orbit of
+/// odd harmonics only (symmetric) can lose its symmetry at a pitchfork, a multiplier at +1
+/// where the branch does not turn (no fold).
+fn two_dof_cubic() -> EquationSystem {
+    EquationSystem::builder("two-dof-cubic")
+        .state("q1", "v1")
+        .state("q2", "v2")
+        .state(
+            "v1",
+            "F*cos(Omega*t) - (2*q1 - q2) - (0.04*v1 - 0.02*v2) - 0.5*q1^3 - kc*(q1 - q2)^3",
+        )
+        .state("v2", "-(2*q2 - q1) - (0.04*v2 - 0.02*v1) + kc*(q1 - q2)^3")
+        .parameter("F", 0.3)
+        .parameter("Omega", 1.2)
+        .parameter("kc", 0.2)
+        .forced_by("Omega")
+        .build()
+        .unwrap()
+}
+
+/// The branch points of the two-dof structure's response curve (Omega from 0.8 to 2.2, as
+/// the example continues it) are symmetry-breaking pitchforks: on each, shooting (DOP853
+/// monodromy matrices, independent of Hill's method) has a real multiplier at +1, located in
+/// Omega by a secant on `mu - 1` to 1e-7 of hb's event, the orbit has odd harmonics only, and
+/// shooting finds the same symmetric orbit on both sides of it (a fold has no orbit nearby on
+/// one side). Hill against monodromy there, as many multipliers, to [`BP_TOLERANCE`].
+#[test]
+fn branch_points_are_symmetry_breaking_pitchforks_as_shooting_shows() {
+    let system = two_dof_cubic();
+    let problem = HbProblem::new(&system, 15).unwrap();
+    let omega = problem.parameter_index("Omega").unwrap();
+    let opts = ContinuationOptions::new(omega, 0.8, 2.2);
+    let branch = continuation(&problem, &opts, None, &mut |_, _| true).unwrap();
+    assert_eq!(branch.end, BranchEnd::ReachedEnd);
+    let bps: Vec<&hb::Event> = branch
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::BranchPoint)
+        .collect();
+    assert_eq!(bps.len(), 2, "{:?}", branch.events);
+    let options = ShootingOptions {
+        tolerance: 1e-12,
+        ..ShootingOptions::default()
+    };
+    for bp in bps {
+        let w_hb = bp.parameter;
+        let mu = bp.multiplier.expect("stability is on");
+        assert!(
+            (mu - 1.0).norm() < 1e-6,
+            "multiplier {mu} at Omega = {w_hb}"
+        );
+        event_against_monodromy(&system, bp, BP_TOLERANCE);
+        // Odd harmonics only: the mean and every even harmonic of each state vanish, up to
+        // round-off that the nearly singular Jacobian next to a pitchfork amplifies (4e-8 of
+        // amplitudes about 1 measured at the second); a symmetry-breaking branch would carry
+        // even harmonics of the order of its distance from the pitchfork.
+        let orbit = &bp.orbit;
+        for i in 0..4 {
+            assert!(orbit.mean(i).abs() < 1e-6, "mean of state {i}");
+            for k in (2..=15).step_by(2) {
+                let (c, s) = orbit.harmonic(i, k).unwrap_or((0.0, 0.0));
+                assert!(c.hypot(s) < 1e-6, "harmonic {k} of state {i}: {c} {s}");
+            }
+        }
+        let x_start: Vec<f64> = (0..4).map(|i| orbit.eval(i, 0.0, 0)).collect();
+        let shoot = |w: f64| {
+            let p = [0.3, w, 0.2];
+            shoot_forced(&system, &p, &x_start, TWO_PI / w, &options).unwrap()
+        };
+        // The real multiplier nearest +1, minus 1.
+        let g = |w: f64| {
+            let r = shoot(w);
+            r.monodromy
+                .multipliers
+                .iter()
+                .filter(|m| m.im.abs() < 1e-9)
+                .map(|m| m.re - 1.0)
+                .min_by(|a, b| a.abs().total_cmp(&b.abs()))
+                .unwrap()
+        };
+        let w_ref = secant(&g, w_hb - 1e-4, w_hb + 1e-4);
+        assert!(
+            (w_hb - w_ref).abs() < 1e-7,
+            "branch point at Omega = {w_hb} by HB, {w_ref} by shooting"
+        );
+        // The symmetric orbit goes on through it: shooting converges on either side to an
+        // orbit next to the event's, with x(T/2) = -x(0).
+        for w in [w_hb - 1e-3, w_hb + 1e-3] {
+            let r = shoot(w);
+            let dist =
+                r.x0.iter()
+                    .zip(&x_start)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+            assert!(dist < 0.05, "Omega = {w}: {:?} vs {x_start:?}", r.x0);
+            let half = simulate(
+                &system,
+                &[0.3, w, 0.2],
+                &r.x0,
+                &[],
+                0.0,
+                0.5 * TWO_PI / w,
+                0.5 * TWO_PI / w,
+                &SimulationOptions::default(),
+            )
+            .unwrap();
+            let end = &half.values[half.values.len() - 1];
+            for (a, b) in end.iter().zip(&r.x0) {
+                assert!(
+                    (a + b).abs() < 1e-8,
+                    "not symmetric at Omega = {w}: {end:?} {:?}",
+                    r.x0
+                );
+            }
+        }
+    }
 }
