@@ -108,9 +108,11 @@ fn duffing_frequency_response_has_the_two_folds() {
             .expect("the file is JSON");
     assert_eq!(written, j);
     // The table: one line per point, the events, the end.
+    // The table's fold lines carry the JSON's fold parameters, to its 10 decimals.
     let table = String::from_utf8_lossy(&o2.stdout);
-    assert!(table.contains("Omega = 1.21644312"), "{table}");
-    assert!(table.contains("Omega = 1.40359819"), "{table}");
+    for fold in &at {
+        assert!(table.contains(&format!("Omega = {fold:.10}")), "{table}");
+    }
     assert!(
         table.contains("end: reached the end of the interval"),
         "{table}"
@@ -284,13 +286,22 @@ fn a_branch_that_stops_early_exits_1_with_every_point_written() {
          [continuation]\nparameter = \"a\"\nfrom = 0.0\nto = 2.0\nstep = 0.1\nmin_step = 0.05\n\
          max_step = 0.1\n",
     );
-    let o = hb(&["continue", &floor, "--json"]);
+    let floor_csv = tmp("floor.csv");
+    let o = hb(&[
+        "continue",
+        &floor,
+        "--json",
+        "--out",
+        &floor_csv.display().to_string(),
+    ]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).contains("smallest step"), "{}", stderr(&o));
     let j = json(&o);
     assert_eq!(j["end"]["reason"], "step_too_small", "{}", j["end"]);
     let points = j["points"].as_array().cloned().unwrap_or_default();
     assert!(points.len() >= 5, "{} points", points.len());
+    let rows = std::fs::read_to_string(&floor_csv).map_or(0, |t| t.lines().count());
+    assert_eq!(rows, 1 + points.len(), "every point is in the CSV");
     for p in &points {
         let a = f(&p["parameter"]);
         assert!((0.0..=1.0).contains(&a), "a = {a}");

@@ -9,7 +9,7 @@ use std::process::Output;
 
 use serde_json::Value;
 
-use common::{hb_at_root as hb, json, num, stderr, stdout};
+use common::{hb_at_root as hb, json, num, sleigh_v_net_by_shooting, stderr, stdout};
 
 /// A scratch directory for this test.
 fn scratch(name: &str) -> PathBuf {
@@ -81,11 +81,20 @@ fn the_target_table_ends_with_the_target_line() {
     let o = hb(&["target", "examples/sleigh-target.toml"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let text = stdout(&o);
-    assert!(text.contains("sleigh: converged after"), "{text}");
-    assert!(
-        text.contains("target: A = -1.140325 gives v_net = 0.200000 (goal 0.2)"),
-        "{text}"
+    assert!(text.starts_with("sleigh: converged after"), "{text}");
+    // `target: A = <A> gives v_net = <v> (goal 0.2)`, the last line: the paper's A = -1.1403
+    // (four decimals) and the goal met to the table's six decimals.
+    let last = text.lines().last().unwrap_or_default();
+    let words: Vec<&str> = last.split_whitespace().collect();
+    assert_eq!(
+        (words[0], words[1], words[4], words[5], words[8], words[9]),
+        ("target:", "A", "gives", "v_net", "(goal", "0.2)"),
+        "{last}"
     );
+    let a: f64 = words[3].parse().unwrap_or(f64::NAN);
+    let v: f64 = words[7].parse().unwrap_or(f64::NAN);
+    assert!((a + 1.1403).abs() < 5e-5, "{last}");
+    assert!((v - 0.2).abs() <= 5e-7, "{last}");
 }
 
 #[test]
@@ -156,7 +165,14 @@ fn at_a_converged_h_the_simulated_speed_is_the_goal() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let a = num(&json(&o)["target"]["value"]);
-    assert!((a + 1.140279).abs() < 1e-6, "A = {a}");
+    // The reference: the A whose periodic orbit by shooting has v_net = 0.2, by a secant on
+    // the shooting v_net (hb-core's time module, independent of HB).
+    let g = |a: f64| sleigh_v_net_by_shooting(a, 1.0) - 0.2;
+    let reference = secant(&g, -1.14, -1.141);
+    assert!(
+        (a - reference).abs() < 1e-6,
+        "A = {a}, shooting {reference}"
+    );
     let sim = hb(&[
         "simulate",
         "examples/sleigh.toml",
@@ -198,8 +214,47 @@ fn an_unreachable_goal_reports_the_closest_value() {
     assert_eq!(c["free"], "A");
     assert_eq!(c["range"], serde_json::json!([-10.0, 10.0]));
     let (value, seen) = (num(&c["value"]), [num(&c["seen"][0]), num(&c["seen"][1])]);
-    assert!(value > 1.0 && value < 1.3, "{c}");
     assert!(seen[0] <= value && value == seen[1], "{c}");
+    // The closest value is the v_net of the orbit at the reported A: a solve there gives it,
+    // and the orbit by shooting there agrees to the truncation of the spec's H = 2 (1.2e-2
+    // at this A = 5.7, where the motion is far from the paper's two-harmonic ansatz; 3e-4 at
+    // A = 2). How close that A is to the true maximum is a known limit
+    // (docs/reliability.md); tests/target.rs holds it to 1e-3 of direct solves.
+    let at = num(&c["parameter"]);
+    let solve = hb(&[
+        "solve",
+        "examples/sleigh-target.toml",
+        "--set",
+        &format!("A={at:?}"),
+        "--json",
+    ]);
+    assert_eq!(solve.status.code(), Some(0), "{}", stderr(&solve));
+    let direct = num(&json(&solve)["outputs"]["v_net"]);
+    assert!(
+        (value - direct).abs() < 1e-9,
+        "closest {value}, solve at A = {at}: {direct}"
+    );
+    let reference = sleigh_v_net_by_shooting(at, 1.0);
+    assert!(
+        (value - reference).abs() < 2e-2,
+        "closest {value} at A = {at}, shooting {reference}"
+    );
+}
+
+/// The root of `g` by the secant method from `a` and `b`.
+fn secant(g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    let (mut a, mut b) = (a, b);
+    let (mut ga, mut gb) = (g(a), g(b));
+    for _ in 0..20 {
+        if gb.abs() < 1e-13 || (b - a).abs() < 1e-14 {
+            break;
+        }
+        let c = b - gb * (b - a) / (gb - ga);
+        (a, ga) = (b, gb);
+        b = c;
+        gb = g(b);
+    }
+    b
 }
 
 #[test]
@@ -365,7 +420,19 @@ fn a_one_parameter_sweep_prints_csv_json_and_a_plot() {
     assert_eq!(j["rows"]["parameter"], "A");
     assert_eq!(j["columns"], Value::Null);
     assert_eq!(j["points"].as_array().map(Vec::len), Some(5));
-    assert!(num(&j["points"][2]["outputs"]["v_net"]) > 0.0);
+    // The middle point, A = 1.5, against the orbit by shooting, to the truncation of H = 2.
+    assert_eq!(
+        num(&j["points"][2]["parameters"]["A"]),
+        1.5,
+        "{}",
+        j["points"][2]
+    );
+    let v = num(&j["points"][2]["outputs"]["v_net"]);
+    let reference = sleigh_v_net_by_shooting(1.5, 1.0);
+    assert!(
+        (v - reference).abs() < 1e-3,
+        "v_net {v}, shooting {reference}"
+    );
     assert!(std::fs::metadata(&plot).is_ok_and(|m| m.len() > 100));
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -382,6 +449,16 @@ fn a_heat_map_is_drawn_for_two_parameters() {
              outputs = [\"v_net\"]\n"
         ),
     );
+    // The unsharded map: its rows 1 and 3 are what shard 1/2 must hold, value for value.
+    let whole = hb(&["sweep", &spec]);
+    assert_eq!(whole.status.code(), Some(0), "{}", stderr(&whole));
+    let whole = stdout(&whole);
+    let odd_rows: Vec<&str> = whole
+        .lines()
+        .skip(2)
+        .filter(|l| l.starts_with("1,") || l.starts_with("3,"))
+        .collect();
+    assert_eq!(odd_rows.len(), 6, "{whole}");
     for ext in ["svg", "png"] {
         let plot = dir.join(format!("heat.{ext}"));
         let o = hb(&[
@@ -403,8 +480,8 @@ fn a_heat_map_is_drawn_for_two_parameters() {
                     .is_some_and(|l| l.ends_with("shard=1/2")),
             "{text}"
         );
-        let rows: Vec<&str> = text.lines().skip(2).map(|l| &l[..2]).collect();
-        assert_eq!(rows, ["1,", "1,", "1,", "3,", "3,", "3,"], "{text}");
+        let rows: Vec<&str> = text.lines().skip(2).collect();
+        assert_eq!(rows, odd_rows, "{text}");
         assert!(std::fs::metadata(&plot).is_ok_and(|m| m.len() > 100));
     }
     // The rows of the other shard are grey.
