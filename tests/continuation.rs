@@ -319,7 +319,7 @@ fn two_well_duffing_period_doubles_as_simulation_shows() {
         )
     };
     let (below, _) = crossing(f_pd - 1e-4);
-    let (above, x_above) = crossing(f_pd + 1e-4);
+    let (above, _) = crossing(f_pd + 1e-4);
     assert!(
         below > -1.0 && above < -1.0,
         "min multiplier {below} below, {above} above"
@@ -335,7 +335,6 @@ fn two_well_duffing_period_doubles_as_simulation_shows() {
         .solve(Some(pd[0].orbit.coefficients()))
         .unwrap();
     let x0 = [sol.orbit.eval(0, 0.0, 0) + 1e-3, sol.orbit.eval(1, 0.0, 0)];
-    let _ = x_above;
     let traj = simulate(
         &Duffing,
         &p,

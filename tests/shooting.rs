@@ -79,9 +79,26 @@ fn van_der_pol_period_and_amplitude_at_mu_1() {
 #[test]
 fn van_der_pol_periods_at_larger_mu() {
     // Continuation in mu from the mu = 1 orbit, steps of 0.25 with a secant predictor
-    // (full Newton steps from the previous orbit alone overshoot by mu = 2).
+    // (full Newton steps from the previous orbit alone overshoot by mu = 2), against the
+    // literature period at mu = 2, T = 7.629874 (Buonomo, "The periodic solution of van der
+    // Pol's equation", SIAM J. Appl. Math. 59 (1998)), and at mu = 5 against harmonic balance
+    // (H = 101, an independent method: Fourier collocation, no time stepping), whose period
+    // there moves by 3e-11 from H = 101 to 151.
+    let hb_period = |mu: f64| {
+        let sol = hb::HbProblem::new(&VanDerPol, 101)
+            .unwrap()
+            .with_parameter("mu", mu)
+            .unwrap()
+            .solve(None)
+            .unwrap();
+        assert!(sol.converged(), "HB at mu = {mu}: {:?}", sol.report);
+        sol.orbit.period()
+    };
+    // (step, period, tolerance: the literature's six decimals, HB's convergence)
+    let literature = [(4, 7.629874, 2e-6), (16, hb_period(5.0), 1e-8)];
     let mut previous: Option<(f64, f64)> = None;
     let mut current = (2.0, 6.5);
+    let mut checked = 0;
     for k in 0..=16 {
         let mu = 1.0 + 0.25 * k as f64;
         let guess = match previous {
@@ -89,23 +106,44 @@ fn van_der_pol_periods_at_larger_mu() {
             None => current,
         };
         let (result, sampled_max) = van_der_pol(mu, &[guess.0, 0.0], guess.1);
-        if k == 0 || k == 4 || k == 16 {
-            println!(
-                "Van der Pol mu = {mu}: T = {:.12}, amplitude |x0| = {:.12}, max |x| near T/2 = \
-                 {:.12}, {} iterations, residual {:e}, multipliers {:?}",
-                result.period,
-                result.x0[0].abs(),
-                sampled_max,
-                result.iterations,
-                result.residual,
-                result.monodromy.multipliers
-            );
+        assert!(
+            result.residual < 1e-9,
+            "mu = {mu}: residual {}",
+            result.residual
+        );
+        // The orbit closes with a trivial multiplier 1 (the phase along the orbit).
+        assert!(
+            result
+                .monodromy
+                .multipliers
+                .iter()
+                .any(|m| (m - 1.0).norm() < 1e-6),
+            "mu = {mu}: {:?}",
+            result.monodromy.multipliers
+        );
+        for &(at, period, tolerance) in &literature {
+            if k == at {
+                assert!(
+                    (result.period - period).abs() < tolerance,
+                    "mu = {mu}: T = {}, literature {period}",
+                    result.period
+                );
+                // The amplitude |x0| (x0 is on x' = 0) against the extremum near T / 2 of a
+                // fine simulation of the orbit.
+                assert!(
+                    (sampled_max - result.x0[0].abs()).abs() < 1e-5,
+                    "mu = {mu}: {sampled_max} vs {}",
+                    result.x0[0]
+                );
+                checked += 1;
+            }
         }
         if k > 0 {
             previous = Some(current);
         }
         current = (result.x0[0], result.period);
     }
+    assert_eq!(checked, literature.len());
 }
 
 #[test]

@@ -466,27 +466,27 @@ fn an_overflowing_rhs_is_a_typed_error_naming_state_and_sample() {
         other => panic!("expected HbError::NonFinite in df/dx, got {other:?}"),
     }
 
-    // A builtin whose cubic overflows as soon as |x| > 1.2e-103: the line search shortens
-    // the steps that overflow; whatever Newton ends with is finite.
+    // A builtin whose cubic stiffness 3 gamma x^2 overflows as soon as |x| > 1e-154: the
+    // first Newton step from zero is the linear response (amplitude about F / (2 zeta) = 10
+    // at Omega = 1), where df/dx is infinite at every sample with x != 0; the first, sample 0,
+    // is reported (the iterate is not returned: a known limit, docs/reliability.md).
     let result = guarded("Duffing with gamma = 1e308", || {
         let problem = HbProblem::new(&Duffing, 5)?
             .with_parameter("gamma", 1e308)?
             .with_parameter("F", 1.0)?;
         problem.solve(None)
     });
-    match &result {
-        Ok(sol) => println!(
-            "gamma = 1e308: {:?} after {} iterations, residual {:.3e}",
-            sol.report.reason, sol.report.iterations, sol.report.residual_norm
-        ),
-        Err(e) => println!("gamma = 1e308: {e}"),
-    }
     match result {
-        Ok(sol) => {
-            assert!(sol.orbit.coefficients().iter().all(|v| v.is_finite()));
-            assert!(sol.report.residual_norm.is_finite());
+        Err(HbError::NonFinite {
+            what,
+            state,
+            sample,
+            time,
+        }) => {
+            assert_eq!((what, state.as_str(), sample), ("df/dx", "v", 0));
+            assert_eq!(time, 0.0);
         }
-        Err(e) => assert!(matches!(e, HbError::NonFinite { .. }), "{e}"),
+        other => panic!("expected HbError::NonFinite in df/dx at sample 0, got {other:?}"),
     }
 }
 
