@@ -323,5 +323,13 @@ fn a_branch_that_stops_early_exits_1_with_every_point_written() {
     );
     let o = hb(&["continue", &none]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    // The stage that failed, the branch's first point, and why (Newton's Jacobian is
+    // singular: the mean of x does not enter x' = 1 + a cos(w t)).
+    assert!(
+        stderr(&o).contains("no periodic solution found at the start of the branch, a = 1"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(stderr(&o).contains("singular Jacobian"), "{}", stderr(&o));
     assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
 }
