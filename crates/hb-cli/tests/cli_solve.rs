@@ -289,6 +289,9 @@ fn a_frequency_the_jacobian_cannot_resolve_is_refused_at_its_value() {
         "duffing.toml",
         "--set Omega=1e20: Omega = 1e20 is too large",
     );
+    // A time simulation factors no harmonic-balance Jacobian: not refused.
+    let o = hb(&["simulate", &example("duffing.toml"), "--set", "Omega=1e14"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     // Just inside the bound the forced response is the linear one, x = a cos + b sin with
     // (alpha - Omega^2) a + 2 zeta Omega b = F (the cubic term is 1e-78 of it): solved, and
     // the table prints the frequency in a few characters.

@@ -320,13 +320,16 @@ impl Checker<'_> {
         // hb-core checks the harmonic count, the sample count and the selections; a refusal
         // points at the value.
         self.check_discretisation(&discretisation, &kept, sys.info().hints().polynomial_degree)?;
-        self.frequency_scale(
-            spec,
-            sys,
-            &system_span,
-            &parameters,
-            discretisation.harmonics,
-        )?;
+        // A simulation alone does not factor the harmonic-balance Jacobian.
+        if purpose != Purpose::Simulate {
+            self.frequency_scale(
+                spec,
+                sys,
+                &system_span,
+                &parameters,
+                discretisation.harmonics,
+            )?;
+        }
         self.kept = Some((discretisation.harmonics, kept.clone()));
         let (harmonics, samples) = (discretisation.harmonics, discretisation.samples);
         let selections: Vec<(usize, HarmonicSelection)> = discretisation
