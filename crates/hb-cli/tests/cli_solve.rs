@@ -260,7 +260,7 @@ fn systems_json_lists_the_builtins() {
 #[test]
 fn a_frequency_the_jacobian_cannot_resolve_is_refused_at_its_value() {
     // Duffing's rates |df/dx| are about 1: at Omega = 1e300 (or 1e14) with H = 7 the highest
-    // harmonic's rate Omega * H exceeds them by more than 1e14 and Newton's LU would call
+    // harmonic's rate Omega * H exceeds them by more than 1e13 and Newton's LU would call
     // every Jacobian singular. Refused at the value, the table never printed.
     for (omega, column) in [("1e300", 9), ("1e14", 9)] {
         let p = spec_file(
@@ -276,7 +276,7 @@ fn a_frequency_the_jacobian_cannot_resolve_is_refused_at_its_value() {
             ),
         );
         assert!(
-            stderr(&o).contains("expected Omega below 1.43e13"),
+            stderr(&o).contains("expected Omega below 1.43e12"),
             "{}",
             stderr(&o)
         );
@@ -293,9 +293,9 @@ fn a_frequency_the_jacobian_cannot_resolve_is_refused_at_its_value() {
     let o = hb(&["simulate", &example("duffing.toml"), "--set", "Omega=1e14"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     // Just inside the bound the forced response is the linear one, x = a cos + b sin with
-    // (alpha - Omega^2) a + 2 zeta Omega b = F (the cubic term is 1e-78 of it): solved, and
+    // (alpha - Omega^2) a + 2 zeta Omega b = F (the cubic term is 1e-74 of it): solved, and
     // the table prints the frequency in a few characters.
-    let omega = 1e13f64;
+    let omega = 1e12f64;
     let (zeta, f, alpha) = (0.05, 0.5, 1.0);
     let (re, im) = (alpha - omega * omega, 2.0 * zeta * omega);
     let (a, b) = (f * re / (re * re + im * im), f * im / (re * re + im * im));
@@ -303,7 +303,7 @@ fn a_frequency_the_jacobian_cannot_resolve_is_refused_at_its_value() {
         "solve",
         &example("duffing.toml"),
         "--set",
-        "Omega=1e13",
+        "Omega=1e12",
         "--json",
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -314,12 +314,31 @@ fn a_frequency_the_jacobian_cannot_resolve_is_refused_at_its_value() {
         h1["sin"].as_f64().unwrap_or(f64::NAN),
     );
     assert!(((c - a) / a).abs() < 1e-9, "cos {c}, closed form {a}");
-    // b is 1e-14 of a: it is at round-off of a and not checked.
+    // b is 1e-13 of a: it is at round-off of a and not checked.
     let _ = (s, b);
-    let o = hb(&["solve", &example("duffing.toml"), "--set", "Omega=1e13"]);
+    let o = hb(&["solve", &example("duffing.toml"), "--set", "Omega=1e12"]);
     let table = String::from_utf8_lossy(&o.stdout);
-    assert!(table.contains("omega = 1e13,"), "{table}");
-    assert!(table.contains("Omega = 1e13,"), "{table}");
+    assert!(table.contains("omega = 1e12,"), "{table}");
+    assert!(table.contains("Omega = 1e12,"), "{table}");
+    // A structure balanced in second-order form has blocks K - (k Omega)^2 M: its spread is
+    // (Omega * H)^2 over its rates, so the bound is the square root (6.39e5 for the two-mass
+    // example at H = 7), and just inside it the solve converges.
+    let o = hb(&[
+        "solve",
+        &example("two-dof-cubic.toml"),
+        "--set",
+        "Omega=2e6",
+    ]);
+    assert_bad_input(&o, "two-dof-cubic.toml", "expected Omega below 6.39e5");
+    assert!(stderr(&o).contains("(Omega * H)^2"), "{}", stderr(&o));
+    let o = hb(&[
+        "solve",
+        &example("two-dof-cubic.toml"),
+        "--set",
+        "Omega=6e5",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
 
 #[test]

@@ -112,21 +112,23 @@ impl Checker<'_> {
     }
 }
 
-/// The widest spread of scales Newton's LU resolves: it calls a Jacobian singular when its
-/// smallest pivot is at most 1e-14 of its largest (hb-core's `solver/linear.rs`).
-const RESOLVED: f64 = 1e14;
+/// The widest spread of scales of the harmonic-balance Jacobian accepted: Newton's LU calls a
+/// matrix singular when its smallest pivot is at most 1e-14 of its largest (hb-core's
+/// `solver/linear.rs`); the pivots are not exactly the blocks' scales, so a factor 10 is kept
+/// (a two-mass structure at a spread of 0.98e14 already fails).
+const RESOLVED: f64 = 1e13;
 
 /// Below this `Omega * H` the frequency is not checked against the system's rates (it could
-/// exceed them by 1e14 only for rates under 1e-8, and a miss is still a numerical failure).
+/// exceed them by 1e13 only for rates under 1e-7, and a miss is still a numerical failure).
 const CHECKED_ABOVE: f64 = 1e6;
 
 impl Checker<'_> {
     /// Refuses, at the value that set it, a base frequency (a forced system's parameter, an
     /// autonomous system's guess) for which the harmonic-balance Jacobian cannot be factored
     /// in double precision: the highest harmonic's rate `Omega * H` overflows, or exceeds the
-    /// system's largest rate `|df/dx|` at the zero state by more than [`RESOLVED`], so that the
-    /// mean's block is below the LU's pivot tolerance and every Newton step is a "singular
-    /// Jacobian".
+    /// system's largest rate `|df/dx|` at the zero state by more than [`RESOLVED`] (its square
+    /// for a structure balanced in second-order form), so that the mean's block is below the
+    /// LU's pivot tolerance and every Newton step is a "singular Jacobian".
     pub(super) fn frequency_scale(
         &self,
         spec: &Spec,
@@ -177,17 +179,36 @@ impl Checker<'_> {
         let mut values = vec![0.0; sys.jacobian_pattern().len()];
         sys.jacobian(0.0, &vec![0.0; n], &p, &mut values);
         let largest = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        if largest > 0.0 && largest.is_finite() && rate > RESOLVED * largest {
+        if !(largest > 0.0 && largest.is_finite()) {
+            return Ok(());
+        }
+        // The Jacobian's blocks run from the mean's (the system's rates) to the highest
+        // harmonic's: `Omega * H` against `|df/dx|` in first-order form; a structure balanced
+        // in second-order form has `K - (k Omega)^2 M`, and its view's `|df/dx|` carries
+        // `M^-1 K`, so there the spread is `(Omega * H)^2 / |df/dx|`.
+        let second_order = sys.mechanical().is_some();
+        let (spread, bound) = if second_order {
+            (rate * rate / largest, (RESOLVED * largest).sqrt())
+        } else {
+            (rate / largest, RESOLVED * largest)
+        };
+        if spread > RESOLVED {
+            let measure = if second_order {
+                "(Omega * H)^2 over the structure's largest rate |df/dx| of its first-order view"
+            } else {
+                "Omega * H over the system's largest rate |df/dx|"
+            };
             return Err(refuse(format!(
-                "{name} = {} is too large for this system at H = {harmonics}: the highest \
-                 harmonic's rate Omega * H = {} exceeds the system's largest rate |df/dx| = {} \
-                 (at the zero state) by more than the 1e14 that double precision resolves, and \
-                 the harmonic-balance Jacobian would be singular; expected {name} below {:.2e} (or \
-                 rescale time so that the rates are comparable)",
+                "{name} = {} is too large for this system at H = {harmonics}: the spread of the \
+                 harmonic-balance Jacobian, {measure} (Omega * H = {}, |df/dx| = {} at the zero \
+                 state), is {:.1e}, above the 1e13 that double precision resolves here, and the \
+                 Jacobian would be singular; expected {name} below {:.2e} (or rescale time so \
+                 that the rates are comparable)",
                 exact(omega),
                 exact(rate),
                 exact(largest),
-                RESOLVED * largest / harmonics as f64
+                spread,
+                bound / harmonics as f64
             )));
         }
         Ok(())
