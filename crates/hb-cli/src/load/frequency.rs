@@ -69,7 +69,10 @@ impl Checker<'_> {
                     }
                 }
                 if !(*value > 0.0 && value.is_finite()) {
-                    let msg = format!("the base frequency `{pname}` must be positive, got {value}");
+                    let msg = format!(
+                        "the base frequency `{pname}` must be positive, got {}",
+                        exact(*value)
+                    );
                     return Err(match origin {
                         Origin::File(span) => self.at(span, msg),
                         Origin::Flag => {
@@ -102,7 +105,10 @@ impl Checker<'_> {
                 match &f.guess {
                     Some(g) if !(*g.get_ref() > 0.0 && g.get_ref().is_finite()) => Err(self.at(
                         &g.span(),
-                        format!("the frequency guess must be positive, got {}", g.get_ref()),
+                        format!(
+                            "the frequency guess must be positive, got {}",
+                            exact(*g.get_ref())
+                        ),
                     )),
                     Some(g) => Ok(Some(*g.get_ref())),
                     None => Ok(None),

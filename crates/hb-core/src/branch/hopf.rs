@@ -86,7 +86,8 @@ pub fn locate_hopf(
                     Stage::new(HOPF),
                     format!(
                         "the equilibrium at {} = {} has no complex eigenvalue pair",
-                        index, z[n]
+                        index,
+                        crate::error::number(z[n])
                     ),
                 )
             })?;

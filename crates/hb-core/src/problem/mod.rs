@@ -151,7 +151,8 @@ impl<'a> HbProblem<'a> {
         let i = self.parameter_index(name)?;
         if !value.is_finite() {
             return Err(HbError::InvalidInput(format!(
-                "parameter `{name}` must be finite, got {value}"
+                "parameter `{name}` must be finite, got {}",
+                crate::error::number(value)
             )));
         }
         self.parameters[i] = value;
@@ -191,7 +192,8 @@ impl<'a> HbProblem<'a> {
     pub fn with_frequency_guess(mut self, omega: f64) -> Result<Self, HbError> {
         if !(omega.is_finite() && omega > 0.0) {
             return Err(HbError::InvalidInput(format!(
-                "the frequency guess must be positive and finite, got {omega}"
+                "the frequency guess must be positive and finite, got {}",
+                crate::error::number(omega)
             )));
         }
         self.frequency_guess = Some(omega);
@@ -291,8 +293,9 @@ impl<'a> HbProblem<'a> {
                     Ok(omega)
                 } else {
                     Err(HbError::InvalidInput(format!(
-                        "the base frequency `{}` must be positive and finite, got {omega}",
-                        self.names[i]
+                        "the base frequency `{}` must be positive and finite, got {}",
+                        self.names[i],
+                        crate::error::number(omega)
                     )))
                 }
             }

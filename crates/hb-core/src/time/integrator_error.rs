@@ -4,18 +4,25 @@
 
 use ode_solvers::dop_shared::IntegrationError;
 
+use crate::error::number;
+
 /// What `e` means, with time called `t`.
 pub(crate) fn describe(e: &IntegrationError) -> String {
     match e {
         IntegrationError::MaxNumStepReached { x, n_step } => format!(
-            "the integrator stopped at t = {x}: it needed more than {n_step} steps (a fast or \
-             stiff right-hand side)"
+            "the integrator stopped at t = {}: it needed more than {n_step} steps (a fast or \
+             stiff right-hand side)",
+            number(*x)
         ),
         IntegrationError::StepSizeUnderflow { x } => {
-            format!("the integrator's step size underflowed at t = {x}")
+            format!(
+                "the integrator's step size underflowed at t = {}",
+                number(*x)
+            )
         }
         IntegrationError::StiffnessDetected { x } => format!(
-            "the problem seems to become stiff at t = {x} (an explicit integrator cannot go on)"
+            "the problem seems to become stiff at t = {} (an explicit integrator cannot go on)",
+            number(*x)
         ),
     }
 }

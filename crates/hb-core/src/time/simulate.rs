@@ -210,7 +210,10 @@ pub fn simulate(
     {
         return Err(HbError::integration(
             Stage::new(SIMULATION),
-            format!("the solution became non-finite at t = {}", times[s]),
+            format!(
+                "the solution became non-finite at t = {}",
+                crate::error::number(times[s])
+            ),
         ));
     }
     Ok(Trajectory {

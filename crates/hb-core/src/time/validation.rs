@@ -228,7 +228,8 @@ pub fn run_simulation(
             let omega = p.get(i).copied().unwrap_or(f64::NAN);
             if !(omega.is_finite() && omega > 0.0) {
                 return Err(HbError::InvalidInput(format!(
-                    "the forcing frequency must be positive, got {omega}"
+                    "the forcing frequency must be positive, got {}",
+                    crate::error::number(omega)
                 )));
             }
             let period = 2.0 * std::f64::consts::PI / omega;

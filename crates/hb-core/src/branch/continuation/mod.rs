@@ -236,7 +236,7 @@ pub fn continuation_from(
             crate::error::Stage::newton("the first point of the branch", first.report.iterations),
             format!(
                 "no periodic solution found at {name} = {} to start the branch from ({})",
-                options.from,
+                crate::error::number(options.from),
                 first.report.reason.describe()
             ),
         ));

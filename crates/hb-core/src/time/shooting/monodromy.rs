@@ -179,7 +179,7 @@ pub fn monodromy(
             Stage::new(MONODROMY),
             format!(
                 "the state or its variational matrix became non-finite before t = {}",
-                t0 + period
+                crate::error::number(t0 + period)
             ),
         ));
     }
