@@ -68,16 +68,21 @@ impl Checker<'_> {
                         ));
                     }
                 }
-                if !(*value > 0.0 && value.is_finite()) {
-                    let msg = format!(
+                let msg = if !(*value > 0.0 && value.is_finite()) {
+                    Some(format!(
                         "the base frequency `{pname}` must be positive, got {}",
                         exact(*value)
-                    );
+                    ))
+                } else {
+                    period_overflows(*value).map(|m| format!("`{pname}` = {m}"))
+                };
+                if let Some(msg) = msg {
                     return Err(match origin {
                         Origin::File(span) => self.at(span, msg),
-                        Origin::Flag => {
-                            self.at(system_span, format!("--set {pname}={value}: {msg}"))
-                        }
+                        Origin::Flag => self.at(
+                            system_span,
+                            format!("--set {pname}={}: {msg}", exact(*value)),
+                        ),
                         Origin::Default => self.at(system_span, msg),
                     });
                 }
@@ -103,6 +108,13 @@ impl Checker<'_> {
                     }
                 }
                 match &f.guess {
+                    Some(g) if period_overflows(*g.get_ref()).is_some() => Err(self.at(
+                        &g.span(),
+                        format!(
+                            "the frequency guess = {}",
+                            period_overflows(*g.get_ref()).unwrap_or_default()
+                        ),
+                    )),
                     Some(g) if !(*g.get_ref() > 0.0 && g.get_ref().is_finite()) => Err(self.at(
                         &g.span(),
                         format!(
@@ -116,6 +128,20 @@ impl Checker<'_> {
             }
         }
     }
+}
+
+/// The rest of a refusal of a positive, finite frequency `omega` whose period `2 pi / omega`
+/// is not finite (a time simulation, a warm start or a validation could not span it), or
+/// `None`.
+fn period_overflows(omega: f64) -> Option<String> {
+    let period = std::f64::consts::TAU / omega;
+    (omega > 0.0 && omega.is_finite() && !period.is_finite()).then(|| {
+        format!(
+            "{} is too small: its period 2 pi / Omega overflows; expected at least {:.2e}",
+            exact(omega),
+            std::f64::consts::TAU / f64::MAX
+        )
+    })
 }
 
 /// The widest spread of scales of the harmonic-balance Jacobian accepted: Newton's LU calls a
