@@ -160,20 +160,38 @@ fn duffing_response_curve_passes_both_folds() {
 fn compare_with_monodromy(system: &dyn Dynamics, problem: &HbProblem, tol: f64) {
     let sol = problem.solve(None).unwrap();
     assert!(sol.converged());
-    let st = hill_stability(system, &sol.orbit, &sol.parameters).unwrap();
+    orbit_against_monodromy(
+        system.info().name(),
+        system,
+        &sol.orbit,
+        &sol.parameters,
+        tol,
+    );
+}
+
+/// Hill's multipliers of `orbit` at `p` against the monodromy matrix of a DOP853 run over one
+/// period from its start (as many, each to `tol`).
+fn orbit_against_monodromy(
+    name: &str,
+    system: &dyn Dynamics,
+    orbit: &hb::Orbit,
+    p: &[f64],
+    tol: f64,
+) {
+    let st = hill_stability(system, orbit, p).unwrap();
     let x0: Vec<f64> = (0..system.info().dim())
-        .map(|i| sol.orbit.eval(i, 0.0, 0))
+        .map(|i| orbit.eval(i, 0.0, 0))
         .collect();
     let m = monodromy(
         system,
-        &sol.parameters,
+        p,
         &x0,
         0.0,
-        sol.orbit.period(),
+        orbit.period(),
         &SimulationOptions::default(),
     )
     .unwrap();
-    assert_same_multipliers(system.info().name(), &st.multipliers, &m.multipliers, tol);
+    assert_same_multipliers(name, &st.multipliers, &m.multipliers, tol);
 }
 
 /// Hill against monodromy at the period doubling of `period_doubling_is_located_on_the_unit_circle`
@@ -189,28 +207,10 @@ const NS_TOLERANCE: f64 = 1e-10;
 /// 8.0e-10 measured (at H = 7 the truncation leaves 4e-5).
 const BP_TOLERANCE: f64 = 1e-8;
 
-/// Hill's multipliers of an event's orbit against the monodromy matrix of a DOP853 run over
-/// one period from its start (as many, each to `tol`).
+/// [`orbit_against_monodromy`] at an event.
 fn event_against_monodromy(system: &dyn Dynamics, event: &hb::Event, tol: f64) {
-    let st = hill_stability(system, &event.orbit, &event.parameters).unwrap();
-    let x0: Vec<f64> = (0..system.info().dim())
-        .map(|i| event.orbit.eval(i, 0.0, 0))
-        .collect();
-    let m = monodromy(
-        system,
-        &event.parameters,
-        &x0,
-        0.0,
-        event.orbit.period(),
-        &SimulationOptions::default(),
-    )
-    .unwrap();
-    assert_same_multipliers(
-        &format!("{:?} at {}", event.kind, event.parameter),
-        &st.multipliers,
-        &m.multipliers,
-        tol,
-    );
+    let name = format!("{:?} at {}", event.kind, event.parameter);
+    orbit_against_monodromy(&name, system, &event.orbit, &event.parameters, tol);
 }
 
 /// Multipliers sorted by modulus, then imaginary part.

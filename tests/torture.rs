@@ -453,18 +453,7 @@ fn an_overflowing_rhs_is_a_typed_error_naming_state_and_sample() {
         Ok::<_, String>(problem.solve(None).map(|s| s.converged()))
     })
     .expect("the system builds");
-    match result {
-        Err(HbError::NonFinite {
-            what,
-            state,
-            sample,
-            time,
-        }) => {
-            assert_eq!((what, state.as_str(), sample), ("df/dx", "v", 0));
-            assert_eq!(time, 0.0);
-        }
-        other => panic!("expected HbError::NonFinite in df/dx, got {other:?}"),
-    }
+    assert_non_finite_df_dx_of_v_at_sample_0(result);
 
     // A builtin whose cubic stiffness 3 gamma x^2 overflows as soon as |x| > 1e-154: the
     // first Newton step from zero is the linear response (amplitude about F / (2 zeta) = 10
@@ -476,6 +465,11 @@ fn an_overflowing_rhs_is_a_typed_error_naming_state_and_sample() {
             .with_parameter("F", 1.0)?;
         problem.solve(None)
     });
+    assert_non_finite_df_dx_of_v_at_sample_0(result);
+}
+
+/// `result` is `HbError::NonFinite` in `df/dx` of state `v` at sample 0 (t = 0).
+fn assert_non_finite_df_dx_of_v_at_sample_0<T: std::fmt::Debug>(result: Result<T, HbError>) {
     match result {
         Err(HbError::NonFinite {
             what,
@@ -486,7 +480,7 @@ fn an_overflowing_rhs_is_a_typed_error_naming_state_and_sample() {
             assert_eq!((what, state.as_str(), sample), ("df/dx", "v", 0));
             assert_eq!(time, 0.0);
         }
-        other => panic!("expected HbError::NonFinite in df/dx at sample 0, got {other:?}"),
+        other => panic!("expected HbError::NonFinite in df/dx of v at sample 0, got {other:?}"),
     }
 }
 
