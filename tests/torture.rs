@@ -453,6 +453,23 @@ fn an_overflowing_rhs_is_a_typed_error_naming_state_and_sample() {
         Ok::<_, String>(problem.solve(None).map(|s| s.converged()))
     })
     .expect("the system builds");
+    assert_non_finite_df_dx_of_v_at_sample_0(result);
+
+    // A builtin whose cubic stiffness 3 gamma x^2 overflows as soon as |x| > 1e-154: the
+    // first Newton step from zero is the linear response (amplitude about F / (2 zeta) = 10
+    // at Omega = 1), where df/dx is infinite at every sample with x != 0; the first, sample 0,
+    // is reported (the iterate is not returned: a known limit, docs/reliability.md).
+    let result = guarded("Duffing with gamma = 1e308", || {
+        let problem = HbProblem::new(&Duffing, 5)?
+            .with_parameter("gamma", 1e308)?
+            .with_parameter("F", 1.0)?;
+        problem.solve(None)
+    });
+    assert_non_finite_df_dx_of_v_at_sample_0(result);
+}
+
+/// `result` is `HbError::NonFinite` in `df/dx` of state `v` at sample 0 (t = 0).
+fn assert_non_finite_df_dx_of_v_at_sample_0<T: std::fmt::Debug>(result: Result<T, HbError>) {
     match result {
         Err(HbError::NonFinite {
             what,
@@ -463,30 +480,7 @@ fn an_overflowing_rhs_is_a_typed_error_naming_state_and_sample() {
             assert_eq!((what, state.as_str(), sample), ("df/dx", "v", 0));
             assert_eq!(time, 0.0);
         }
-        other => panic!("expected HbError::NonFinite in df/dx, got {other:?}"),
-    }
-
-    // A builtin whose cubic overflows as soon as |x| > 1.2e-103: the line search shortens
-    // the steps that overflow; whatever Newton ends with is finite.
-    let result = guarded("Duffing with gamma = 1e308", || {
-        let problem = HbProblem::new(&Duffing, 5)?
-            .with_parameter("gamma", 1e308)?
-            .with_parameter("F", 1.0)?;
-        problem.solve(None)
-    });
-    match &result {
-        Ok(sol) => println!(
-            "gamma = 1e308: {:?} after {} iterations, residual {:.3e}",
-            sol.report.reason, sol.report.iterations, sol.report.residual_norm
-        ),
-        Err(e) => println!("gamma = 1e308: {e}"),
-    }
-    match result {
-        Ok(sol) => {
-            assert!(sol.orbit.coefficients().iter().all(|v| v.is_finite()));
-            assert!(sol.report.residual_norm.is_finite());
-        }
-        Err(e) => assert!(matches!(e, HbError::NonFinite { .. }), "{e}"),
+        other => panic!("expected HbError::NonFinite in df/dx of v at sample 0, got {other:?}"),
     }
 }
 

@@ -11,6 +11,7 @@ pub mod error;
 pub mod harmonic_count;
 pub mod load;
 pub mod memory;
+pub mod number;
 pub mod output_name;
 pub mod plot;
 pub mod size;

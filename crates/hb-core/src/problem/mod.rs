@@ -28,11 +28,13 @@ use crate::spectral::selection::HarmonicSelection;
 /// A harmonic-balance problem: what to solve, not how far a solver has got.
 ///
 /// ```
-/// # use hb_core::{HbProblem, Dynamics};
-/// # fn demo(system: &dyn Dynamics) -> Result<(), hb_core::HbError> {
-/// let problem = HbProblem::new(system, 4)?.with_parameter("Omega", 1.2)?;
+/// use hb_core::test_models::LinearOscillator;
+/// use hb_core::HbProblem;
+///
+/// let problem = HbProblem::new(&LinearOscillator, 4)?.with_parameter("Omega", 1.2)?;
 /// assert_eq!(problem.basis().harmonics(), 4);
-/// # Ok(()) }
+/// assert_eq!(problem.forcing_frequency()?, 1.2);
+/// # Ok::<(), hb_core::HbError>(())
 /// ```
 #[derive(Clone)]
 pub struct HbProblem<'a> {
@@ -157,7 +159,8 @@ impl<'a> HbProblem<'a> {
         let i = self.parameter_index(name)?;
         if !value.is_finite() {
             return Err(HbError::InvalidInput(format!(
-                "parameter `{name}` must be finite, got {value}"
+                "parameter `{name}` must be finite, got {}",
+                crate::error::number(value)
             )));
         }
         self.parameters[i] = value;
@@ -197,7 +200,8 @@ impl<'a> HbProblem<'a> {
     pub fn with_frequency_guess(mut self, omega: f64) -> Result<Self, HbError> {
         if !(omega.is_finite() && omega > 0.0) {
             return Err(HbError::InvalidInput(format!(
-                "the frequency guess must be positive and finite, got {omega}"
+                "the frequency guess must be positive and finite, got {}",
+                crate::error::number(omega)
             )));
         }
         self.frequency_guess = Some(omega);
@@ -337,8 +341,9 @@ impl<'a> HbProblem<'a> {
                     Ok(omega / self.subharmonic as f64)
                 } else {
                     Err(HbError::InvalidInput(format!(
-                        "the base frequency `{}` must be positive and finite, got {omega}",
-                        self.names[i]
+                        "the base frequency `{}` must be positive and finite, got {}",
+                        self.names[i],
+                        crate::error::number(omega)
                     )))
                 }
             }
