@@ -279,6 +279,15 @@ pub struct ContinuationSpec {
     /// Whether Floquet multipliers (and the stability events) are computed at every point
     /// (default true).
     pub stability: Option<bool>,
+    /// The second parameter of `hb continue --track K` (two-parameter continuation).
+    #[schemars(with = "Option<String>")]
+    pub second: Option<Spanned<String>>,
+    /// Where the second parameter's range starts.
+    #[schemars(with = "Option<f64>")]
+    pub second_from: Option<Spanned<f64>>,
+    /// Where it ends.
+    #[schemars(with = "Option<f64>")]
+    pub second_to: Option<Spanned<f64>>,
 }
 
 /// `[target]`: free parameters, demand output values (flags may complete it). Each of `free`,

@@ -12,7 +12,7 @@ use hb_core::{continuation_from, resume_continuation, BranchEnd, BranchPoint, Ev
 
 use crate::cli::{ContinueArgs, GlobalArgs};
 use crate::commands::{
-    check_files, flags_text, overrides, switch, warn, warn_unused_guess, warnings,
+    check_files, flags_text, overrides, switch, track, warn, warn_unused_guess, warnings,
 };
 use crate::interrupt::{self, Ended};
 use crate::journal::{self, Journal};
@@ -150,6 +150,10 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
             for &k in &a.switch {
                 let (p, f, o) = switch::switched(&problem, &first, &c, k, file)?;
                 (problem, first, c) = (p, f, o);
+            }
+            // `--track K`: the fold curve of event K in two parameters, not a branch.
+            if let Some(k) = a.track {
+                return track::run(&loaded, &problem, &first, &c, k, g, out).map_err(Into::into);
             }
             let problem = if autonomous {
                 problem

@@ -13,6 +13,7 @@ pub mod sweep;
 pub mod switch;
 pub mod systems;
 pub mod target;
+pub mod track;
 pub mod validate;
 pub mod warnings;
 

@@ -15,7 +15,60 @@ fn options(index: usize, from: f64, to: f64) -> ContinuationOptions {
     ContinuationOptions::new(index, from, to)
 }
 
+/// `[continuation] second`, `second_from`, `second_to`: the second parameter of a
+/// two-parameter continuation (`hb continue --track K`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SecondAxis {
+    /// The parameter's index, in the system's order.
+    pub parameter: usize,
+    /// Its range.
+    pub from: f64,
+    /// Its range's other end.
+    pub to: f64,
+}
+
 impl Checker<'_> {
+    /// `[continuation] second` with its range, if given: all three keys or none, a parameter
+    /// other than the branch's.
+    pub(super) fn second_axis(
+        &self,
+        c: &ContinuationSpec,
+        first: usize,
+        sys: &dyn Dynamics,
+        names: &[String],
+    ) -> Result<Option<SecondAxis>, CliError> {
+        let (Some(p), Some(from), Some(to)) = (&c.second, &c.second_from, &c.second_to) else {
+            let given = [
+                c.second.as_ref().map(Spanned::span),
+                c.second_from.as_ref().map(Spanned::span),
+                c.second_to.as_ref().map(Spanned::span),
+            ];
+            if let Some(span) = given.into_iter().flatten().next() {
+                return Err(self.at(
+                    &span,
+                    "a second parameter needs all of `second`, `second_from` and `second_to`",
+                ));
+            }
+            return Ok(None);
+        };
+        let index = self.param_index(p, names, sys)?;
+        if index == first {
+            return Err(self.at(
+                &p.span(),
+                format!(
+                    "`second` must differ from the branch's parameter `{}`",
+                    c.parameter.get_ref()
+                ),
+            ));
+        }
+        self.interval(from, to, true, sys, index, names)?;
+        Ok(Some(SecondAxis {
+            parameter: index,
+            from: *from.get_ref(),
+            to: *to.get_ref(),
+        }))
+    }
+
     /// `[continuation]` checked, as the options of the branch (hb-core's defaults where the
     /// spec is silent). The steps are checked once, by hb-core's [`check_steps`]; its
     /// refusal is placed at the key it names.

@@ -30,7 +30,7 @@ use crate::harmonic_count::HarmonicCount;
 use crate::source::SourceFile;
 use crate::spec::{Key, Spec};
 
-mod continuation;
+pub mod continuation;
 mod frequency;
 mod harmonics;
 mod mechanical;
@@ -127,6 +127,8 @@ pub struct Loaded {
     pub frequency_guess: Option<f64>,
     /// `[continuation]`, if present, as hb-core's options of the branch.
     pub continuation: Option<ContinuationOptions>,
+    /// `[continuation] second` with its range, if given (`hb continue --track K`).
+    pub second: Option<continuation::SecondAxis>,
     /// `[target]` with its flags, if any.
     pub target: Option<Target>,
     /// `[sweep]`, if any.
@@ -366,6 +368,10 @@ impl Checker<'_> {
             Some(c) => Some(self.continuation(c.get_ref(), sys, &names)?),
             None => None,
         };
+        let second = match (&spec.continuation, &continuation) {
+            (Some(c), Some(o)) => self.second_axis(c.get_ref(), o.parameter, sys, &names)?,
+            _ => None,
+        };
         if purpose == Purpose::Continue && continuation.is_none() {
             return Err(CliError::missing(
                 self.source,
@@ -430,6 +436,7 @@ impl Checker<'_> {
             guess,
             frequency_guess,
             continuation,
+            second,
             target,
             sweep,
             simulate,

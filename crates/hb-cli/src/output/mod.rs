@@ -14,6 +14,7 @@ pub mod sweep;
 pub mod sweep_resume;
 pub mod table;
 pub mod target;
+pub mod track;
 
 use std::path::Path;
 

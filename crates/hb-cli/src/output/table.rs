@@ -202,6 +202,8 @@ mod tests {
             outputs: Vec::new(),
             autonomous: false,
             stability: None,
+            tail: 0.0,
+            warnings: Vec::new(),
         };
         let text = super::solve(&r);
         assert!(text.contains("omega = 1e300,"), "{text}");

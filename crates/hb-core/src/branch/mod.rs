@@ -9,3 +9,4 @@ pub mod stability;
 pub mod sweep;
 pub mod switch;
 pub mod target;
+pub mod track;

@@ -1,0 +1,582 @@
+//! Two-parameter continuation of a fold: the curve of folds of a forced branch in a second
+//! parameter, and the cusps on it, where two fold curves meet.
+//!
+//! The unknowns are `z = (X, lambda_1, lambda_2)`, the orbit's coefficients and both
+//! parameters. The equations are the HB residual `R(X; lambda) = 0` and the fold condition
+//! `g(X; lambda) = 0`, where `g` is the last component of the solution of the bordered system
+//!
+//! ```text
+//! [ J_X  b ] [ v ]   [ 0 ]
+//! [ c^T  0 ] [ g ] = [ 1 ]
+//! ```
+//!
+//! (the minimally augmented system of Govaerts, *Numerical Methods for Bifurcations of
+//! Dynamical Equilibria*, SIAM 2000): `g` vanishes exactly where `J_X = dR/dX` is singular.
+//! `b` is the parameter column `dR/dlambda_1` at the fold (outside the range of `J_X` there,
+//! which is the fold's transversality condition) and `c` the null vector of `J_X` there
+//! (inverse iteration). The curve is followed by pseudo-arclength continuation in `z`; `J_X` is
+//! exact, the parameter columns are central differences, and the row of `g` forward
+//! differences (one bordered solve per unknown: the method is meant for the small systems
+//! whose stability charts users draw, a few hundred unknowns at most).
+//!
+//! **Cusps.** On the fold curve, the projection onto the parameter plane has a cusp where the
+//! tangent's two parameter components vanish together (the curve turns back in the plane
+//! while moving on in `X`). A sign change of either component between two points is located
+//! by bisection on the step, and it is a cusp when the other component is also within
+//! [`CUSP_SPEED`] of zero there (otherwise it is the curve turning in one parameter only).
+
+use crate::balance::form::FormBalance;
+use crate::branch::continuation::{Event, EventKind};
+use crate::error::{HbError, Stage};
+use crate::model::info::FrequencyKind;
+use crate::problem::HbProblem;
+use crate::solver::linear::{LinearSolver, LinearSolverKind};
+use crate::solver::pattern::SparsityPattern;
+use crate::spectral::orbit::Orbit;
+
+/// How a fold is tracked in two parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackOptions {
+    /// The branch's own parameter (index), the event's.
+    pub first: usize,
+    /// Its range: the curve ends when it leaves it.
+    pub first_range: (f64, f64),
+    /// The second parameter (index).
+    pub second: usize,
+    /// The second parameter's range: the curve is followed from the event towards each of
+    /// its ends in turn, and ends on each side where it leaves either range.
+    pub second_range: (f64, f64),
+    /// The initial arclength step in `z`. Default `|second_range| / 100`.
+    pub step: Option<f64>,
+    /// The most points on each side of the event. Default 500.
+    pub max_points: usize,
+}
+
+impl TrackOptions {
+    /// Options for the fold of a branch in parameter `first` (range `first_range`) tracked in
+    /// parameter `second` over `second_range`, defaults elsewhere.
+    pub fn new(
+        first: usize,
+        first_range: (f64, f64),
+        second: usize,
+        second_range: (f64, f64),
+    ) -> Self {
+        Self {
+            first,
+            first_range,
+            second,
+            second_range,
+            step: None,
+            max_points: 500,
+        }
+    }
+}
+
+/// One point of a fold curve.
+#[derive(Clone, Debug)]
+pub struct CurvePoint {
+    /// The first parameter's value.
+    pub parameter: f64,
+    /// The second parameter's value.
+    pub second: f64,
+    /// The orbit at the fold.
+    pub orbit: Orbit,
+    /// Every parameter, in the system's order.
+    pub parameters: Vec<f64>,
+}
+
+/// Why a fold curve ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CurveEnd {
+    /// It left the range of one of the parameters (both sides of the event).
+    LeftRange,
+    /// The point budget ran out.
+    PointBudget,
+    /// The corrector failed down to the smallest step.
+    StepTooSmall,
+}
+
+/// A fold curve: its points in order along the curve (from the `second_range.0` side to the
+/// `second_range.1` side through the event), its cusps, and why it ended.
+#[derive(Clone, Debug)]
+pub struct FoldCurve {
+    /// The points.
+    pub points: Vec<CurvePoint>,
+    /// The cusps located on it.
+    pub cusps: Vec<CurvePoint>,
+    /// Why it ended (the worse of its two sides).
+    pub end: CurveEnd,
+}
+
+/// A sign change of one parameter component of the tangent is a cusp when the other is
+/// below this there (components of the unit tangent in `z`).
+pub const CUSP_SPEED: f64 = 1e-3;
+
+/// The stage of a failed track.
+const TRACK: &str = "the fold curve";
+
+/// Tracks the fold `event` of a branch of `problem` in two parameters as `options` says.
+///
+/// Errors: [`HbError::InvalidInput`] for an event that is not a fold, an autonomous system or
+/// the same parameter twice; [`HbError::Numerical`] when the event cannot be corrected onto
+/// the fold curve.
+pub fn track_fold(
+    problem: &HbProblem<'_>,
+    event: &Event,
+    options: &TrackOptions,
+) -> Result<FoldCurve, HbError> {
+    if event.kind != EventKind::Fold {
+        return Err(HbError::InvalidInput(format!(
+            "two-parameter tracking is implemented for folds, not a {}",
+            event.kind.name()
+        )));
+    }
+    if problem.is_autonomous() || options.first == options.second {
+        return Err(HbError::InvalidInput(
+            "a fold is tracked for a forced system in two different parameters".into(),
+        ));
+    }
+    let mut at = problem.clone();
+    for (i, &v) in event.parameters.iter().enumerate() {
+        at = at.with_parameter_index(i, v)?;
+    }
+    let mut fold = Fold::new(&at, options)?;
+    let mut z0 = fold.pack(event.orbit.coefficients(), &event.parameters);
+    fold.set_border(&z0)?;
+    // Onto the curve at the event's second parameter, then the first tangent.
+    let n = z0.len();
+    let mut fix = vec![0.0; n];
+    fix[n - 1] = 1.0;
+    let target = z0.clone();
+    if !fold.correct(&mut z0, &fix, &target)? {
+        return Err(HbError::numerical(
+            Stage::new(TRACK),
+            "the fold could not be corrected onto the fold curve at its own parameters",
+        ));
+    }
+    let t0 = fold.tangent(&z0, &fix)?;
+    let step = options
+        .step
+        .unwrap_or((options.second_range.1 - options.second_range.0).abs() / 100.0);
+    // One side towards each end of the second range.
+    let towards_hi = if t0[n - 1] >= 0.0 { 1.0 } else { -1.0 };
+    let mut sides = Vec::new();
+    let mut cusps = Vec::new();
+    let mut end = CurveEnd::LeftRange;
+    for sign in [-towards_hi, towards_hi] {
+        let t: Vec<f64> = t0.iter().map(|v| v * sign).collect();
+        let (points, side_cusps, side_end) = fold.follow(&z0, &t, step, options)?;
+        if side_end != CurveEnd::LeftRange {
+            end = side_end;
+        }
+        sides.push(points);
+        cusps.extend(side_cusps);
+    }
+    // From the low end of the second range through the event to the high end.
+    let mut low = sides.remove(0);
+    low.reverse();
+    let event_point = fold.point(&z0);
+    let mut points = low;
+    points.push(event_point);
+    points.extend(sides.remove(0));
+    if points
+        .first()
+        .zip(points.last())
+        .is_some_and(|(a, b)| a.second > b.second)
+    {
+        points.reverse();
+    }
+    Ok(FoldCurve { points, cusps, end })
+}
+
+/// The fold system in `z = (X, lambda_1, lambda_2)`.
+struct Fold<'a, 'p> {
+    problem: &'p HbProblem<'a>,
+    balance: FormBalance<'a>,
+    first: usize,
+    second: usize,
+    ranges: [(f64, f64); 2],
+    parameters: Vec<f64>,
+    values: Vec<f64>,
+    /// The border `b` (a column) and `c` (a row) of the bordered matrix.
+    b: Vec<f64>,
+    c: Vec<f64>,
+    /// The dense LU of the bordered matrix `(m + 1)` and of the Newton matrix `(m + 2)`.
+    bordered: LinearSolver,
+    newton: LinearSolver,
+}
+
+/// A corrected point of the curve in `z` with its unit tangent.
+type PointAndTangent = (Vec<f64>, Vec<f64>);
+
+/// Newton iterations of the corrector before a step is halved.
+const CORRECTOR_ITERATIONS: usize = 10;
+
+impl<'a, 'p> Fold<'a, 'p> {
+    fn new(problem: &'p HbProblem<'a>, options: &TrackOptions) -> Result<Self, HbError> {
+        let balance = problem.balance()?;
+        let m = balance.len();
+        let dense = |n: usize| {
+            LinearSolver::new(&SparsityPattern::dense(n), LinearSolverKind::Dense)
+                .map_err(|e| HbError::InvalidInput(e.to_string()))
+        };
+        Ok(Self {
+            problem,
+            values: vec![0.0; balance.pattern().nnz()],
+            balance,
+            first: options.first,
+            second: options.second,
+            ranges: [options.first_range, options.second_range],
+            parameters: problem.parameters().to_vec(),
+            b: vec![0.0; m],
+            c: vec![0.0; m],
+            bordered: dense(m + 1)?,
+            newton: dense(m + 2)?,
+        })
+    }
+
+    fn m(&self) -> usize {
+        self.balance.len()
+    }
+
+    fn pack(&self, x: &[f64], p: &[f64]) -> Vec<f64> {
+        let mut z = x.to_vec();
+        z.push(p[self.first]);
+        z.push(p[self.second]);
+        z
+    }
+
+    /// Sets the parameters from `z`; the base frequency.
+    fn set(&mut self, z: &[f64]) -> Result<f64, HbError> {
+        let m = self.m();
+        self.parameters[self.first] = z[m];
+        self.parameters[self.second] = z[m + 1];
+        let omega = match self.problem.system().info().frequency() {
+            FrequencyKind::Parameter(i) => self.parameters[i] / self.problem.subharmonic() as f64,
+            FrequencyKind::Autonomous => f64::NAN,
+        };
+        if omega.is_finite() && omega > 0.0 {
+            Ok(omega)
+        } else {
+            Err(HbError::numerical(
+                Stage::new(TRACK),
+                format!("the base frequency left the positive axis ({omega})"),
+            ))
+        }
+    }
+
+    fn residual(&mut self, z: &[f64], r: &mut [f64]) -> Result<(), HbError> {
+        let omega = self.set(z)?;
+        let m = self.m();
+        self.balance
+            .residual(&z[..m], omega, &self.parameters, &mut r[..m])
+    }
+
+    /// `J_X` at `z`, dense column-major `m x m`.
+    fn jx(&mut self, z: &[f64]) -> Result<Vec<f64>, HbError> {
+        let omega = self.set(z)?;
+        let m = self.m();
+        self.balance
+            .jacobian(&z[..m], omega, &self.parameters, &mut self.values)?;
+        let mut d = vec![0.0; m * m];
+        for ((r, c), v) in self.balance.pattern().positions().zip(&self.values) {
+            d[c * m + r] = *v;
+        }
+        Ok(d)
+    }
+
+    /// Factors `[J b; c^T 0]` at `z`; `J_X` is returned for reuse.
+    fn factor_bordered(&mut self, z: &[f64]) -> Result<Vec<f64>, HbError> {
+        let m = self.m();
+        let jx = self.jx(z)?;
+        let n = m + 1;
+        let mut a = vec![0.0; n * n];
+        for c in 0..m {
+            a[c * n..c * n + m].copy_from_slice(&jx[c * m..c * m + m]);
+            a[c * n + m] = self.c[c];
+        }
+        a[m * n..m * n + m].copy_from_slice(&self.b);
+        self.bordered
+            .factor(&a)
+            .map_err(|_| HbError::numerical(Stage::new(TRACK), "a singular bordered matrix"))?;
+        Ok(jx)
+    }
+
+    /// `g` at `z`.
+    fn g(&mut self, z: &[f64]) -> Result<f64, HbError> {
+        self.factor_bordered(z)?;
+        let m = self.m();
+        let mut rhs = vec![0.0; m + 1];
+        rhs[m] = 1.0;
+        self.bordered
+            .solve_in_place(&mut rhs)
+            .map_err(|_| HbError::numerical(Stage::new(TRACK), "a singular bordered matrix"))?;
+        Ok(rhs[m])
+    }
+
+    /// `b = dR/dlambda_1` and `c` the null vector of `J_X` at `z` (normalised).
+    fn set_border(&mut self, z: &[f64]) -> Result<(), HbError> {
+        let m = self.m();
+        self.b = self.parameter_column(z, m)?;
+        let nb = norm(&self.b).max(1e-300);
+        self.b.iter_mut().for_each(|v| *v /= nb);
+        // Inverse iteration on J_X (shifted a little: it is singular at the fold).
+        let jx = self.jx(z)?;
+        let mut lu = LinearSolver::new(&SparsityPattern::dense(m), LinearSolverKind::Dense)
+            .map_err(|e| HbError::InvalidInput(e.to_string()))?;
+        let mut shifted = jx;
+        for i in 0..m {
+            shifted[i * m + i] += 1e-12;
+        }
+        lu.factor(&shifted)
+            .map_err(|_| HbError::numerical(Stage::new(TRACK), "the Jacobian at the fold"))?;
+        let mut v: Vec<f64> = (0..m).map(|i| 1.0 + 0.1 * (i as f64).sin()).collect();
+        for _ in 0..3 {
+            lu.solve_in_place(&mut v)
+                .map_err(|_| HbError::numerical(Stage::new(TRACK), "the Jacobian at the fold"))?;
+            let n = norm(&v);
+            if !(n.is_finite() && n > 0.0) {
+                return Err(HbError::numerical(
+                    Stage::new(TRACK),
+                    "no null vector at the fold",
+                ));
+            }
+            v.iter_mut().for_each(|a| *a /= n);
+        }
+        self.c = v;
+        Ok(())
+    }
+
+    /// `dF/dz_k` for a parameter unknown `k >= m` by central differences of `R` (and `g`).
+    fn parameter_column(&mut self, z: &[f64], k: usize) -> Result<Vec<f64>, HbError> {
+        let m = self.m();
+        let h = 1e-6 * z[k].abs().max(1.0);
+        let mut zp = z.to_vec();
+        zp[k] += h;
+        let mut rp = vec![0.0; m];
+        self.residual(&zp, &mut rp)?;
+        zp[k] = z[k] - h;
+        let mut rm = vec![0.0; m];
+        self.residual(&zp, &mut rm)?;
+        Ok(rp
+            .iter()
+            .zip(&rm)
+            .map(|(a, b)| (a - b) / (2.0 * h))
+            .collect())
+    }
+
+    /// `F(z) = (R, g)`.
+    fn equations(&mut self, z: &[f64]) -> Result<Vec<f64>, HbError> {
+        let m = self.m();
+        let mut f = vec![0.0; m + 1];
+        self.residual(z, &mut f)?;
+        f[m] = self.g(z)?;
+        Ok(f)
+    }
+
+    /// The Newton matrix `[DF(z); a^T]`, dense column-major `(m + 2)^2`.
+    fn newton_matrix(&mut self, z: &[f64], a: &[f64]) -> Result<Vec<f64>, HbError> {
+        let m = self.m();
+        let n = m + 2;
+        let mut d = vec![0.0; n * n];
+        let g0 = self.g(z)?;
+        let jx = self.jx(z)?;
+        for c in 0..m {
+            d[c * n..c * n + m].copy_from_slice(&jx[c * m..c * m + m]);
+        }
+        for k in m..n {
+            let col = self.parameter_column(z, k)?;
+            d[k * n..k * n + m].copy_from_slice(&col);
+        }
+        // The g row by forward differences.
+        let mut zp = z.to_vec();
+        for k in 0..n {
+            let h = 1e-7 * z[k].abs().max(1.0);
+            zp[k] = z[k] + h;
+            let gk = self.g(&zp)?;
+            zp[k] = z[k];
+            d[k * n + m] = (gk - g0) / h;
+        }
+        for k in 0..n {
+            d[k * n + m + 1] = a[k];
+        }
+        Ok(d)
+    }
+
+    /// Newton on `F(z) = 0`, `a^T (z - target) = 0` from `z`; whether it converged.
+    fn correct(&mut self, z: &mut [f64], a: &[f64], target: &[f64]) -> Result<bool, HbError> {
+        let m = self.m();
+        for _ in 0..CORRECTOR_ITERATIONS {
+            let f = match self.equations(z) {
+                Ok(f) => f,
+                Err(e) if e.is_input() => return Err(e),
+                Err(_) => return Ok(false),
+            };
+            let constraint: f64 = a
+                .iter()
+                .zip(z.iter().zip(target))
+                .map(|(ai, (zi, ti))| ai * (zi - ti))
+                .sum();
+            let mut rhs: Vec<f64> = f.iter().map(|v| -v).collect();
+            rhs.push(-constraint);
+            let scale = 1.0 + norm(&z[..m]);
+            if norm(&rhs) <= 1e-10 * scale {
+                return Ok(true);
+            }
+            let Ok(d) = self.newton_matrix(z, a) else {
+                return Ok(false);
+            };
+            if self.newton.factor(&d).is_err() || self.newton.solve_in_place(&mut rhs).is_err() {
+                return Ok(false);
+            }
+            for (zi, dz) in z.iter_mut().zip(&rhs) {
+                *zi += dz;
+            }
+            if z.iter().any(|v| !v.is_finite()) {
+                return Ok(false);
+            }
+        }
+        let f = self.equations(z).ok();
+        Ok(f.is_some_and(|f| norm(&f) <= 1e-9 * (1.0 + norm(&z[..m]))))
+    }
+
+    /// The unit tangent at `z` with `previous^T t > 0`.
+    fn tangent(&mut self, z: &[f64], previous: &[f64]) -> Result<Vec<f64>, HbError> {
+        let m = self.m();
+        let d = self.newton_matrix(z, previous)?;
+        let mut t = vec![0.0; m + 2];
+        t[m + 1] = 1.0;
+        self.newton
+            .factor(&d)
+            .and_then(|()| self.newton.solve_in_place(&mut t))
+            .map_err(|_| HbError::numerical(Stage::new(TRACK), "a singular tangent system"))?;
+        let nt = norm(&t);
+        if !(nt.is_finite() && nt > 0.0) {
+            return Err(HbError::numerical(Stage::new(TRACK), "no tangent"));
+        }
+        t.iter_mut().for_each(|v| *v /= nt);
+        Ok(t)
+    }
+
+    fn inside(&self, z: &[f64]) -> bool {
+        let m = self.m();
+        [0, 1].iter().all(|&j| {
+            let (a, b) = self.ranges[j];
+            let v = z[m + j];
+            v >= a.min(b) && v <= a.max(b)
+        })
+    }
+
+    fn point(&self, z: &[f64]) -> CurvePoint {
+        let m = self.m();
+        let mut parameters = self.problem.parameters().to_vec();
+        parameters[self.first] = z[m];
+        parameters[self.second] = z[m + 1];
+        let omega = match self.problem.system().info().frequency() {
+            FrequencyKind::Parameter(i) => parameters[i] / self.problem.subharmonic() as f64,
+            FrequencyKind::Autonomous => f64::NAN,
+        };
+        CurvePoint {
+            parameter: z[m],
+            second: z[m + 1],
+            orbit: Orbit::new(self.problem.shared_basis().clone(), z[..m].to_vec(), omega),
+            parameters,
+        }
+    }
+
+    /// The corrected point at arclength `sigma` from `z` along `t`, with its tangent.
+    fn step_from(
+        &mut self,
+        z: &[f64],
+        t: &[f64],
+        sigma: f64,
+    ) -> Result<Option<PointAndTangent>, HbError> {
+        let target: Vec<f64> = z.iter().zip(t).map(|(a, b)| a + sigma * b).collect();
+        let mut y = target.clone();
+        if !self.correct(&mut y, t, &target)? {
+            return Ok(None);
+        }
+        let tn = self.tangent(&y, t)?;
+        Ok(Some((y, tn)))
+    }
+
+    /// Follows the curve from `z` along `t`: its points (not `z`), cusps and end.
+    fn follow(
+        &mut self,
+        z: &[f64],
+        t: &[f64],
+        step: f64,
+        options: &TrackOptions,
+    ) -> Result<(Vec<CurvePoint>, Vec<CurvePoint>, CurveEnd), HbError> {
+        let m = self.m();
+        let (min_step, max_step) = (step * 1e-5, step * 10.0);
+        let mut sigma = step;
+        let (mut z, mut t) = (z.to_vec(), t.to_vec());
+        let mut points = Vec::new();
+        let mut cusps = Vec::new();
+        while points.len() < options.max_points {
+            match self.step_from(&z, &t, sigma)? {
+                None => {
+                    sigma /= 2.0;
+                    if sigma < min_step {
+                        return Ok((points, cusps, CurveEnd::StepTooSmall));
+                    }
+                }
+                Some((y, tn)) => {
+                    // One cusp per step at most (both components change sign at one).
+                    for j in [0, 1] {
+                        if t[m + j] * tn[m + j] < 0.0 {
+                            if let Some(c) = self.locate_cusp(&z, &t, sigma, j)? {
+                                cusps.push(c);
+                                break;
+                            }
+                        }
+                    }
+                    if !self.inside(&y) {
+                        return Ok((points, cusps, CurveEnd::LeftRange));
+                    }
+                    points.push(self.point(&y));
+                    (z, t) = (y, tn);
+                    sigma = (sigma * 1.3).min(max_step);
+                }
+            }
+        }
+        Ok((points, cusps, CurveEnd::PointBudget))
+    }
+
+    /// Bisection on the step from `z` along `t` for the sign change of tangent component
+    /// `m + j` within `(0, sigma)`; a cusp when the other parameter component is below
+    /// [`CUSP_SPEED`] there.
+    fn locate_cusp(
+        &mut self,
+        z: &[f64],
+        t: &[f64],
+        sigma: f64,
+        j: usize,
+    ) -> Result<Option<CurvePoint>, HbError> {
+        let m = self.m();
+        let (mut lo, mut hi) = (0.0, sigma);
+        let sign0 = t[m + j].signum();
+        let mut found: Option<PointAndTangent> = None;
+        for _ in 0..50 {
+            let mid = 0.5 * (lo + hi);
+            let Some((y, tn)) = self.step_from(z, t, mid)? else {
+                return Ok(None);
+            };
+            if tn[m + j].signum() == sign0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+            found = Some((y, tn));
+            if hi - lo <= 1e-12 * sigma.max(1e-300) {
+                break;
+            }
+        }
+        Ok(found.and_then(|(y, tn)| (tn[m + 1 - j].abs() < CUSP_SPEED).then(|| self.point(&y))))
+    }
+}
+
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|a| a * a).sum::<f64>().sqrt()
+}
