@@ -19,6 +19,7 @@
 use num_complex::Complex64;
 
 use crate::balance::jacobian::{entry_from_two_sided, two_sided_spectrum, JacobianLayout};
+use crate::balance::samples::{SampleLoop, Store};
 use crate::error::HbError;
 use crate::model::mechanical::{
     check_patterns, ForcePattern, Mechanical, MemoryEntry, Motion, PointScratch,
@@ -412,22 +413,17 @@ impl<'a> MechanicalBalance<'a> {
             self.system
                 .periodic_forces(motion, p, &mut self.scratch, &mut self.fs);
         }
-        for j in 0..n {
-            let t = self.times[j];
-            self.system.excitation(t, p, &mut self.ex_at);
-            for &i in &self.loaded {
-                let f = self.fs[i * n + j] - self.ex_at[i];
-                if !f.is_finite() {
-                    return Err(HbError::NonFinite {
-                        what: "f_nl - f_ex",
-                        state: self.system.info().state_names()[i].clone(),
-                        sample: j,
-                        time: t,
-                    });
-                }
-                self.fs[i * n + j] = f;
-            }
-        }
+        let (times, system) = (&self.times, self.system);
+        let check = SampleLoop {
+            what: "f_nl - f_ex",
+            names: system.info().state_names(),
+            store: Store::Subtract,
+        };
+        let loaded = self.loaded.iter().map(|&i| (i, i));
+        check.run(n, loaded, &mut self.ex_at, &mut self.fs, |j, ex_at| {
+            system.excitation(times[j], p, ex_at);
+            times[j]
+        })?;
         r.iter_mut().for_each(|v| *v = 0.0);
         self.project_loaded(r);
         for (t, &v) in self.terms.iter().zip(&self.term_values) {

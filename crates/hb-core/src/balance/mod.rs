@@ -6,3 +6,4 @@ pub mod form;
 pub mod jacobian;
 pub mod mechanical;
 pub mod residual;
+pub(crate) mod samples;

@@ -7,6 +7,7 @@
 //! [`Balance::new`]; [`Balance::residual`] and [`Balance::jacobian`] do not allocate.
 
 use crate::balance::jacobian::JacobianLayout;
+use crate::balance::samples::{SampleLoop, Store};
 use crate::error::HbError;
 use crate::model::dynamics::{Dynamics, JacobianEntry};
 use crate::solver::pattern::SparsityPattern;
@@ -120,13 +121,6 @@ impl<'a> Balance<'a> {
         }
     }
 
-    fn gather(&mut self, j: usize) {
-        let n = self.basis.samples();
-        for (i, xa) in self.x_at.iter_mut().enumerate() {
-            *xa = self.xs[i * n + j];
-        }
-    }
-
     /// Writes `R(X)` into `r` at base frequency `omega` and parameters `p`.
     pub fn residual(
         &mut self,
@@ -137,22 +131,19 @@ impl<'a> Balance<'a> {
     ) -> Result<(), HbError> {
         let n = self.basis.samples();
         self.synthesize(x);
-        for j in 0..n {
-            self.gather(j);
-            let t = self.sample_time(j, omega);
-            self.system.rhs(t, &self.x_at, p, &mut self.f_at);
-            for (i, &fv) in self.f_at.iter().enumerate() {
-                if !fv.is_finite() {
-                    return Err(HbError::NonFinite {
-                        what: "f",
-                        state: self.system.info().state_names()[i].clone(),
-                        sample: j,
-                        time: t,
-                    });
-                }
-                self.fs[i * n + j] = fv;
-            }
-        }
+        let (xs, x_at, basis, system) = (&self.xs, &mut self.x_at, &self.basis, self.system);
+        let check = SampleLoop {
+            what: "f",
+            names: system.info().state_names(),
+            store: Store::Set,
+        };
+        let states = (0..self.f_at.len()).map(|i| (i, i));
+        check.run(n, states, &mut self.f_at, &mut self.fs, |j, f_at| {
+            gather(xs, n, j, x_at);
+            let t = basis.tau(j) / omega;
+            system.rhs(t, x_at, p, f_at);
+            t
+        })?;
         for (i, sb) in self.basis.states().iter().enumerate() {
             let len = sb.len();
             self.col
@@ -182,22 +173,19 @@ impl<'a> Balance<'a> {
     ) -> Result<(), HbError> {
         let n = self.basis.samples();
         self.synthesize(x);
-        for j in 0..n {
-            self.gather(j);
-            let t = self.sample_time(j, omega);
-            self.system.jacobian(t, &self.x_at, p, &mut self.j_at);
-            for (e, &jv) in self.j_at.iter().enumerate() {
-                if !jv.is_finite() {
-                    return Err(HbError::NonFinite {
-                        what: "df/dx",
-                        state: self.system.info().state_names()[self.entries[e].row].clone(),
-                        sample: j,
-                        time: t,
-                    });
-                }
-                self.js[e * n + j] = jv;
-            }
-        }
+        let (xs, x_at, basis, system) = (&self.xs, &mut self.x_at, &self.basis, self.system);
+        let check = SampleLoop {
+            what: "df/dx",
+            names: system.info().state_names(),
+            store: Store::Set,
+        };
+        let rows = self.entries.iter().enumerate().map(|(e, en)| (e, en.row));
+        check.run(n, rows, &mut self.j_at, &mut self.js, |j, j_at| {
+            gather(xs, n, j, x_at);
+            let t = basis.tau(j) / omega;
+            system.jacobian(t, x_at, p, j_at);
+            t
+        })?;
         self.layout.assemble(
             &self.basis,
             omega,
@@ -207,5 +195,12 @@ impl<'a> Balance<'a> {
             values,
         );
         Ok(())
+    }
+}
+
+/// The state at sample `j` from the state-major samples `xs` (`n` per state).
+fn gather(xs: &[f64], n: usize, j: usize, x_at: &mut [f64]) {
+    for (i, xa) in x_at.iter_mut().enumerate() {
+        *xa = xs[i * n + j];
     }
 }
