@@ -62,13 +62,22 @@ pub struct SystemIteration<S: NewtonSystem> {
 
 impl<S: NewtonSystem> SystemIteration<S> {
     /// Set-up (symbolic analysis, the residual) at the iterate `x`.
-    pub fn new(mut system: S, x: Vec<f64>, kind: LinearSolverKind) -> Self {
+    pub fn new(system: S, x: Vec<f64>, kind: LinearSolverKind) -> Self {
         let options = NewtonOptions {
             linear_solver: kind,
-            min_damping: 1.0,
             ..NewtonOptions::default()
         };
-        let newton = Newton::new(system.pattern(), options).expect("analysis");
+        Self::with_options(system, x, options)
+    }
+
+    /// [`SystemIteration::new`] with Newton's `options` (full steps whatever they say), set up
+    /// by [`Newton::for_system`] so that `options.condense` applies.
+    pub fn with_options(mut system: S, x: Vec<f64>, options: NewtonOptions) -> Self {
+        let options = NewtonOptions {
+            min_damping: 1.0,
+            ..options
+        };
+        let newton = Newton::for_system(&system, options).expect("analysis");
         let mut r0 = vec![0.0; system.len()];
         system.residual(&x, &mut r0).expect("residual");
         Self {

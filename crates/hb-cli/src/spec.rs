@@ -231,6 +231,61 @@ pub struct SolveSpec {
     /// A starting guess per state.
     #[schemars(with = "Option<BTreeMap<String, StateGuess>>")]
     pub guess: Option<BTreeMap<Key, Spanned<StateGuess>>>,
+    /// Whether a structure's linear dofs are condensed out of each Newton solve: `"auto"`
+    /// (the default), `true` or `false`.
+    pub condense: Option<CondenseSpec>,
+}
+
+/// `[solve] condense` as written: `"auto"`, `true` or `false`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CondenseSpec {
+    /// `"auto"`: condense large structures whose nonlinear elements touch few dofs.
+    Auto,
+    /// `true` or `false`.
+    Choice(bool),
+}
+
+impl JsonSchema for CondenseSpec {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Condense".into()
+    }
+
+    fn json_schema(_: &mut SchemaGenerator) -> Schema {
+        json_schema!({
+            "description": "Condense a structure's linear dofs out of each Newton solve (a Schur complement onto the dofs the nonlinear elements touch): \"auto\" (at least 1,000 unknowns, at most one in ten kept), true or false.",
+            "anyOf": [
+                { "enum": ["auto"] },
+                { "type": "boolean" }
+            ]
+        })
+    }
+}
+
+impl<'de> Deserialize<'de> for CondenseSpec {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct CondenseVisitor;
+
+        impl Visitor<'_> for CondenseVisitor {
+            type Value = CondenseSpec;
+
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str(r#""auto", true or false"#)
+            }
+
+            fn visit_bool<E: de::Error>(self, v: bool) -> Result<CondenseSpec, E> {
+                Ok(CondenseSpec::Choice(v))
+            }
+
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<CondenseSpec, E> {
+                match v {
+                    "auto" => Ok(CondenseSpec::Auto),
+                    other => Err(E::invalid_value(de::Unexpected::Str(other), &self)),
+                }
+            }
+        }
+
+        deserializer.deserialize_any(CondenseVisitor)
+    }
 }
 
 /// The starting guess of one state: `{ mean = .., cos = [..], sin = [..] }`, lists from `k = 1`.

@@ -56,6 +56,7 @@ pub use problem::forced::ForcedBalance;
 pub use problem::solution::HbSolution;
 pub use problem::HbProblem;
 pub use resources::{MemoryEstimate, Workload};
+pub use solver::condensed::Condense;
 pub use solver::linear::LinearSolverKind;
 pub use solver::newton::{
     Newton, NewtonOptions, NewtonReport, NewtonSystem, StepOutcome, StepReport, StopReason,

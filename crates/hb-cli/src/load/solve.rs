@@ -1,11 +1,11 @@
 //! `[solve]`: Newton's options and the starting guess.
 
 use hb_core::spectral::basis::Coefficient;
-use hb_core::{NewtonOptions, SpectralBasis};
+use hb_core::{Condense, NewtonOptions, SpectralBasis};
 
 use super::Checker;
 use crate::error::CliError;
-use crate::spec::{SolveSpec, StateGuess};
+use crate::spec::{CondenseSpec, SolveSpec, StateGuess};
 
 impl Checker<'_> {
     pub(super) fn solve(
@@ -34,6 +34,11 @@ impl Checker<'_> {
             }
             newton.max_iterations = *m.get_ref();
         }
+        newton.condense = match s.condense {
+            None | Some(CondenseSpec::Auto) => Condense::Auto,
+            Some(CondenseSpec::Choice(true)) => Condense::Always,
+            Some(CondenseSpec::Choice(false)) => Condense::Never,
+        };
         if let Some(g) = &s.guess {
             for (k, v) in g {
                 let i = self.state_index(k, states)?;

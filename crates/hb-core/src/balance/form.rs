@@ -68,6 +68,16 @@ impl<'a> FormBalance<'a> {
         }
     }
 
+    /// The coefficients condensation may eliminate (sorted; they come first in every packed
+    /// layout): none in first-order form, the linear dofs' in second-order form
+    /// ([`MechanicalBalance::eliminable`]).
+    pub fn eliminable(&self) -> &[usize] {
+        match &self.form {
+            Form::First(_) => &[],
+            Form::Second(b) => b.eliminable(),
+        }
+    }
+
     /// The number of unknown coefficients.
     pub fn len(&self) -> usize {
         self.basis().len()

@@ -105,6 +105,8 @@ pub struct MechanicalBalance<'a> {
     /// The block of each `by_q` entry (index into `blocks`), for memory entries.
     q_blocks: Vec<usize>,
     memory: Vec<MemoryEntry>,
+    /// The coefficients of the dofs no force reads or loads (sorted).
+    eliminable: Vec<usize>,
 }
 
 impl<'a> MechanicalBalance<'a> {
@@ -242,6 +244,14 @@ impl<'a> MechanicalBalance<'a> {
         loaded.extend(system.excited_dofs().into_iter().filter(|&i| i < n_dofs));
         loaded.sort_unstable();
         loaded.dedup();
+        let mut touched = force.rows();
+        touched.extend_from_slice(&read);
+        let eliminable = states
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| !touched.contains(i))
+            .flat_map(|(_, sb)| sb.offset..sb.offset + sb.len())
+            .collect();
         let n = basis.samples();
         let max_len = states.iter().map(|s| s.len()).max().unwrap_or(0);
         let kinds = states
@@ -276,6 +286,7 @@ impl<'a> MechanicalBalance<'a> {
             scratch: PointScratch::new(n_dofs, &force),
             q_blocks,
             memory: Vec::new(),
+            eliminable,
             force,
             kinds,
             basis,
@@ -295,6 +306,14 @@ impl<'a> MechanicalBalance<'a> {
     /// The sparsity pattern of `dR/dQ`.
     pub fn pattern(&self) -> &SparsityPattern {
         &self.pattern
+    }
+
+    /// The coefficients of the dofs that no nonlinear force reads or loads (sorted): their
+    /// rows and columns of `dR/dQ` are the dynamic stiffness alone, which changes only with
+    /// `omega` and the parameters, so a Schur complement may eliminate them
+    /// ([`crate::solver::condensed`]).
+    pub fn eliminable(&self) -> &[usize] {
+        &self.eliminable
     }
 
     /// The number of unknown coefficients.

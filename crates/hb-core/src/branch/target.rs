@@ -58,6 +58,10 @@ impl NewtonSystem for TargetBalance<'_> {
         self.core.pattern()
     }
 
+    fn eliminable(&self) -> &[usize] {
+        self.core.balance().eliminable()
+    }
+
     fn residual(&mut self, y: &[f64], r: &mut [f64]) -> Result<(), HbError> {
         self.core.equations(y, r)?;
         let orbit = self.orbit(y);
@@ -211,7 +215,7 @@ impl HbProblem<'_> {
         };
         let start_free: Vec<f64> = free.iter().map(|&i| self.parameters()[i]).collect();
         let mut y = layout.pack(first.orbit.coefficients(), first.orbit.omega(), &start_free);
-        let mut newton = Newton::new(sys.pattern(), self.newton.clone())?;
+        let mut newton = Newton::for_system(&sys, self.newton.clone())?;
         let report: NewtonReport = newton.solve(&mut sys, &mut y)?;
         let omega = sys.core.omega_at(&y);
         let at_y = sys.core.parameters_at(&y);

@@ -56,6 +56,10 @@ impl NewtonSystem for AutonomousBalance<'_> {
         self.core.pattern()
     }
 
+    fn eliminable(&self) -> &[usize] {
+        self.core.balance().eliminable()
+    }
+
     fn residual(&mut self, y: &[f64], r: &mut [f64]) -> Result<(), HbError> {
         self.core.equations(y, r).map(|_| ())
     }

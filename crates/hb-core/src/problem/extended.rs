@@ -98,6 +98,10 @@ impl NewtonSystem for ExtendedBalance<'_> {
         self.core.pattern()
     }
 
+    fn eliminable(&self) -> &[usize] {
+        self.core.balance().eliminable()
+    }
+
     fn residual(&mut self, y: &[f64], r: &mut [f64]) -> Result<(), HbError> {
         self.core.equations(y, r)?;
         let layout = self.core.layout();

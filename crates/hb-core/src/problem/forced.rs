@@ -44,6 +44,10 @@ impl NewtonSystem for ForcedBalance<'_> {
         self.balance.pattern()
     }
 
+    fn eliminable(&self) -> &[usize] {
+        self.balance.eliminable()
+    }
+
     fn residual(&mut self, x: &[f64], r: &mut [f64]) -> Result<(), HbError> {
         self.balance.residual(x, self.omega, &self.parameters, r)
     }

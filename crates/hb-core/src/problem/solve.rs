@@ -7,7 +7,7 @@ use crate::problem::autonomous::AutonomousBalance;
 use crate::problem::forced::ForcedBalance;
 use crate::problem::solution::HbSolution;
 use crate::problem::HbProblem;
-use crate::solver::newton::{Newton, NewtonReport, NewtonSystem};
+use crate::solver::newton::{Newton, NewtonReport};
 use crate::spectral::basis::SpectralBasis;
 use crate::spectral::orbit::Orbit;
 
@@ -54,7 +54,7 @@ impl HbProblem<'_> {
             Some(g) => g.to_vec(),
             None => vec![0.0; self.basis().len()],
         };
-        let mut newton = Newton::new(sys.pattern(), self.newton.clone())?;
+        let mut newton = Newton::for_system(&sys, self.newton.clone())?;
         let report = newton.solve(&mut sys, &mut x)?;
         Ok(self.solution(x, sys.omega(), report))
     }
@@ -69,7 +69,7 @@ impl HbProblem<'_> {
             let mut sys = AutonomousBalance::new(self, x0)?;
             let layout = sys.layout();
             let mut y = layout.pack(x0, omega0, &[]);
-            let mut newton = Newton::new(sys.pattern(), self.newton.clone())?;
+            let mut newton = Newton::for_system(&sys, self.newton.clone())?;
             let report = newton.solve(&mut sys, &mut y)?;
             let omega = layout.omega(&y).unwrap_or(omega0);
             y.truncate(layout.coefficient_count());

@@ -13,6 +13,7 @@ use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuRef, NumericLu, Symbolic
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, Mat, MatMut, Par};
 
+use crate::solver::condensed::CondensedSolver;
 use crate::solver::pattern::SparsityPattern;
 
 /// Which factorisation to use.
@@ -78,6 +79,7 @@ enum Backend {
         numeric: NumericLu<usize, f64>,
         buf: MemBuffer,
     },
+    Condensed(Box<CondensedSolver>),
 }
 
 /// A reusable factor-and-solve for matrices with one fixed pattern.
@@ -142,9 +144,27 @@ impl LinearSolver {
         })
     }
 
+    /// A solver that eliminates the unknowns `eliminate` by a Schur complement
+    /// ([`CondensedSolver`]): sparse LU of their block, dense LU of the complement. Reports
+    /// [`LinearSolverKind::Sparse`] as its kind and `true` from
+    /// [`LinearSolver::is_condensed`].
+    pub fn condensed(pattern: &SparsityPattern, eliminate: &[usize]) -> Result<Self, LinearError> {
+        Ok(Self {
+            pattern: pattern.clone(),
+            kind: LinearSolverKind::Sparse,
+            backend: Backend::Condensed(Box::new(CondensedSolver::new(pattern, eliminate)?)),
+            factored: false,
+        })
+    }
+
     /// The concrete kind in use (never `Auto`).
     pub fn kind(&self) -> LinearSolverKind {
         self.kind
+    }
+
+    /// Whether the solves condense (a Schur complement, [`LinearSolver::condensed`]).
+    pub fn is_condensed(&self) -> bool {
+        matches!(self.backend, Backend::Condensed(_))
     }
 
     /// The pattern this solver was built for.
@@ -207,6 +227,7 @@ impl LinearSolver {
                 )
                 .map_err(|_| LinearError::Singular)?;
             }
+            Backend::Condensed(c) => c.factor(values)?,
         }
         self.factored = true;
         Ok(())
@@ -218,6 +239,14 @@ impl LinearSolver {
             return Err(LinearError::Singular);
         }
         let n = rhs.len();
+        if let Backend::Condensed(c) = &mut self.backend {
+            c.solve_in_place(rhs)?;
+            return if rhs.iter().all(|v| v.is_finite()) {
+                Ok(())
+            } else {
+                Err(LinearError::Singular)
+            };
+        }
         let rhs_mat = MatMut::from_column_major_slice_mut(rhs, n, 1);
         match &mut self.backend {
             Backend::Dense {
@@ -247,6 +276,7 @@ impl LinearSolver {
                     MemStack::new(buf),
                 );
             }
+            Backend::Condensed(_) => {}
         }
         if rhs.iter().all(|v| v.is_finite()) {
             Ok(())

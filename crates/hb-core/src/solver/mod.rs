@@ -1,7 +1,8 @@
 //! Layer 1, the numerical solvers: a fixed sparsity pattern ([`pattern`]), dense or sparse LU on
-//! it ([`linear`]) and damped Newton on any square system ([`newton`]). Knows nothing of
+//! it ([`linear`]), condensation by a Schur complement ([`condensed`]) and damped Newton on any square system ([`newton`]). Knows nothing of
 //! harmonics.
 
+pub mod condensed;
 pub mod linear;
 pub mod newton;
 pub mod pattern;

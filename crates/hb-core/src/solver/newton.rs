@@ -8,6 +8,7 @@
 //! iteration with [`StopReason::LineSearchFailed`].
 
 use crate::error::HbError;
+use crate::solver::condensed::Condense;
 use crate::solver::linear::{LinearSolver, LinearSolverKind};
 use crate::solver::pattern::SparsityPattern;
 
@@ -29,6 +30,13 @@ pub trait NewtonSystem {
 
     /// Writes the values of `dR/dx` at `x`, in pattern order, into `values`.
     fn jacobian(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), HbError>;
+
+    /// The unknowns a Schur complement may eliminate ([`NewtonOptions::condense`]): those whose
+    /// rows and columns of `dR/dx` do not change while Newton iterates at fixed frequency and
+    /// parameters (the linear dofs of a structure). Sorted. Default: none.
+    fn eliminable(&self) -> &[usize] {
+        &[]
+    }
 }
 
 /// Options of Newton's method. Every default is documented on its field.
@@ -44,6 +52,10 @@ pub struct NewtonOptions {
     pub min_damping: f64,
     /// The linear solver. Default [`LinearSolverKind::Auto`].
     pub linear_solver: LinearSolverKind,
+    /// Whether to condense the unknowns the system marks eliminable (a Schur complement onto
+    /// the others, [`crate::solver::condensed`]); applies only through [`Newton::for_system`].
+    /// Default [`Condense::Auto`].
+    pub condense: Condense,
 }
 
 impl Default for NewtonOptions {
@@ -54,6 +66,7 @@ impl Default for NewtonOptions {
             max_iterations: 50,
             min_damping: 1.0 / 4096.0,
             linear_solver: LinearSolverKind::Auto,
+            condense: Condense::Auto,
         }
     }
 }
@@ -109,6 +122,8 @@ pub struct NewtonReport {
     pub reason: StopReason,
     /// The linear solver used.
     pub linear_solver: LinearSolverKind,
+    /// Whether its solves condensed ([`NewtonOptions::condense`]).
+    pub condensed: bool,
 }
 
 /// How one [`Newton::step`] ended.
@@ -162,6 +177,28 @@ impl Newton {
     /// halves at most `log2(1 / min_damping)` times), a positive `tolerance` and a
     /// non-negative `step_tolerance`; anything else is [`HbError::InvalidInput`].
     pub fn new(pattern: &SparsityPattern, options: NewtonOptions) -> Result<Self, HbError> {
+        Self::with_elimination(pattern, options, &[])
+    }
+
+    /// Sets up for `system`: as [`Newton::new`] on its pattern, condensing the unknowns it
+    /// marks eliminable when [`NewtonOptions::condense`] says so for its sizes.
+    pub fn for_system(system: &dyn NewtonSystem, options: NewtonOptions) -> Result<Self, HbError> {
+        let pattern = system.pattern();
+        let eliminable = system.eliminable();
+        let eliminate = if options.condense.applies(pattern.dim(), eliminable.len()) {
+            eliminable
+        } else {
+            &[]
+        };
+        Self::with_elimination(pattern, options, eliminate)
+    }
+
+    /// [`Newton::new`] with the unknowns `eliminate` condensed (none: one LU of the whole).
+    fn with_elimination(
+        pattern: &SparsityPattern,
+        options: NewtonOptions,
+        eliminate: &[usize],
+    ) -> Result<Self, HbError> {
         if !(options.min_damping > 0.0 && options.min_damping <= 1.0) {
             return Err(HbError::InvalidInput(format!(
                 "Newton's smallest damping factor must lie in (0, 1], got {}",
@@ -175,8 +212,12 @@ impl Newton {
                 options.tolerance, options.step_tolerance
             )));
         }
-        let solver = LinearSolver::new(pattern, options.linear_solver)
-            .map_err(|e| HbError::InvalidInput(e.to_string()))?;
+        let solver = if eliminate.is_empty() {
+            LinearSolver::new(pattern, options.linear_solver)
+        } else {
+            LinearSolver::condensed(pattern, eliminate)
+        }
+        .map_err(|e| HbError::InvalidInput(e.to_string()))?;
         let n = pattern.dim();
         Ok(Self {
             solver,
@@ -249,6 +290,7 @@ impl Newton {
             step_norm: 0.0,
             reason: StopReason::MaxIterations,
             linear_solver: self.solver.kind(),
+            condensed: self.solver.is_condensed(),
         };
         if report.residual_norm <= tolerance {
             report.converged = true;

@@ -54,7 +54,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
             max_iterations: options.max_corrector_iterations,
             ..start_problem.newton.clone()
         };
-        let newton = Newton::new(sys.pattern(), newton_opts)?;
+        let newton = Newton::for_system(&sys, newton_opts)?;
         let values = vec![0.0; sys.pattern().nnz()];
         // Hysteretic structures have no pointwise Jacobian for Hill's method: no stability.
         let hysteretic = start_problem
