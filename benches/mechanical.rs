@@ -6,13 +6,16 @@
 //!    `q'`): one Newton iteration at the converged solution, and a frequency-response branch
 //!    (`Omega` 0.5 to 2.0, no stability) whose time over its points (printed) is the time per
 //!    branch point.
-//! 2. `beam2000/*`: the cantilever of `examples/beam/cantilever.rs` with 1,000 elements
-//!    (2,000 dofs), a cubic tip spring (`k3 = 20`) and tip force `F = 0.01` at
-//!    `Omega = 3.45`, near its first resonance (3.516), H = 5 (22,000 unknowns, 11 kept when
-//!    condensed): one Newton iteration at the converged solution condensed
-//!    (`Condense::Always`) and not (`Condense::Never`); then, timed once each with `Instant`
-//!    and printed (criterion would need ten runs of each), the solve from zero and a short
-//!    branch (`Omega` 3.3 to 3.7, 8 points, no stability).
+//! 2. `beam40/*`, `beam200/*`, `beam2000/*`: the cantilever of `examples/beam/cantilever.rs`
+//!    with 20, 100 and 1,000 elements (2,000 dofs, the size of the issue; the smaller ones
+//!    show where condensation starts to win), a cubic tip spring (`k3 = 20`) and tip force
+//!    `F = 0.01` at `Omega = 3.45`, near the first resonance (3.516), H = 5 (22 N unknowns for
+//!    N elements, 11 kept when condensed): one Newton iteration at the converged solution
+//!    condensed (`Condense::Always`) and not (`Condense::Never`); then, timed once each with
+//!    `Instant` and printed (criterion would need ten runs of each), the solve from zero and a
+//!    short branch (`Omega` 3.3 to 3.7, 8 points, no stability). At 1,000 elements Newton's
+//!    tolerance is 1e-4: the stiffness entries reach 1.2e10 and the residual's round-off
+//!    floor is near 1e-5.
 //!
 //! Run: `cargo bench --bench mechanical -- --warm-up-time 1 --measurement-time 3`.
 
@@ -80,15 +83,28 @@ fn two_dof(c: &mut Criterion) {
 }
 
 fn beam(c: &mut Criterion) {
-    let beam = Cantilever::new(1000);
+    for elements in [20, 100, 1000] {
+        beam_of(c, elements);
+    }
+}
+
+/// The cantilever of `elements` elements (`2 elements` dofs), condensed and not.
+fn beam_of(c: &mut Criterion, elements: usize) {
+    let beam = Cantilever::new(elements);
     let t = Instant::now();
     let structure = beam.structure(20.0, 0.01, 3.45).expect("beam");
     let view = FirstOrder::new(structure);
-    eprintln!("beam2000: built in {:.2} s", t.elapsed().as_secs_f64());
-    let mut group = c.benchmark_group("beam2000");
+    let group_name = format!("beam{}", beam.dofs());
+    eprintln!("{group_name}: built in {:.2} s", t.elapsed().as_secs_f64());
+    let mut group = c.benchmark_group(&group_name);
     for (name, condense) in [("condensed", Condense::Always), ("full", Condense::Never)] {
+        // The stiffness has entries up to 12 EI / l^3 (1.2e10 at l = 1e-3), so the residual's
+        // round-off floor is near 1e-5 at 2,000 dofs (1e9-sized terms cancelling in each of
+        // 22,000 rows): the default 1e-10 is out of reach there.
         let options = NewtonOptions {
             condense,
+            tolerance: if elements > 100 { 1e-4 } else { 1e-10 },
+            step_tolerance: 1e-10,
             ..NewtonOptions::default()
         };
         let problem = HbProblem::new(&view, 5)
@@ -96,16 +112,19 @@ fn beam(c: &mut Criterion) {
             .with_newton(options.clone());
         let t = Instant::now();
         let sol = problem.solve(None).expect("solve");
+        assert!(sol.converged(), "{:?}", sol.report);
         let solve_time = t.elapsed().as_secs_f64();
         let t = Instant::now();
         let b = branch(&problem, 3.3, 3.7, 8);
         let branch_time = t.elapsed().as_secs_f64();
         let corrections: usize = b.points.iter().map(|p| p.iterations).sum();
         eprintln!(
-            "beam2000/{name}: {} unknowns, solve {solve_time:.3} s ({} iterations, condensed \
-             {}), branch of {} points {branch_time:.3} s ({corrections} corrector iterations)",
+            "{group_name}/{name}: {} unknowns, solve {solve_time:.3} s ({} iterations, residual \
+             {:.1e}, condensed {}), branch of {} points {branch_time:.3} s ({corrections} \
+             corrector iterations)",
             problem.basis().len(),
             sol.report.iterations,
+            sol.report.residual_norm,
             sol.report.condensed,
             b.points.len()
         );

@@ -36,7 +36,9 @@ fn spec(beam: &Cantilever) -> String {
          # file; D is mass-proportional, 1% damping in the first mode.\n\
          #\n\
          #   hb solve examples/beam.toml\n\
-         #   hb continue examples/beam.toml\n\
+         #\n\
+         # `hb continue` on this file traces the resonance of [continuation] (with Hill's\n\
+         # stability at every point, which is most of its time at 40 dofs).\n\
          [system]\n\
          dofs = [{names}]\n\
          \n\
@@ -71,6 +73,21 @@ fn spec(beam: &Cantilever) -> String {
         dofs = beam.dofs(),
         names = names.join(", "),
         alpha = 2.0 * ZETA * omega_1,
+    ) + &tolerance(beam)
+}
+
+/// `[solve] tolerance` above the residual's round-off floor, which grows with the largest
+/// stiffness entry `12 EI / l^3 = 12 N^3`: about `1e-14` of it (`1e-4` at 1,000 elements);
+/// nothing (the default `1e-10`) up to 20 elements.
+fn tolerance(beam: &Cantilever) -> String {
+    if beam.elements <= 20 {
+        return String::new();
+    }
+    let floor = 1e-14 * 12.0 * (beam.elements as f64).powi(3);
+    format!(
+        "\n[solve]\n# above the residual's round-off floor (stiffness entries up to 12 N^3)\n\
+         tolerance = {:.0e}\n",
+        floor.max(1e-10)
     )
 }
 

@@ -1,12 +1,15 @@
 //! The hot path allocates nothing after set-up: residual, Jacobian assembly and the numeric
-//! refactorisation (dense and sparse), counted by a global allocator.
+//! refactorisation (dense, sparse and condensed), counted by a global allocator.
+
+#[path = "../examples/beam/cantilever.rs"]
+mod cantilever;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use hb::solver::linear::LinearSolver;
 use hb::systems::{Duffing, Sleigh};
-use hb::{Balance, Dynamics, HbProblem, LinearSolverKind};
+use hb::{Balance, Dynamics, FirstOrder, HbProblem, LinearSolverKind, MechanicalBalance};
 
 struct Counting;
 
@@ -70,4 +73,40 @@ fn hot_path_does_not_allocate() {
         check(&Sleigh, 8, kind);
         check(&Duffing, 16, kind);
     }
+}
+
+#[test]
+fn the_second_order_balance_and_the_condensed_solver_do_not_allocate() {
+    let view = FirstOrder::new(
+        cantilever::Cantilever::new(10)
+            .structure(20.0, 0.01, 3.4)
+            .unwrap(),
+    );
+    let problem = HbProblem::new(&view, 3).unwrap();
+    let p = problem.parameters().to_vec();
+    let structure = view.mechanical().unwrap();
+    let mut bal = MechanicalBalance::new(structure, problem.basis().clone()).unwrap();
+    let m = bal.len();
+    let x: Vec<f64> = (0..m).map(|i| 0.01 * ((i % 7) as f64 - 3.0)).collect();
+    let mut r = vec![0.0; m];
+    let mut values = vec![0.0; bal.pattern().nnz()];
+    let mut solver = LinearSolver::condensed(bal.pattern(), bal.eliminable()).unwrap();
+    assert!(solver.is_condensed() && !bal.eliminable().is_empty());
+    let mut rhs = vec![1.0; m];
+    bal.residual(&x, 3.4, &p, &mut r).unwrap();
+    bal.jacobian(&x, 3.4, &p, &mut values).unwrap();
+    solver.factor(&values).unwrap();
+    solver.solve_in_place(&mut rhs).unwrap();
+    let n_res = count(|| bal.residual(&x, 3.4, &p, &mut r).unwrap());
+    let n_jac = count(|| bal.jacobian(&x, 3.4, &p, &mut values).unwrap());
+    // Reusing the eliminated block, then refactoring it at a new frequency.
+    let n_reuse = count(|| solver.factor(&values).unwrap());
+    bal.jacobian(&x, 3.5, &p, &mut values).unwrap();
+    let n_refactor = count(|| solver.factor(&values).unwrap());
+    let n_solve = count(|| solver.solve_in_place(&mut rhs).unwrap());
+    assert_eq!(
+        (n_res, n_jac, n_reuse, n_refactor, n_solve),
+        (0, 0, 0, 0, 0),
+        "allocations in residual, jacobian, factor (reuse), factor (new omega), solve"
+    );
 }

@@ -50,6 +50,7 @@ const RUNS: &[(&str, &str, &str)] = &[
     ("validate", "contact", ""),
     ("solve", "jenkins-damper", ""),
     ("continue", "jenkins-damper", ""),
+    ("solve", "beam", ""),
 ];
 
 /// Documented sessions that show bad input on purpose, with their exit code: `hb sweep` on a

@@ -186,3 +186,31 @@ fn a_jenkins_damper_solves_and_is_refused_in_time() {
         stderr(&o)
     );
 }
+
+#[test]
+fn the_beam_solves_alike_condensed_or_not() {
+    // examples/beam.toml (40 dofs, 440 unknowns: "auto" would not condense) with `[solve]
+    // condense` forced each way; the .mtx paths made absolute for the temporary copy.
+    let text = std::fs::read_to_string(example("beam.toml"))
+        .unwrap()
+        .replace("\"beam-M.mtx\"", &format!("{:?}", example("beam-M.mtx")))
+        .replace("\"beam-K.mtx\"", &format!("{:?}", example("beam-K.mtx")));
+    let runs: Vec<Value> = ["true", "false"]
+        .iter()
+        .map(|c| {
+            let spec = format!("{text}\n[solve]\ncondense = {c}\n");
+            let path = spec_file(&format!("beam-condense-{c}.toml"), &spec);
+            ok_json(&["solve", path.to_str().unwrap(), "--json"])
+        })
+        .collect();
+    for dof in ["w20", "w10", "r5"] {
+        for k in [1, 3, 5] {
+            let (a, b) = (harmonic(&runs[0], dof, k), harmonic(&runs[1], dof, k));
+            assert!(
+                (a.0 - b.0).abs() < 1e-10 && (a.1 - b.1).abs() < 1e-10,
+                "{dof} k = {k}: {a:?} vs {b:?}"
+            );
+        }
+    }
+    assert!(harmonic(&runs[0], "w20", 1).0.abs() > 1e-3);
+}
