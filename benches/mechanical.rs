@@ -13,9 +13,9 @@
 //!    N elements, 11 kept when condensed): one Newton iteration at the converged solution
 //!    condensed (`Condense::Always`) and not (`Condense::Never`); then, timed once each with
 //!    `Instant` and printed (criterion would need ten runs of each), the solve from zero and a
-//!    short branch (`Omega` 3.3 to 3.7, 8 points, no stability). At 1,000 elements Newton's
-//!    tolerance is 1e-4: the stiffness entries reach 1.2e10 and the residual's round-off
-//!    floor is near 1e-5.
+//!    short branch (`Omega` 3.3 to 3.7, 8 points, no stability). Newton's tolerance is
+//!    `Cantilever::tolerance` (1e-10, 1.2e-7, 1.2e-4): the stiffness entries reach `12 N^3`
+//!    (1.2e10 at 1,000 elements) and the residual's round-off floor grows with them.
 //!
 //! Run: `cargo bench --bench mechanical -- --warm-up-time 1 --measurement-time 3`.
 
@@ -103,7 +103,7 @@ fn beam_of(c: &mut Criterion, elements: usize) {
         // 22,000 rows): the default 1e-10 is out of reach there.
         let options = NewtonOptions {
             condense,
-            tolerance: if elements > 100 { 1e-4 } else { 1e-10 },
+            tolerance: beam.tolerance(),
             step_tolerance: 1e-10,
             ..NewtonOptions::default()
         };

@@ -37,8 +37,8 @@ fn spec(beam: &Cantilever) -> String {
          #\n\
          #   hb solve examples/beam.toml\n\
          #\n\
-         # `hb continue` on this file traces the resonance of [continuation] (with Hill's\n\
-         # stability at every point, which is most of its time at 40 dofs).\n\
+         # `hb continue` on this file traces the resonance of [continuation], with Hill's\n\
+         # stability (an eigenproblem of 880 unknowns) at every point.\n\
          [system]\n\
          dofs = [{names}]\n\
          \n\
@@ -76,18 +76,16 @@ fn spec(beam: &Cantilever) -> String {
     ) + &tolerance(beam)
 }
 
-/// `[solve] tolerance` above the residual's round-off floor, which grows with the largest
-/// stiffness entry `12 EI / l^3 = 12 N^3`: about `1e-14` of it (`1e-4` at 1,000 elements);
-/// nothing (the default `1e-10`) up to 20 elements.
+/// `[solve] tolerance` above the residual's round-off floor ([`Cantilever::tolerance`]) for
+/// more than 20 elements; nothing (the default `1e-10`) up to 20.
 fn tolerance(beam: &Cantilever) -> String {
     if beam.elements <= 20 {
         return String::new();
     }
-    let floor = 1e-14 * 12.0 * (beam.elements as f64).powi(3);
     format!(
         "\n[solve]\n# above the residual's round-off floor (stiffness entries up to 12 N^3)\n\
-         tolerance = {:.0e}\n",
-        floor.max(1e-10)
+         tolerance = {:.1e}\n",
+        beam.tolerance()
     )
 }
 

@@ -89,6 +89,13 @@ impl Cantilever {
             .collect()
     }
 
+    /// A Newton tolerance above the residual's round-off floor, which grows with the largest
+    /// stiffness entry `12 EI / l^3 = 12 N^3`: about `1e-14` of it, at least the default
+    /// `1e-10` (`1.2e-4` at 1,000 elements).
+    pub fn tolerance(&self) -> f64 {
+        (1e-14 * 12.0 * (self.elements as f64).powi(3)).max(1e-10)
+    }
+
     /// The tip deflection's name, `wN`.
     pub fn tip(&self) -> String {
         format!("w{}", self.elements)

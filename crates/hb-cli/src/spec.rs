@@ -252,7 +252,7 @@ impl JsonSchema for CondenseSpec {
 
     fn json_schema(_: &mut SchemaGenerator) -> Schema {
         json_schema!({
-            "description": "Condense a structure's linear dofs out of each Newton solve (a Schur complement onto the dofs the nonlinear elements touch): \"auto\" (at least 1,000 unknowns, at most one in ten kept), true or false.",
+            "description": "Condense a structure's linear dofs out of each Newton solve (a Schur complement onto the dofs the nonlinear elements touch): \"auto\" (at least 400 unknowns, at most one in ten and at most 300 kept), true or false.",
             "anyOf": [
                 { "enum": ["auto"] },
                 { "type": "boolean" }

@@ -189,8 +189,8 @@ fn a_jenkins_damper_solves_and_is_refused_in_time() {
 
 #[test]
 fn the_beam_solves_alike_condensed_or_not() {
-    // examples/beam.toml (40 dofs, 440 unknowns: "auto" would not condense) with `[solve]
-    // condense` forced each way; the .mtx paths made absolute for the temporary copy.
+    // examples/beam.toml (40 dofs, 440 unknowns, 11 kept) with `[solve] condense` forced
+    // each way; the .mtx paths made absolute for the temporary copy.
     let text = std::fs::read_to_string(example("beam.toml"))
         .unwrap()
         .replace("\"beam-M.mtx\"", &format!("{:?}", example("beam-M.mtx")))

@@ -19,8 +19,12 @@ use crate::solver::pattern::SparsityPattern;
 /// ([`crate::solver::newton::NewtonSystem::eliminable`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Condense {
-    /// Condense when the system has at least 1,000 unknowns and at most one in ten is kept
-    /// (see [`Condense::applies`]; measured in benches/mechanical.rs, docs/performance.md).
+    /// Condense when the system has at least 400 unknowns, at most one in ten is kept and
+    /// at most 300 are (see [`Condense::applies`]). Measured in benches/mechanical.rs
+    /// (docs/performance.md) on beams of 440 to 22,000 unknowns with 11 kept: a Newton
+    /// iteration 3 to 4 times faster from 440 unknowns, a branch as fast at 440 and 2,200 and
+    /// 10 times faster at 22,000. The cap bounds `W = A^-1 B` (`8 n_e n_k` bytes) and the
+    /// dense LU of the complement.
     #[default]
     Auto,
     /// Condense whenever the system marks any unknown eliminable and keeps at least one.
@@ -34,7 +38,10 @@ impl Condense {
     pub fn applies(self, n: usize, eliminable: usize) -> bool {
         let possible = eliminable > 0 && eliminable < n;
         match self {
-            Condense::Auto => possible && n >= 1000 && 10 * (n - eliminable) <= n,
+            Condense::Auto => {
+                let kept = n - eliminable;
+                possible && n >= 400 && 10 * kept <= n && kept <= 300
+            }
             Condense::Always => possible,
             Condense::Never => false,
         }
@@ -279,6 +286,16 @@ impl CondensedSolver {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn auto_condenses_large_systems_that_keep_few_unknowns() {
+        assert!(Condense::Auto.applies(440, 429));
+        assert!(!Condense::Auto.applies(300, 290)); // small
+        assert!(!Condense::Auto.applies(1000, 800)); // keeps a fifth
+        assert!(!Condense::Auto.applies(100_000, 99_000)); // keeps 1,000
+        assert!(Condense::Always.applies(10, 1) && !Condense::Always.applies(10, 10));
+        assert!(!Condense::Never.applies(22_000, 21_989));
+    }
 
     /// A 5 x 5 system with a known solution, eliminating unknowns 0, 2 and 3.
     #[test]
