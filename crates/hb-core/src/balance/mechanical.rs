@@ -19,6 +19,7 @@
 use num_complex::Complex64;
 
 use crate::balance::jacobian::{entry_from_two_sided, two_sided_spectrum, JacobianLayout};
+use crate::balance::samples::{SampleLoop, Store};
 use crate::error::HbError;
 use crate::model::mechanical::{
     check_patterns, ForcePattern, Mechanical, MemoryEntry, Motion, PointScratch,
@@ -104,6 +105,8 @@ pub struct MechanicalBalance<'a> {
     /// The block of each `by_q` entry (index into `blocks`), for memory entries.
     q_blocks: Vec<usize>,
     memory: Vec<MemoryEntry>,
+    /// The coefficients of the dofs no force reads or loads (sorted).
+    eliminable: Vec<usize>,
 }
 
 impl<'a> MechanicalBalance<'a> {
@@ -241,6 +244,14 @@ impl<'a> MechanicalBalance<'a> {
         loaded.extend(system.excited_dofs().into_iter().filter(|&i| i < n_dofs));
         loaded.sort_unstable();
         loaded.dedup();
+        let mut touched = force.rows();
+        touched.extend_from_slice(&read);
+        let eliminable = states
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| !touched.contains(i))
+            .flat_map(|(_, sb)| sb.offset..sb.offset + sb.len())
+            .collect();
         let n = basis.samples();
         let max_len = states.iter().map(|s| s.len()).max().unwrap_or(0);
         let kinds = states
@@ -275,6 +286,7 @@ impl<'a> MechanicalBalance<'a> {
             scratch: PointScratch::new(n_dofs, &force),
             q_blocks,
             memory: Vec::new(),
+            eliminable,
             force,
             kinds,
             basis,
@@ -294,6 +306,14 @@ impl<'a> MechanicalBalance<'a> {
     /// The sparsity pattern of `dR/dQ`.
     pub fn pattern(&self) -> &SparsityPattern {
         &self.pattern
+    }
+
+    /// The coefficients of the dofs that no nonlinear force reads or loads (sorted): their
+    /// rows and columns of `dR/dQ` are the dynamic stiffness alone, which changes only with
+    /// `omega` and the parameters, so a Schur complement may eliminate them
+    /// ([`crate::solver::condensed`]).
+    pub fn eliminable(&self) -> &[usize] {
+        &self.eliminable
     }
 
     /// The number of unknown coefficients.
@@ -412,22 +432,17 @@ impl<'a> MechanicalBalance<'a> {
             self.system
                 .periodic_forces(motion, p, &mut self.scratch, &mut self.fs);
         }
-        for j in 0..n {
-            let t = self.times[j];
-            self.system.excitation(t, p, &mut self.ex_at);
-            for &i in &self.loaded {
-                let f = self.fs[i * n + j] - self.ex_at[i];
-                if !f.is_finite() {
-                    return Err(HbError::NonFinite {
-                        what: "f_nl - f_ex",
-                        state: self.system.info().state_names()[i].clone(),
-                        sample: j,
-                        time: t,
-                    });
-                }
-                self.fs[i * n + j] = f;
-            }
-        }
+        let (times, system) = (&self.times, self.system);
+        let check = SampleLoop {
+            what: "f_nl - f_ex",
+            names: system.info().state_names(),
+            store: Store::Subtract,
+        };
+        let loaded = self.loaded.iter().map(|&i| (i, i));
+        check.run(n, loaded, &mut self.ex_at, &mut self.fs, |j, ex_at| {
+            system.excitation(times[j], p, ex_at);
+            times[j]
+        })?;
         r.iter_mut().for_each(|v| *v = 0.0);
         self.project_loaded(r);
         for (t, &v) in self.terms.iter().zip(&self.term_values) {

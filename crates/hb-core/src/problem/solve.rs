@@ -7,7 +7,7 @@ use crate::problem::autonomous::AutonomousBalance;
 use crate::problem::forced::ForcedBalance;
 use crate::problem::solution::{Fallback, FallbackMethod, HbSolution};
 use crate::problem::HbProblem;
-use crate::solver::newton::{Newton, NewtonReport, NewtonSystem, StopReason};
+use crate::solver::newton::{Newton, NewtonReport, StopReason};
 use crate::spectral::basis::SpectralBasis;
 use crate::spectral::orbit::Orbit;
 use crate::time::warmstart::guess_from_steady_state;
@@ -55,7 +55,7 @@ impl HbProblem<'_> {
             Some(g) => g.to_vec(),
             None => vec![0.0; self.basis().len()],
         };
-        let mut newton = Newton::new(sys.pattern(), self.newton.clone())?;
+        let mut newton = Newton::for_system(&sys, self.newton.clone())?;
         let first = newton
             .solve(&mut sys, &mut x)
             .map(|report| self.solution(x, sys.omega(), report));
@@ -108,7 +108,7 @@ impl HbProblem<'_> {
             let mut sys = AutonomousBalance::new(self, x0)?;
             let layout = sys.layout();
             let mut y = layout.pack(x0, omega0, &[]);
-            let mut newton = Newton::new(sys.pattern(), self.newton.clone())?;
+            let mut newton = Newton::for_system(&sys, self.newton.clone())?;
             let report = newton.solve(&mut sys, &mut y)?;
             let omega = layout.omega(&y).unwrap_or(omega0);
             y.truncate(layout.coefficient_count());
