@@ -1,11 +1,13 @@
 //! The hot path allocates nothing after set-up: residual, Jacobian assembly and the numeric
-//! refactorisation (dense, sparse and condensed), counted by a global allocator.
+//! refactorisation (dense, sparse and condensed), counted by a global allocator per thread
+//! (the tests of this file run in parallel: a shared counter would count the other test's
+//! allocations).
 
 #[path = "../examples/beam/cantilever.rs"]
 mod cantilever;
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use hb::solver::linear::LinearSolver;
 use hb::systems::{Duffing, Sleigh};
@@ -13,18 +15,26 @@ use hb::{Balance, Dynamics, FirstOrder, HbProblem, LinearSolverKind, MechanicalB
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    /// This thread's allocations (a const-initialised cell: reading it never allocates).
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+/// Counts one allocation on this thread (not during thread teardown, when the cell is gone).
+fn counted() {
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        counted();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        counted();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -32,10 +42,17 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+#[test]
+fn the_counter_counts_this_threads_allocations() {
+    // A check that can fail: one allocation is one.
+    let n = count(|| drop(std::hint::black_box(vec![1u8; 10])));
+    assert_eq!(n, 1);
+}
+
 fn count<F: FnMut()>(mut f: F) -> usize {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = ALLOCATIONS.with(Cell::get);
     f();
-    ALLOCATIONS.load(Ordering::SeqCst) - before
+    ALLOCATIONS.with(Cell::get) - before
 }
 
 fn check(system: &dyn Dynamics, h: usize, kind: LinearSolverKind) {

@@ -187,3 +187,54 @@ fn an_autonomous_solve_whose_complete_guess_fails_says_the_integration_found_its
     let good = problem.solve(Some(sol.orbit.coefficients())).unwrap();
     assert!(good.converged() && good.fallback.is_none());
 }
+
+#[test]
+fn a_branch_raises_h_where_its_orbits_need_it() {
+    use hb::systems::van_der_pol::VanDerPol;
+    use hb::{continuation_resolved, ContinuationOptions};
+    // Van der Pol from mu = 1 to mu = 3 starting at H = 15: the cycle sharpens as mu grows,
+    // and H is raised along the way.
+    let problem = HbProblem::new(&VanDerPol, 15)
+        .unwrap()
+        .with_parameter("mu", 1.0)
+        .unwrap();
+    let mu = problem.parameter_index("mu").unwrap();
+    let resolution = Resolution::default();
+    let first = problem
+        .solve_resolved(None, &resolution, |_| vec![])
+        .unwrap();
+    let start = first
+        .problem
+        .clone()
+        .with_frequency_guess(first.solution.orbit.omega())
+        .unwrap();
+    let (branch, raises) = continuation_resolved(
+        &start,
+        &first.solution,
+        &ContinuationOptions::new(mu, 1.0, 3.0),
+        &resolution,
+        &mut |_, _| true,
+    )
+    .unwrap();
+    assert_eq!(branch.end, hb::BranchEnd::ReachedEnd);
+    assert!(!raises.is_empty(), "H was never raised");
+    assert!(raises.windows(2).all(|w| w[1].0 > w[0].0));
+    let limit = hb::branch::continuation::adaptive::RAISE_FACTOR * resolution.tolerance;
+    for p in &branch.points {
+        assert!(
+            p.orbit.tail() <= limit,
+            "tail {:.1e} at mu = {}",
+            p.orbit.tail(),
+            p.parameter
+        );
+    }
+    // The last point, at mu = 3: the literature's period 8.85909.
+    let last = branch.points.last().unwrap();
+    assert!((last.parameter - 3.0).abs() < 1e-9);
+    assert!(
+        (last.orbit.period() - 8.85909).abs() < 2e-5,
+        "T = {}",
+        last.orbit.period()
+    );
+    assert!(last.orbit.basis().harmonics() > branch.points[0].orbit.basis().harmonics());
+}

@@ -103,3 +103,80 @@ fn the_duffing_fold_curve_ends_in_the_closed_form_cusp() {
         cusp.second
     );
 }
+
+#[test]
+fn a_period_doubling_curve_keeps_a_multiplier_at_minus_one() {
+    use hb::time::shooting::{shoot_forced, ShootingOptions};
+    // The two-well Duffing x'' + 0.3 x' - x + x^3 = F cos(Omega t), right well: its branch in
+    // F period-doubles near F = 0.2656 at Omega = 1.2; the curve of period doublings in
+    // (F, Omega).
+    let problem = HbProblem::new(&Duffing, 15)
+        .unwrap()
+        .with_parameter("alpha", -1.0)
+        .unwrap()
+        .with_parameter("gamma", 1.0)
+        .unwrap()
+        .with_parameter("zeta", 0.15)
+        .unwrap()
+        .with_parameter("Omega", 1.2)
+        .unwrap();
+    let f = problem.parameter_index("F").unwrap();
+    let omega = problem.parameter_index("Omega").unwrap();
+    let mut guess = vec![0.0; problem.basis().len()];
+    guess[0] = 1.0;
+    let options = ContinuationOptions {
+        step: Some(0.005),
+        ..ContinuationOptions::new(f, 0.05, 0.45)
+    };
+    let branch = continuation(&problem, &options, Some(&guess), &mut |_, _| true).unwrap();
+    let pd = branch
+        .events
+        .iter()
+        .find(|e| e.kind == EventKind::PeriodDoubling)
+        .expect("a period doubling");
+    let curve = track_fold(
+        &problem,
+        pd,
+        &TrackOptions {
+            step: Some(0.01),
+            max_points: 40,
+            ..TrackOptions::new(f, (0.05, 0.45), omega, (1.1, 1.3))
+        },
+    )
+    .unwrap();
+    assert!(curve.points.len() > 10, "{} points", curve.points.len());
+    assert!(curve.cusps.is_empty());
+    let span = curve
+        .points
+        .iter()
+        .map(|p| p.second)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), w| {
+            (a.min(w), b.max(w))
+        });
+    assert!(span.1 - span.0 > 0.1, "Omega spans {span:?}");
+    // Shooting (its own Newton on the period map) from the HB state at each fifth point: a
+    // multiplier of its monodromy matrix at -1.
+    for p in curve.points.iter().step_by(5) {
+        let x0 = [p.orbit.eval(0, 0.0, 0), p.orbit.eval(1, 0.0, 0)];
+        let shot = shoot_forced(
+            &Duffing,
+            &p.parameters,
+            &x0,
+            p.orbit.period(),
+            &ShootingOptions::default(),
+        )
+        .unwrap();
+        let nearest = shot
+            .monodromy
+            .multipliers
+            .iter()
+            .map(|m| (m + 1.0).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest < 1e-6,
+            "(F, Omega) = ({}, {}): nearest multiplier is {nearest:.1e} from -1",
+            p.parameter,
+            p.second
+        );
+    }
+}

@@ -37,8 +37,8 @@ pub mod time;
 pub use balance::mechanical::MechanicalBalance;
 pub use balance::residual::Balance;
 pub use branch::continuation::{
-    continuation, continuation_from, resume_continuation, Branch, BranchEnd, BranchPoint,
-    ContinuationOptions, Event, EventKind, OnPoint,
+    continuation, continuation_from, continuation_resolved, resume_continuation, Branch, BranchEnd,
+    BranchPoint, ContinuationOptions, Event, EventKind, OnPoint,
 };
 pub use branch::stability::{hill_stability, Hill, Stability};
 pub use branch::target::TargetSolution;

@@ -8,7 +8,10 @@
 //! journal `FILE.journal` (see [`crate::journal`]) lets `--resume` go on from the last one.
 
 use hb_cli::plot::{self, Figure};
-use hb_core::{continuation_from, resume_continuation, BranchEnd, BranchPoint, Event, HbError};
+use hb_core::{
+    continuation_from, continuation_resolved, resume_continuation, BranchEnd, BranchPoint, Event,
+    HbError,
+};
 
 use crate::cli::{ContinueArgs, GlobalArgs};
 use crate::commands::{
@@ -225,7 +228,14 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
     let was_ended = history.as_ref().is_some_and(|h| h.end.is_complete());
     let result = match (history, &first) {
         (Some(h), _) => resume_continuation(&problem, &c, h, &mut on_point),
-        (None, Some(first)) => continuation_from(&problem, first, &c, &mut on_point),
+        // `--harmonics auto`: H is raised along the branch where the orbits need it.
+        (None, Some(first)) => match &loaded.resolution {
+            Some(resolution) => {
+                continuation_resolved(&problem, first, &c, resolution, &mut on_point)
+                    .map(|(branch, _)| branch)
+            }
+            None => continuation_from(&problem, first, &c, &mut on_point),
+        },
         (None, None) => Err(HbError::InvalidInput(
             "a branch needs a first point or a journal".into(),
         )),
@@ -273,7 +283,12 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
         .and_then(warnings::fallback)
         .into_iter()
         .collect();
-    computed.extend(under_resolved_points(&report, loaded.tolerance));
+    // With `auto`, H is raised only past RAISE_FACTOR times the tolerance: warn past that.
+    let limit = match loaded.resolution {
+        Some(_) => hb_core::branch::continuation::adaptive::RAISE_FACTOR * loaded.tolerance,
+        None => loaded.tolerance,
+    };
+    computed.extend(under_resolved_points(&report, limit));
     let untrusted = report
         .points
         .iter()
@@ -363,13 +378,13 @@ fn under_resolved_points(report: &BranchReport, tolerance: f64) -> Option<String
     let worst = over.iter().max_by(|a, b| a.tail.total_cmp(&b.tail))?;
     Some(format!(
         "{} of {} points may be under-resolved: their spectral tail is above the tolerance \
-         {tolerance:.0e} at H = {}, up to {:.1e} at {} = {}; raise H",
+         {tolerance:.0e}, up to {:.1e} at {} = {} (H = {}); raise H or use --harmonics auto",
         over.len(),
         report.points.len(),
-        report.harmonics,
         worst.tail,
         report.parameter,
-        worst.parameter
+        worst.parameter,
+        worst.harmonics
     ))
 }
 

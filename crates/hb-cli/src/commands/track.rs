@@ -1,4 +1,5 @@
-//! `hb continue SPEC --track K`: two-parameter continuation of event K (a fold) of the spec's
+//! `hb continue SPEC --track K`: two-parameter continuation of event K (a fold or a period
+//! doubling) of the spec's
 //! branch in `[continuation] second` over `second_from .. second_to` (hb-core's
 //! [`track_fold`]), with the cusps located on the curve.
 
@@ -81,7 +82,7 @@ pub fn run(
         parameter: name(c.parameter),
         second: name(second.parameter),
         harmonics: problem.basis().harmonics(),
-        tracked: "fold",
+        tracked: event.kind.name(),
         state_names: problem.balanced_info().state_names().to_vec(),
         points: curve
             .points
@@ -131,8 +132,11 @@ pub fn run(
         let mut figure = plot::branch_figure(&report.parameter, &points, &events);
         figure.y_label = report.second.clone();
         figure.title = format!(
-            "{}: fold curve in ({}, {})",
-            report.system, report.parameter, report.second
+            "{}: {} curve in ({}, {})",
+            report.system,
+            report.tracked.replace('_', " "),
+            report.parameter,
+            report.second
         );
         plots::render(&[figure], (1, 1), path, (1000, 700))?;
     }

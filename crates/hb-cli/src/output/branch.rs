@@ -42,6 +42,8 @@ pub struct PointReport {
     pub iterations: usize,
     /// The orbit's relative spectral tail ([`hb_core::Orbit::tail`]).
     pub tail: f64,
+    /// The point's `H` (it grows along a branch with `--harmonics auto`).
+    pub harmonics: usize,
 }
 
 impl PointReport {
@@ -74,6 +76,7 @@ impl PointReport {
             outputs,
             iterations: point.iterations,
             tail: orbit.tail(),
+            harmonics: orbit.basis().harmonics(),
         }
     }
 
@@ -294,6 +297,7 @@ struct PointJson<'a> {
     stability: Option<StabilityJson>,
     iterations: usize,
     tail: f64,
+    harmonics: usize,
 }
 
 #[derive(Serialize)]
@@ -375,6 +379,7 @@ pub fn json(r: &BranchReport) -> Result<String, serde_json::Error> {
             stability: p.stability.as_ref().map(StabilityJson::new),
             iterations: p.iterations,
             tail: p.tail,
+            harmonics: p.harmonics,
         })
         .collect();
     let events = r
@@ -519,6 +524,7 @@ mod tests {
             outputs: vec![2.0],
             iterations: 2,
             tail: 1e-9,
+            harmonics: 7,
         }
     }
 

@@ -32,7 +32,7 @@ pub struct TrackReport {
     pub second: String,
     /// `H`.
     pub harmonics: usize,
-    /// The kind of event tracked (`fold`).
+    /// The kind of event tracked (`fold` or `period_doubling`).
     pub tracked: &'static str,
     /// State names.
     pub state_names: Vec<String>,
@@ -135,7 +135,7 @@ pub fn table(r: &TrackReport) -> String {
         out,
         "{}: {} curve in ({}, {}), H = {}: {} points, {} cusp{}\n",
         r.system,
-        r.tracked,
+        r.tracked.replace('_', " "),
         r.parameter,
         r.second,
         r.harmonics,

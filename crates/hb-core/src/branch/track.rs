@@ -1,29 +1,33 @@
-//! Two-parameter continuation of a fold: the curve of folds of a forced branch in a second
-//! parameter, and the cusps on it, where two fold curves meet.
+//! Two-parameter continuation of a fold or a period doubling: the curve of such points of a
+//! forced branch in a second parameter, and the cusps on a fold curve, where two fold curves
+//! meet.
 //!
 //! The unknowns are `z = (X, lambda_1, lambda_2)`, the orbit's coefficients and both
-//! parameters. The equations are the HB residual `R(X; lambda) = 0` and the fold condition
-//! `g(X; lambda) = 0`, where `g` is the last component of the solution of the bordered system
+//! parameters. The equations are the HB residual `R(X; lambda) = 0` and one scalar condition
+//! `g(X; lambda) = 0`, the last component of the solution of the bordered system
 //!
 //! ```text
-//! [ J_X  b ] [ v ]   [ 0 ]
-//! [ c^T  0 ] [ g ] = [ 1 ]
+//! [ A  b ] [ v ]   [ 0 ]
+//! [ c^T 0 ] [ g ] = [ 1 ]
 //! ```
 //!
-//! (the minimally augmented system of Govaerts, *Numerical Methods for Bifurcations of
-//! Dynamical Equilibria*, SIAM 2000): `g` vanishes exactly where `J_X = dR/dX` is singular.
-//! `b` is the parameter column `dR/dlambda_1` at the fold (outside the range of `J_X` there,
-//! which is the fold's transversality condition) and `c` the null vector of `J_X` there
-//! (inverse iteration). The curve is followed by pseudo-arclength continuation in `z`; `J_X` is
-//! exact, the parameter columns are central differences, and the row of `g` forward
-//! differences (one bordered solve per unknown: the method is meant for the small systems
-//! whose stability charts users draw, a few hundred unknowns at most).
+//! (the minimally augmented systems of Govaerts, *Numerical Methods for Bifurcations of
+//! Dynamical Equilibria*, SIAM 2000): `g` vanishes exactly where `A` is singular. For a fold
+//! `A = dR/dX`. For a period doubling `A` is the block on the odd harmonics of the Jacobian of
+//! the doubled-period problem (base frequency halved, `2H` harmonics) at the orbit written on
+//! that basis: a multiplier at `-1` is a `T`-antiperiodic Floquet mode, carried by exactly
+//! those harmonics (see [`crate::branch::switch`]). `b` and `c` are the left and right null
+//! vectors of `A` at the event (inverse iteration). The curve is followed by pseudo-arclength
+//! continuation in `z`; `dR/dX` is exact, the parameter columns are central differences, and
+//! the row of `g` forward differences (one bordered solve per unknown: the method is meant for
+//! the small systems whose stability charts users draw, a few hundred unknowns at most).
 //!
-//! **Cusps.** On the fold curve, the projection onto the parameter plane has a cusp where the
+//! **Cusps.** On a fold curve, the projection onto the parameter plane has a cusp where the
 //! tangent's two parameter components vanish together (the curve turns back in the plane
 //! while moving on in `X`). A sign change of either component between two points is located
 //! by bisection on the step, and it is a cusp when the other component is also within
 //! [`CUSP_SPEED`] of zero there (otherwise it is the curve turning in one parameter only).
+//! Period-doubling curves are not searched for codimension-two points.
 
 use crate::balance::form::FormBalance;
 use crate::branch::continuation::{Event, EventKind};
@@ -32,6 +36,7 @@ use crate::model::info::FrequencyKind;
 use crate::problem::HbProblem;
 use crate::solver::linear::{LinearSolver, LinearSolverKind};
 use crate::solver::pattern::SparsityPattern;
+use crate::spectral::basis::Coefficient;
 use crate::spectral::orbit::Orbit;
 
 /// How a fold is tracked in two parameters.
@@ -115,9 +120,10 @@ pub const CUSP_SPEED: f64 = 1e-3;
 /// The stage of a failed track.
 const TRACK: &str = "the fold curve";
 
-/// Tracks the fold `event` of a branch of `problem` in two parameters as `options` says.
+/// Tracks the fold or period doubling `event` of a branch of `problem` in two parameters as
+/// `options` says.
 ///
-/// Errors: [`HbError::InvalidInput`] for an event that is not a fold, an autonomous system or
+/// Errors: [`HbError::InvalidInput`] for another kind of event, an autonomous system or
 /// the same parameter twice; [`HbError::Numerical`] when the event cannot be corrected onto
 /// the fold curve.
 pub fn track_fold(
@@ -125,9 +131,9 @@ pub fn track_fold(
     event: &Event,
     options: &TrackOptions,
 ) -> Result<FoldCurve, HbError> {
-    if event.kind != EventKind::Fold {
+    if !matches!(event.kind, EventKind::Fold | EventKind::PeriodDoubling) {
         return Err(HbError::InvalidInput(format!(
-            "two-parameter tracking is implemented for folds, not a {}",
+            "two-parameter tracking is implemented for folds and period doublings, not a {}",
             event.kind.name()
         )));
     }
@@ -140,7 +146,7 @@ pub fn track_fold(
     for (i, &v) in event.parameters.iter().enumerate() {
         at = at.with_parameter_index(i, v)?;
     }
-    let mut fold = Fold::new(&at, options)?;
+    let mut fold = Fold::new(&at, options, event.kind == EventKind::PeriodDoubling)?;
     let mut z0 = fold.pack(event.orbit.coefficients(), &event.parameters);
     fold.set_border(&z0)?;
     // Onto the curve at the event's second parameter, then the first tangent.
@@ -201,9 +207,21 @@ struct Fold<'a, 'p> {
     /// The border `b` (a column) and `c` (a row) of the bordered matrix.
     b: Vec<f64>,
     c: Vec<f64>,
-    /// The dense LU of the bordered matrix `(m + 1)` and of the Newton matrix `(m + 2)`.
+    /// The dense LU of the bordered matrix `(k + 1)` and of the Newton matrix `(m + 2)`.
     bordered: LinearSolver,
     newton: LinearSolver,
+    /// For a period doubling: the doubled-period problem's balance, the indices of its odd
+    /// harmonics (where the critical block lives) and a buffer for the embedded orbit.
+    doubled: Option<Doubled<'a>>,
+}
+
+/// The doubled-period side of a period-doubling curve.
+struct Doubled<'a> {
+    problem: HbProblem<'a>,
+    balance: FormBalance<'a>,
+    odd: Vec<usize>,
+    x: Vec<f64>,
+    values: Vec<f64>,
 }
 
 /// A corrected point of the curve in `z` with its unit tangent.
@@ -213,14 +231,50 @@ type PointAndTangent = (Vec<f64>, Vec<f64>);
 const CORRECTOR_ITERATIONS: usize = 10;
 
 impl<'a, 'p> Fold<'a, 'p> {
-    fn new(problem: &'p HbProblem<'a>, options: &TrackOptions) -> Result<Self, HbError> {
+    fn new(
+        problem: &'p HbProblem<'a>,
+        options: &TrackOptions,
+        period_doubling: bool,
+    ) -> Result<Self, HbError> {
         let balance = problem.balance()?;
         let m = balance.len();
         let dense = |n: usize| {
             LinearSolver::new(&SparsityPattern::dense(n), LinearSolverKind::Dense)
                 .map_err(|e| HbError::InvalidInput(e.to_string()))
         };
+        let doubled = if period_doubling {
+            let h = problem.basis().harmonics();
+            let p2 = problem
+                .clone()
+                .with_subharmonic(2 * problem.subharmonic())?
+                .with_harmonics(2 * h)?;
+            let b2 = p2.balance()?;
+            let odd: Vec<usize> = p2
+                .basis()
+                .states()
+                .iter()
+                .flat_map(|sb| {
+                    (0..sb.len()).filter_map(move |a| match sb.describe(a) {
+                        Coefficient::Cos(k) | Coefficient::Sin(k) if k % 2 == 1 => {
+                            Some(sb.offset + a)
+                        }
+                        _ => None,
+                    })
+                })
+                .collect();
+            Some(Doubled {
+                x: vec![0.0; b2.len()],
+                values: vec![0.0; b2.pattern().nnz()],
+                balance: b2,
+                problem: p2,
+                odd,
+            })
+        } else {
+            None
+        };
+        let k = doubled.as_ref().map_or(m, |d| d.odd.len());
         Ok(Self {
+            doubled,
             problem,
             values: vec![0.0; balance.pattern().nnz()],
             balance,
@@ -228,9 +282,9 @@ impl<'a, 'p> Fold<'a, 'p> {
             second: options.second,
             ranges: [options.first_range, options.second_range],
             parameters: problem.parameters().to_vec(),
-            b: vec![0.0; m],
-            c: vec![0.0; m],
-            bordered: dense(m + 1)?,
+            b: vec![0.0; k],
+            c: vec![0.0; k],
+            bordered: dense(k + 1)?,
             newton: dense(m + 2)?,
         })
     }
@@ -285,27 +339,60 @@ impl<'a, 'p> Fold<'a, 'p> {
         Ok(d)
     }
 
-    /// Factors `[J b; c^T 0]` at `z`; `J_X` is returned for reuse.
-    fn factor_bordered(&mut self, z: &[f64]) -> Result<Vec<f64>, HbError> {
+    /// The matrix singular on the curve, dense column-major `k x k`: `J_X` for a fold; for a
+    /// period doubling, the block on the odd harmonics of the doubled-period Jacobian at the
+    /// orbit written on that basis.
+    fn critical(&mut self, z: &[f64]) -> Result<Vec<f64>, HbError> {
+        let omega = self.set(z)?;
         let m = self.m();
-        let jx = self.jx(z)?;
-        let n = m + 1;
-        let mut a = vec![0.0; n * n];
-        for c in 0..m {
-            a[c * n..c * n + m].copy_from_slice(&jx[c * m..c * m + m]);
-            a[c * n + m] = self.c[c];
+        let Some(d) = self.doubled.as_mut() else {
+            return self.jx(z);
+        };
+        let orbit = Orbit::new(self.problem.shared_basis().clone(), z[..m].to_vec(), omega);
+        orbit.write_on_multiple(d.problem.basis(), 2, &mut d.x);
+        d.balance
+            .jacobian(&d.x, omega / 2.0, &self.parameters, &mut d.values)?;
+        let k = d.odd.len();
+        // Dense position of each full index in the odd block (usize::MAX elsewhere).
+        let mut at = vec![usize::MAX; d.balance.len()];
+        for (j, &i) in d.odd.iter().enumerate() {
+            at[i] = j;
         }
-        a[m * n..m * n + m].copy_from_slice(&self.b);
+        let mut a = vec![0.0; k * k];
+        for ((r, c), v) in d.balance.pattern().positions().zip(&d.values) {
+            let (rr, cc) = (at[r], at[c]);
+            if rr != usize::MAX && cc != usize::MAX {
+                a[cc * k + rr] = *v;
+            }
+        }
+        Ok(a)
+    }
+
+    /// The size of the critical matrix.
+    fn k(&self) -> usize {
+        self.b.len()
+    }
+
+    /// Factors `[A b; c^T 0]` at `z`, `A` the critical matrix.
+    fn factor_bordered(&mut self, z: &[f64]) -> Result<(), HbError> {
+        let k = self.k();
+        let crit = self.critical(z)?;
+        let n = k + 1;
+        let mut a = vec![0.0; n * n];
+        for c in 0..k {
+            a[c * n..c * n + k].copy_from_slice(&crit[c * k..c * k + k]);
+            a[c * n + k] = self.c[c];
+        }
+        a[k * n..k * n + k].copy_from_slice(&self.b);
         self.bordered
             .factor(&a)
-            .map_err(|_| HbError::numerical(Stage::new(TRACK), "a singular bordered matrix"))?;
-        Ok(jx)
+            .map_err(|_| HbError::numerical(Stage::new(TRACK), "a singular bordered matrix"))
     }
 
     /// `g` at `z`.
     fn g(&mut self, z: &[f64]) -> Result<f64, HbError> {
         self.factor_bordered(z)?;
-        let m = self.m();
+        let m = self.k();
         let mut rhs = vec![0.0; m + 1];
         rhs[m] = 1.0;
         self.bordered
@@ -314,36 +401,15 @@ impl<'a, 'p> Fold<'a, 'p> {
         Ok(rhs[m])
     }
 
-    /// `b = dR/dlambda_1` and `c` the null vector of `J_X` at `z` (normalised).
+    /// `b` and `c`: the left and right null vectors of the critical matrix at `z`
+    /// (normalised; inverse iteration with it and its transpose, shifted a little since it is
+    /// singular there), so that the bordered matrix is regular on the curve near `z`.
     fn set_border(&mut self, z: &[f64]) -> Result<(), HbError> {
-        let m = self.m();
-        self.b = self.parameter_column(z, m)?;
-        let nb = norm(&self.b).max(1e-300);
-        self.b.iter_mut().for_each(|v| *v /= nb);
-        // Inverse iteration on J_X (shifted a little: it is singular at the fold).
-        let jx = self.jx(z)?;
-        let mut lu = LinearSolver::new(&SparsityPattern::dense(m), LinearSolverKind::Dense)
-            .map_err(|e| HbError::InvalidInput(e.to_string()))?;
-        let mut shifted = jx;
-        for i in 0..m {
-            shifted[i * m + i] += 1e-12;
-        }
-        lu.factor(&shifted)
-            .map_err(|_| HbError::numerical(Stage::new(TRACK), "the Jacobian at the fold"))?;
-        let mut v: Vec<f64> = (0..m).map(|i| 1.0 + 0.1 * (i as f64).sin()).collect();
-        for _ in 0..3 {
-            lu.solve_in_place(&mut v)
-                .map_err(|_| HbError::numerical(Stage::new(TRACK), "the Jacobian at the fold"))?;
-            let n = norm(&v);
-            if !(n.is_finite() && n > 0.0) {
-                return Err(HbError::numerical(
-                    Stage::new(TRACK),
-                    "no null vector at the fold",
-                ));
-            }
-            v.iter_mut().for_each(|a| *a /= n);
-        }
-        self.c = v;
+        let k = self.k();
+        let a = self.critical(z)?;
+        let transposed: Vec<f64> = (0..k * k).map(|i| a[(i % k) * k + i / k]).collect();
+        self.c = null_vector(&a, k)?;
+        self.b = null_vector(&transposed, k)?;
         Ok(())
     }
 
@@ -523,8 +589,10 @@ impl<'a, 'p> Fold<'a, 'p> {
                     }
                 }
                 Some((y, tn)) => {
-                    // One cusp per step at most (both components change sign at one).
-                    for j in [0, 1] {
+                    // One cusp per step at most (both components change sign at one); cusps
+                    // are where fold curves meet.
+                    let folds = self.doubled.is_none();
+                    for j in [0, 1].into_iter().filter(|_| folds) {
                         if t[m + j] * tn[m + j] < 0.0 {
                             if let Some(c) = self.locate_cusp(&z, &t, sigma, j)? {
                                 cusps.push(c);
@@ -575,6 +643,32 @@ impl<'a, 'p> Fold<'a, 'p> {
         }
         Ok(found.and_then(|(y, tn)| (tn[m + 1 - j].abs() < CUSP_SPEED).then(|| self.point(&y))))
     }
+}
+
+/// The null vector of the nearly singular dense column-major `k x k` matrix `a`, normalised:
+/// three steps of inverse iteration (the diagonal shifted by `1e-12`).
+fn null_vector(a: &[f64], k: usize) -> Result<Vec<f64>, HbError> {
+    let mut lu = LinearSolver::new(&SparsityPattern::dense(k), LinearSolverKind::Dense)
+        .map_err(|e| HbError::InvalidInput(e.to_string()))?;
+    let mut shifted = a.to_vec();
+    for i in 0..k {
+        shifted[i * k + i] += 1e-12;
+    }
+    let singular = |_| HbError::numerical(Stage::new(TRACK), "the critical matrix at the event");
+    lu.factor(&shifted).map_err(singular)?;
+    let mut v: Vec<f64> = (0..k).map(|i| 1.0 + 0.1 * (i as f64).sin()).collect();
+    for _ in 0..3 {
+        lu.solve_in_place(&mut v).map_err(singular)?;
+        let n = norm(&v);
+        if !(n.is_finite() && n > 0.0) {
+            return Err(HbError::numerical(
+                Stage::new(TRACK),
+                "no null vector at the event",
+            ));
+        }
+        v.iter_mut().for_each(|a| *a /= n);
+    }
+    Ok(v)
 }
 
 fn norm(v: &[f64]) -> f64 {

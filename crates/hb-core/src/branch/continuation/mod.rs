@@ -25,6 +25,7 @@
 //! located point: real positive at a fold (reported as the fold) or elsewhere (branch point),
 //! real negative (period doubling), complex (Neimark-Sacker).
 
+pub mod adaptive;
 mod collapse;
 pub mod events;
 pub mod options;
@@ -38,6 +39,7 @@ use crate::problem::HbProblem;
 use crate::spectral::orbit::Orbit;
 use num_complex::Complex64;
 
+pub use adaptive::continuation_resolved;
 pub use options::{ContinuationOptions, DEFAULT_MAX_POINTS};
 use steps::Steps;
 use tracer::Tracer;
