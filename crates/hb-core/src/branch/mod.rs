@@ -4,6 +4,7 @@
 
 pub mod continuation;
 pub mod hopf;
+pub mod modes;
 pub mod stability;
 pub mod sweep;
 pub mod target;
