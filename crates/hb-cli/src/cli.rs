@@ -201,6 +201,30 @@ pub enum Command {
         interrupted (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP)."
     )]
     Sweep(SweepArgs),
+    /// Nonlinear modes of a structure: backbone, frequency and damping against amplitude.
+    #[command(after_help = "Examples:\n  hb modes examples/two-dof-cubic.toml\n  \
+        hb modes examples/two-dof-cubic.toml --json --out backbone.csv\n  \
+        hb modes examples/two-dof-cubic.toml --plot backbone.png   (over the [continuation] FRC)\n\n\
+        Follows the nonlinear mode of `[modes]` (a structure: `[system] dofs` with `[matrices]`) \
+        from the linear mode `mode` (1 = lowest frequency) at amplitude `from` of dof `dof` \
+        up to `to`, by pseudo-arclength continuation (options `step`, `min_step`, `max_step`, \
+        `max_points` as in `[continuation]`). The excitation `[forcing]` is ignored. A \
+        conservative structure gives its backbone (frequency against amplitude) with the \
+        stability of each orbit; a damped one the extended periodic motion concept's frequency \
+        and modal damping ratio D = xi / (2 omega) against amplitude (stability null). The \
+        table has one line per point: amplitude, frequency, damping, energy, stable, and the \
+        maximum of each dof.\n\n\
+        --out FILE.json writes the JSON object of --json (`mode`, `dof`, `points` with \
+        `amplitude`, `frequency`, `damping`, `energy`, `stable`, `states`, and `end`); --out \
+        FILE.csv one row per point (header `point,amplitude,frequency,damping,energy,stable`, \
+        then per dof NAME_mean, NAME_min, NAME_max, NAME_amplitude). --plot FILE draws the \
+        backbone (frequency against the dof's maximum); when the spec has a `[continuation]` \
+        in the frequency parameter, over the frequency response of the same structure.\n\n\
+        Exit codes: 0 the mode reached `to`, 1 it stopped early (the points computed are still \
+        printed and written) or its first point did not converge, 2 bad input (no [modes], a \
+        spec that is not a structure, an unknown dof, a mode beyond the dofs, from >= to), \
+        130 Ctrl-C.")]
+    Modes(SpecArgs),
     /// The shards of one `hb sweep --shard i/n` map into the whole map's file.
     #[command(after_help = "Examples:\n  \
         hb sweep examples/sleigh-map.toml --shard 0/2 --out part0.csv\n  \
@@ -329,6 +353,7 @@ impl Command {
             Command::Validate(a) | Command::Simulate(a) => Some(&a.global),
             Command::Target(a) => Some(&a.global),
             Command::Sweep(a) => Some(&a.global),
+            Command::Modes(a) => Some(&a.global),
             Command::Merge(a) => Some(&a.global),
             Command::Systems(_) | Command::Completions(_) | Command::Schema => None,
         }
@@ -342,6 +367,7 @@ impl Command {
             Command::Validate(a) | Command::Simulate(a) => vec![a.spec.as_path()],
             Command::Target(a) => vec![a.spec.as_path()],
             Command::Sweep(a) => vec![a.spec.as_path()],
+            Command::Modes(a) => vec![a.spec.as_path()],
             Command::Merge(a) => a.parts.iter().map(PathBuf::as_path).collect(),
             Command::Systems(a) => a.out.iter().map(PathBuf::as_path).take(0).collect(),
             Command::Completions(_) | Command::Schema => Vec::new(),

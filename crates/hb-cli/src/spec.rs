@@ -59,6 +59,40 @@ pub struct Spec {
     /// `[forcing]`: the external force per dof of a structure, expressions in `t`.
     #[schemars(with = "Option<BTreeMap<String, String>>")]
     pub forcing: Option<Spanned<BTreeMap<Key, Spanned<String>>>>,
+    /// `[modes]`: a nonlinear mode of a structure (`hb modes`).
+    #[schemars(with = "Option<ModesSpec>")]
+    pub modes: Option<Spanned<ModesSpec>>,
+}
+
+/// `[modes]`: the nonlinear mode `hb modes` follows, from the linear mode `mode` at amplitude
+/// `from` of dof `dof` up to `to`, with the step control of `[continuation]`.
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ModesSpec {
+    /// The linear mode the branch starts from, counted from 1 in ascending frequency.
+    #[schemars(with = "usize")]
+    pub mode: Spanned<usize>,
+    /// The dof whose maximum over the period is the amplitude.
+    #[schemars(with = "String")]
+    pub dof: Key,
+    /// The amplitude of the first point (positive).
+    #[schemars(with = "f64")]
+    pub from: Spanned<f64>,
+    /// The amplitude where the branch ends (above `from`).
+    #[schemars(with = "f64")]
+    pub to: Spanned<f64>,
+    /// The initial arclength step.
+    #[schemars(with = "Option<f64>")]
+    pub step: Option<Spanned<f64>>,
+    /// The smallest step.
+    #[schemars(with = "Option<f64>")]
+    pub min_step: Option<Spanned<f64>>,
+    /// The largest step.
+    #[schemars(with = "Option<f64>")]
+    pub max_step: Option<Spanned<f64>>,
+    /// The most points computed.
+    #[schemars(with = "Option<usize>")]
+    pub max_points: Option<Spanned<usize>>,
 }
 
 /// `[matrices]`: each a dense list of rows (numbers or parameter expressions), or

@@ -1,10 +1,11 @@
 //! The subcommands: [`solve`], [`branch`] (`hb continue`), [`simulate`], [`validate`],
-//! [`target`], [`sweep`], [`merge`], [`systems`], and for shells and editors [`completions`]
+//! [`target`], [`sweep`], [`modes`], [`merge`], [`systems`], and for shells and editors [`completions`]
 //! and [`schema`].
 
 pub mod branch;
 pub mod completions;
 pub mod merge;
+pub mod modes;
 pub mod outputs;
 pub mod schema;
 pub mod simulate;
@@ -43,6 +44,7 @@ pub fn run(cli: &Cli) -> Result<(), Ended> {
         Command::Simulate(a) => failed(simulate::run(a, &flags(&a.global))),
         Command::Target(a) => failed(target::run(a, &flags(&a.global))),
         Command::Sweep(a) => sweep::run(a, &flags(&a.global)),
+        Command::Modes(a) => modes::run(&a.spec, &flags(&a.global)),
         Command::Merge(a) => failed(merge::run(a, &flags(&a.global))),
         Command::Systems(a) => failed(systems::run(a)),
         Command::Completions(a) => failed(completions::run(a.shell)),

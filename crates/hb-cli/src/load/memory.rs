@@ -32,7 +32,7 @@ impl Checker<'_> {
     ) -> Result<(), CliError> {
         let default_points = ContinuationOptions::new(0, 0.0, 1.0).max_points;
         let workload = match purpose {
-            Purpose::Continue => {
+            Purpose::Continue | Purpose::Modes => {
                 Workload::continuation(continuation.map_or(default_points, |c| c.max_points))
             }
             Purpose::Target => Workload::target(target.map_or(1, |t| t.free.len()), default_points),

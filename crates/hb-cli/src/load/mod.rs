@@ -8,7 +8,7 @@
 //! One file per section of the spec ([`crate::spec`]), each holding that section's checks:
 //! `system.rs` (with the user-defined system's construction), `parameters.rs`,
 //! `frequency.rs`, `harmonics.rs`, `solve.rs`, `continuation.rs`, `target.rs`, `sweep.rs`,
-//! `simulate.rs`, the output names of `[target]` and `[sweep]` (`outputs.rs`) and the memory
+//! `simulate.rs`, `modes.rs`, the output names of `[target]` and `[sweep]` (`outputs.rs`) and the memory
 //! check (`memory.rs`); this file holds what they share and the order they run in. Sections
 //! become hb-core's option types where hb-core has one ([`ContinuationOptions`],
 //! [`NewtonOptions`], sweep [`Axis`](hb_core::branch::sweep::Axis) values).
@@ -16,6 +16,7 @@
 use std::ops::Range;
 use std::path::Path;
 
+use hb_core::branch::modes::ModeOptions;
 use hb_core::time::validation::SimulationSetup;
 use hb_core::{
     ContinuationOptions, Dynamics, FrequencyKind, HarmonicSelection, HbError, HbProblem,
@@ -33,6 +34,7 @@ mod frequency;
 mod harmonics;
 mod mechanical;
 mod memory;
+mod modes;
 mod outputs;
 mod parameters;
 mod simulate;
@@ -84,18 +86,21 @@ pub enum Purpose {
     Target,
     /// `hb sweep`: needs `[sweep]`.
     Sweep,
+    /// `hb modes`: needs `[modes]` and a structure.
+    Modes,
 }
 
 impl Purpose {
     /// Every command a spec can be loaded for (the fuzz target and its regression test load
     /// each input for all of them).
-    pub const ALL: [Purpose; 6] = [
+    pub const ALL: [Purpose; 7] = [
         Purpose::Solve,
         Purpose::Continue,
         Purpose::Simulate,
         Purpose::Validate,
         Purpose::Target,
         Purpose::Sweep,
+        Purpose::Modes,
     ];
 }
 
@@ -125,6 +130,8 @@ pub struct Loaded {
     pub target: Option<Target>,
     /// `[sweep]`, if any.
     pub sweep: Option<Sweep>,
+    /// `[modes]`, if present, as hb-core's options of the nonlinear mode.
+    pub modes: Option<ModeOptions>,
     /// `[simulate]` with its flags, as hb-core's setup: always for `hb simulate` and `hb
     /// validate`, else only when the spec has the section.
     pub simulate: Option<SimulationSetup>,
@@ -364,6 +371,16 @@ impl Checker<'_> {
                  from, to, count }, optional columns = { ... }, outputs = [...])",
             ));
         }
+        let modes = match &spec.modes {
+            Some(m) => Some(self.modes(m, sys)?),
+            None => None,
+        };
+        if purpose == Purpose::Modes && modes.is_none() {
+            return Err(CliError::missing(
+                self.source,
+                "the spec has no [modes] section, which `hb modes` needs (mode, dof, from, to)",
+            ));
+        }
         let simulate = self.simulate(
             spec.simulate.as_ref().map(Spanned::get_ref),
             sys,
@@ -403,6 +420,7 @@ impl Checker<'_> {
             continuation,
             target,
             sweep,
+            modes,
             simulate,
             warnings: self.warnings,
             blame,

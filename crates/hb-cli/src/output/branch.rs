@@ -5,7 +5,7 @@
 use std::fmt::Write;
 
 use hb_core::model::output;
-use hb_core::{BranchEnd, BranchPoint, Event, HbProblem};
+use hb_core::{BranchEnd, BranchPoint, Event, HbProblem, Orbit};
 use serde::Serialize;
 
 use crate::output::json::{Ordered, StabilityJson};
@@ -23,6 +23,22 @@ pub struct PointState {
     pub max: f64,
     /// The amplitude of the first kept harmonic `k >= 1` (NaN when none is kept).
     pub amplitude: f64,
+}
+
+impl PointState {
+    /// State `i` of `orbit`.
+    pub fn of(orbit: &Orbit, i: usize) -> Self {
+        let (min, max) = orbit.extremes(i);
+        PointState {
+            mean: orbit.mean(i),
+            min,
+            max,
+            amplitude: orbit
+                .harmonics(i)
+                .next()
+                .map_or(f64::NAN, |(_, c, s)| c.hypot(s)),
+        }
+    }
 }
 
 /// One point of the branch.
@@ -47,20 +63,7 @@ impl PointReport {
     pub fn new(problem: &HbProblem<'_>, point: &BranchPoint) -> Self {
         let (orbit, p) = (&point.orbit, &point.parameters);
         let system = problem.system();
-        let states = (0..orbit.dim())
-            .map(|i| {
-                let (min, max) = orbit.extremes(i);
-                PointState {
-                    mean: orbit.mean(i),
-                    min,
-                    max,
-                    amplitude: orbit
-                        .harmonics(i)
-                        .next()
-                        .map_or(f64::NAN, |(_, c, s)| c.hypot(s)),
-                }
-            })
-            .collect();
+        let states = (0..orbit.dim()).map(|i| PointState::of(orbit, i)).collect();
         let outputs = (0..output::names(system).len())
             .map(|k| output::system_output(system, k, orbit, p))
             .collect();
@@ -217,7 +220,7 @@ fn field(s: &str) -> String {
 
 /// A CSV number (shortest round-trip form, exponent for very small or large values): empty
 /// when not finite.
-fn csv_num(v: f64) -> String {
+pub fn csv_num(v: f64) -> String {
     if v.is_finite() {
         format!("{v:?}")
     } else {
@@ -260,12 +263,25 @@ pub fn csv_row(index: usize, p: &PointReport) -> String {
     line
 }
 
+/// One state at one point in JSON: `{ mean, min, max, amplitude }`.
 #[derive(Serialize)]
-struct StateJson {
+pub struct StateJson {
     mean: f64,
     min: f64,
     max: f64,
     amplitude: f64,
+}
+
+impl StateJson {
+    /// The JSON of `s`.
+    pub fn new(s: &PointState) -> Self {
+        Self {
+            mean: s.mean,
+            min: s.min,
+            max: s.max,
+            amplitude: s.amplitude,
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -317,17 +333,7 @@ pub fn json(r: &BranchReport) -> Result<String, serde_json::Error> {
             r.state_names
                 .iter()
                 .zip(&p.states)
-                .map(|(n, s)| {
-                    (
-                        n.clone(),
-                        StateJson {
-                            mean: s.mean,
-                            min: s.min,
-                            max: s.max,
-                            amplitude: s.amplitude,
-                        },
-                    )
-                })
+                .map(|(n, s)| (n.clone(), StateJson::new(s)))
                 .collect()
         })
         .collect();

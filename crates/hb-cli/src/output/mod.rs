@@ -6,6 +6,7 @@ pub mod branch;
 pub mod csv;
 pub mod json;
 pub mod map_file;
+pub mod modes;
 pub mod plots;
 pub mod report;
 pub mod simulation;
