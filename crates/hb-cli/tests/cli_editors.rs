@@ -204,6 +204,7 @@ fn completions_offer_the_subcommands_and_their_flags() {
             "solve",
             "continue",
             "sweep",
+            "modes",
             "schema",
             "harmonics",
             "until-steady",

@@ -46,6 +46,7 @@ const RUNS: &[(&str, &str, &str)] = &[
     ("continue", "two-dof-cubic", ""),
     ("simulate", "two-dof-cubic", ""),
     ("validate", "two-dof-cubic", ""),
+    ("modes", "two-dof-cubic", ""),
     ("solve", "contact", ""),
     ("validate", "contact", ""),
     ("solve", "jenkins-damper", ""),

@@ -24,7 +24,7 @@ fn every_help_shows_an_example() {
         assert!(top.contains(needle), "`{needle}` not in hb --help:\n{top}");
     }
     for command in [
-        "solve", "continue", "simulate", "validate", "target", "sweep", "systems",
+        "solve", "continue", "simulate", "validate", "target", "sweep", "modes", "systems",
     ] {
         let text = help(&[command, "--help"]);
         assert!(
