@@ -32,7 +32,8 @@ pub fn parse(name: &str, system: &dyn Dynamics) -> Result<Output, UnknownOutput>
         let mut expected: Vec<String> = names(system).to_vec();
         expected.push(
             "mean(STATE), amplitude(STATE), harmonic(STATE, k), cos(STATE, k), sin(STATE, k), \
-             phase(STATE, k), rms(STATE), max(STATE), min(STATE)"
+             phase(STATE, k), rms(STATE), max(STATE), min(STATE), and on a structure \
+             max(v_DOF), min(v_DOF)"
                 .into(),
         );
         UnknownOutput {
@@ -51,7 +52,19 @@ pub fn parse(name: &str, system: &dyn Dynamics) -> Result<Output, UnknownOutput>
         .map(str::trim)
         .collect();
     let state = |s: &str| states.iter().position(|n| n == s).ok_or_else(bad);
+    // A structure's velocity `v_q` of dof `q` (the time derivative of the dof on the orbit).
+    let velocity = |s: &str| {
+        s.strip_prefix("v_")
+            .filter(|_| system.mechanical().is_some())
+            .and_then(|q| states.iter().position(|n| n == q))
+    };
     match (func, args.as_slice()) {
+        ("max", [s]) if velocity(s).is_some() => {
+            Ok(Output::VelocityMax(velocity(s).ok_or_else(bad)?))
+        }
+        ("min", [s]) if velocity(s).is_some() => {
+            Ok(Output::VelocityMin(velocity(s).ok_or_else(bad)?))
+        }
         ("mean", [s]) => Ok(Output::Mean(state(s)?)),
         ("amplitude", [s]) => Ok(Output::Amplitude(state(s)?)),
         ("rms", [s]) => Ok(Output::Rms(state(s)?)),

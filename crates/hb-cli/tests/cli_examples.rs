@@ -47,6 +47,11 @@ const RUNS: &[(&str, &str, &str)] = &[
     ("simulate", "two-dof-cubic", ""),
     ("validate", "two-dof-cubic", ""),
     ("modes", "two-dof-cubic", ""),
+    (
+        "target",
+        "two-dof-cubic",
+        "--free F --output max(v_q1) --value 0.4",
+    ),
     ("solve", "contact", ""),
     ("validate", "contact", ""),
     ("solve", "jenkins-damper", ""),

@@ -186,3 +186,65 @@ fn a_jenkins_damper_solves_and_is_refused_in_time() {
         stderr(&o)
     );
 }
+
+#[test]
+fn a_velocity_output_is_the_derivative_of_the_orbit() {
+    // `max(v_q1)`: the largest velocity of q1 over the period. Target it, then differentiate
+    // the returned orbit of q1 numerically on a fine grid: its largest value is the target.
+    let spec = example("two-dof-cubic.toml");
+    let j = ok_json(&[
+        "target",
+        &spec,
+        "--free",
+        "F",
+        "--output",
+        "max(v_q1)",
+        "--value",
+        "0.4",
+        "--json",
+    ]);
+    assert!(
+        (j["target"]["reached"].as_f64().unwrap() - 0.4).abs() < 1e-10,
+        "{j}"
+    );
+    let w = j["frequency"].as_f64().unwrap();
+    let mean = j["states"]["q1"]["mean"].as_f64().unwrap_or(0.0);
+    let hs: Vec<(f64, f64, f64)> = j["states"]["q1"]["harmonics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|h| {
+            (
+                h["k"].as_f64().unwrap(),
+                h["cos"].as_f64().unwrap(),
+                h["sin"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    let q = |t: f64| {
+        mean + hs
+            .iter()
+            .map(|(k, c, s)| c * (k * w * t).cos() + s * (k * w * t).sin())
+            .sum::<f64>()
+    };
+    let (period, n, h) = (2.0 * std::f64::consts::PI / w, 20_000, 1e-6);
+    let vmax = (0..n)
+        .map(|i| {
+            let t = period * i as f64 / n as f64;
+            (q(t + h) - q(t - h)) / (2.0 * h)
+        })
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!((vmax - 0.4).abs() < 1e-6, "sampled max velocity {vmax}");
+    // On a system that is not a structure, v_x is no state.
+    let o = hb(&[
+        "target",
+        &example("duffing.toml"),
+        "--free",
+        "F",
+        "--output",
+        "max(v_x)",
+        "--value",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

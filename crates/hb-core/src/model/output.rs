@@ -4,8 +4,9 @@
 //! Generic functionals exist for every state: [`Output::Mean`], [`Output::Amplitude`] (of the
 //! first kept harmonic `k >= 1`), [`Output::Harmonic`] (amplitude of harmonic `k`),
 //! [`Output::Cos`], [`Output::Sin`] (its coefficients), [`Output::Phase`]
-//! (`atan2(sin_k, cos_k)`), [`Output::Rms`], [`Output::Max`], [`Output::Min`] (hb-cli reads
-//! them from names such as `amplitude(x)`). The functionals of one harmonic read 0 when the
+//! (`atan2(sin_k, cos_k)`), [`Output::Rms`], [`Output::Max`], [`Output::Min`], and the
+//! extremes of a state's time derivative [`Output::VelocityMax`], [`Output::VelocityMin`]
+//! (hb-cli reads them from names such as `amplitude(x)` and, on a structure, `max(v_q1)`). The functionals of one harmonic read 0 when the
 //! basis does not keep it; [`Output::reads_harmonic`] lets a front end refuse them. A system adds its own by implementing [`Outputs`] and returning it from
 //! [`Dynamics::outputs`] (e.g. the sleigh's `v_net`). Gradients are exact for the generic ones (for `max`/`min` by the envelope
 //! theorem: the derivative of an extremum is the basis evaluated at the extremal time) and by
@@ -63,8 +64,21 @@ pub enum Output {
     Max(usize),
     /// The minimum of a state over one period.
     Min(usize),
+    /// The maximum over one period of the time derivative of a state: on a structure's
+    /// orbit (the dofs), the velocity `v_q` of dof `q`.
+    VelocityMax(usize),
+    /// The minimum over one period of the time derivative of a state.
+    VelocityMin(usize),
     /// The system's own output with this index in [`Outputs::output_names`].
     System(usize),
+}
+
+/// The time derivative of `orbit` (every state's `d/dt`, on the same basis and frequency).
+pub fn velocity_orbit(orbit: &Orbit) -> Orbit {
+    let mut v = vec![0.0; orbit.coefficients().len()];
+    orbit.basis().differentiate(orbit.coefficients(), &mut v);
+    v.iter_mut().for_each(|c| *c *= orbit.omega());
+    Orbit::new(orbit.shared_basis().clone(), v, orbit.omega())
 }
 
 impl Output {
@@ -128,6 +142,8 @@ impl Output {
             }
             Output::Max(i) => orbit.extremes(i).1,
             Output::Min(i) => orbit.extremes(i).0,
+            Output::VelocityMax(i) => velocity_orbit(orbit).extremes(i).1,
+            Output::VelocityMin(i) => velocity_orbit(orbit).extremes(i).0,
             Output::System(k) => system_output(system, k, orbit, p),
         }
     }
@@ -220,6 +236,20 @@ impl Output {
                     };
                 }
             }
+            Output::VelocityMax(i) | Output::VelocityMin(i) => {
+                // v(tau) = omega sum_k k (s_k cos k tau - c_k sin k tau), at its extremal time.
+                let target = self.eval(system, orbit, p);
+                let tau = extremal_tau(&velocity_orbit(orbit), i, target);
+                let w = orbit.omega();
+                let sb = basis.state(i);
+                for a in 0..sb.len() {
+                    grad[sb.offset + a] = match sb.describe(a) {
+                        Coefficient::Mean => 0.0,
+                        Coefficient::Cos(k) => -w * k as f64 * (k as f64 * tau).sin(),
+                        Coefficient::Sin(k) => w * k as f64 * (k as f64 * tau).cos(),
+                    };
+                }
+            }
             Output::System(_) => {
                 let mut xx = x.to_vec();
                 for j in 0..xx.len() {
@@ -305,6 +335,8 @@ mod tests {
             Output::Rms(1),
             Output::Max(0),
             Output::Min(1),
+            Output::VelocityMax(0),
+            Output::VelocityMin(1),
         ];
         let mut grad = vec![0.0; x.len()];
         for out in &outputs {
@@ -342,5 +374,30 @@ mod tests {
         assert!((v(Output::Sin(0, 1)) - 2.0 * 0.5f64.sin()).abs() < 1e-15);
         assert!((v(Output::Phase(0, 1)) - 0.5).abs() < 1e-15);
         assert!((v(Output::Max(0)) - 2.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn velocity_extremes_are_those_of_the_sampled_derivative() {
+        // x = 0.3 + cos(tau) + 0.4 sin(2 tau) at omega = 1.7: its derivative by central
+        // differences of the orbit's values on a fine grid, independent of the coefficients'
+        // differentiation.
+        let basis = SpectralBasis::new(2, &[HarmonicSelection::All], None, None).unwrap();
+        let orbit = Orbit::new(basis, vec![0.3, 1.0, 0.0, 0.0, 0.4], 1.7);
+        let (period, n) = (orbit.period(), 20_000);
+        let h = 1e-6;
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for j in 0..n {
+            let t = period * j as f64 / n as f64;
+            let d = (orbit.eval(0, t + h, 0) - orbit.eval(0, t - h, 0)) / (2.0 * h);
+            lo = lo.min(d);
+            hi = hi.max(d);
+        }
+        let system = LinearOscillator;
+        let vmax = Output::VelocityMax(0).eval(&system, &orbit, &[]);
+        let vmin = Output::VelocityMin(0).eval(&system, &orbit, &[]);
+        // The grid's extremes are within (grid step)^2 of the refined ones, inside them up to
+        // the differences' rounding (about 1e-10).
+        assert!(vmax >= hi - 1e-9 && vmax - hi < 1e-6, "{vmax} vs {hi}");
+        assert!(vmin <= lo + 1e-9 && lo - vmin < 1e-6, "{vmin} vs {lo}");
     }
 }
