@@ -71,3 +71,36 @@ fn hot_path_does_not_allocate() {
         check(&Duffing, 16, kind);
     }
 }
+
+#[test]
+fn the_nonlinear_mode_system_does_not_allocate() {
+    use hb::branch::modes::system::ModeSystem;
+    use hb::branch::modes::FreeStructure;
+    use hb::problem::extended::Closure;
+    use hb::{HarmonicSelection, Mechanical, NewtonSystem, SpectralBasis};
+    let structure = hb::test_models::CubicPair::new();
+    let free = FreeStructure::new(&structure);
+    let basis = SpectralBasis::new(
+        5,
+        &[HarmonicSelection::All, HarmonicSelection::All],
+        Some(3),
+        None,
+    )
+    .unwrap();
+    let p = structure.info().defaults();
+    let mut sys = ModeSystem::new(&free, basis, &p, 0).unwrap();
+    let n = sys.len();
+    let mut z: Vec<f64> = (0..n).map(|i| 0.1 * ((i % 5) as f64 - 2.0)).collect();
+    z[n - 3] = 1.1;
+    sys.closure = Closure::Arclength {
+        tangent: vec![0.1; n],
+        predicted: z.clone(),
+    };
+    let mut r = vec![0.0; n];
+    let mut values = vec![0.0; sys.pattern().nnz()];
+    sys.residual(&z, &mut r).unwrap();
+    sys.jacobian(&z, &mut values).unwrap();
+    let n_res = count(|| sys.residual(&z, &mut r).unwrap());
+    let n_jac = count(|| sys.jacobian(&z, &mut values).unwrap());
+    assert_eq!((n_res, n_jac), (0, 0), "allocations (residual, jacobian)");
+}
