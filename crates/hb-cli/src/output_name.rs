@@ -32,10 +32,12 @@ pub fn parse(name: &str, system: &dyn Dynamics) -> Result<Output, UnknownOutput>
         let mut expected: Vec<String> = names(system).to_vec();
         expected.push(
             "mean(STATE), amplitude(STATE), harmonic(STATE, k), cos(STATE, k), sin(STATE, k), \
-             phase(STATE, k), rms(STATE), max(STATE), min(STATE), and on a structure \
-             max(v_DOF), min(v_DOF)"
+             phase(STATE, k), rms(STATE), max(STATE), min(STATE)"
                 .into(),
         );
+        if system.mechanical().is_some() {
+            expected.push("max(v_STATE), min(v_STATE) (velocities)".into());
+        }
         UnknownOutput {
             name: name.to_string(),
             expected: expected.join(", "),
