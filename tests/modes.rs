@@ -276,3 +276,58 @@ fn a_dof_that_does_not_move_in_the_mode_and_a_missing_mode_are_refused() {
     let b = run(ModeOptions::new(1, 0, 0.1, 1.0)).unwrap();
     assert!(b.points.iter().all(|p| (p.frequency() - 1.0).abs() < 1e-12));
 }
+
+#[test]
+fn the_damped_mode_predicts_the_energy_lost_in_one_period_of_free_decay() {
+    // D = 0.02 K (the example's). Start the damped structure, unforced, from the extended
+    // periodic motion's state at t = 0 and integrate one period. The mode dissipates
+    // P = xi * integral v^T M v dt per period at energy E0; with that relative rate held over
+    // the period the energy decays as E0 exp(-P / E0), the loss the integration must show
+    // (up to the change of the rate with amplitude within one period).
+    let sys = two_dof(0.5, (0.0, 0.02));
+    let branch = modes(&sys, 15, &ModeOptions::new(1, 0, 0.01, 1.0));
+    let last = branch.points.last().unwrap();
+    let energy = |x: &[f64]| {
+        let (q1, q2, v1, v2) = (x[0], x[1], x[2], x[3]);
+        0.5 * (v1 * v1 + v2 * v2)
+            + 0.5 * (2.0 * q1 * q1 - 2.0 * q1 * q2 + 2.0 * q2 * q2)
+            + 0.125 * q1.powi(4)
+    };
+    let x0: Vec<f64> = (0..2)
+        .map(|i| last.orbit.eval(i, 0.0, 0))
+        .chain((0..2).map(|i| last.orbit.eval(i, 0.0, 1)))
+        .collect();
+    assert!((energy(&x0) - last.energy.unwrap()).abs() < 1e-12);
+    let period = 2.0 * PI / last.frequency();
+    let view = FirstOrder::new(&sys);
+    let mut p = hb::Mechanical::info(&sys).defaults();
+    p[0] = 0.0;
+    let traj = simulate(
+        &view,
+        &p,
+        &x0,
+        &[],
+        0.0,
+        period,
+        period / 2000.0,
+        &SimulationOptions::default(),
+    )
+    .unwrap();
+    let lost = energy(&x0) - energy(traj.values.last().unwrap());
+    // integral of v^T M v over the mode's period (M = I), trapezoidal on a periodic integrand.
+    let n = 4000;
+    let kinetic: f64 = (0..n)
+        .map(|j| {
+            let t = period * j as f64 / n as f64;
+            (0..2)
+                .map(|i| last.orbit.eval(i, t, 1).powi(2))
+                .sum::<f64>()
+        })
+        .sum::<f64>()
+        * period
+        / n as f64;
+    let e0 = energy(&x0);
+    let predicted = e0 * (1.0 - (-last.xi * kinetic / e0).exp());
+    let relative = (lost - predicted).abs() / lost;
+    assert!(relative < 0.01, "lost {lost}, predicted {predicted}");
+}
