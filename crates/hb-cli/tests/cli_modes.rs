@@ -184,3 +184,15 @@ fn bad_modes_sections_exit_2_at_their_position() {
     assert_bad_input(&o, "[modes] needs a structure");
     assert!(stderr(&o).contains(&format!("{path}:")), "{}", stderr(&o));
 }
+
+#[test]
+fn a_mode_that_runs_out_of_points_exits_1_with_the_points_computed() {
+    let text = DUFFING.replace("to = 1.5\n", "to = 1.5\nmax_points = 3\n");
+    let path = spec_path("modes_budget.toml", &text);
+    let o = hb(&["modes", &path, "--json"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(j["points"].as_array().unwrap().len(), 3);
+    assert_eq!(j["end"]["reason"], "point_budget");
+    assert!(stderr(&o).contains("point budget"), "{}", stderr(&o));
+}
