@@ -35,6 +35,9 @@ pub fn parse(name: &str, system: &dyn Dynamics) -> Result<Output, UnknownOutput>
              phase(STATE, k), rms(STATE), max(STATE), min(STATE)"
                 .into(),
         );
+        if system.mechanical().is_some() {
+            expected.push("max(v_STATE), min(v_STATE) (velocities)".into());
+        }
         UnknownOutput {
             name: name.to_string(),
             expected: expected.join(", "),
@@ -51,7 +54,19 @@ pub fn parse(name: &str, system: &dyn Dynamics) -> Result<Output, UnknownOutput>
         .map(str::trim)
         .collect();
     let state = |s: &str| states.iter().position(|n| n == s).ok_or_else(bad);
+    // A structure's velocity `v_q` of dof `q` (the time derivative of the dof on the orbit).
+    let velocity = |s: &str| {
+        s.strip_prefix("v_")
+            .filter(|_| system.mechanical().is_some())
+            .and_then(|q| states.iter().position(|n| n == q))
+    };
     match (func, args.as_slice()) {
+        ("max", [s]) if velocity(s).is_some() => {
+            Ok(Output::VelocityMax(velocity(s).ok_or_else(bad)?))
+        }
+        ("min", [s]) if velocity(s).is_some() => {
+            Ok(Output::VelocityMin(velocity(s).ok_or_else(bad)?))
+        }
         ("mean", [s]) => Ok(Output::Mean(state(s)?)),
         ("amplitude", [s]) => Ok(Output::Amplitude(state(s)?)),
         ("rms", [s]) => Ok(Output::Rms(state(s)?)),

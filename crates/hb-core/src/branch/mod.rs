@@ -5,6 +5,7 @@
 pub mod closest;
 pub mod continuation;
 pub mod hopf;
+pub mod modes;
 pub mod stability;
 pub mod sweep;
 pub mod switch;
