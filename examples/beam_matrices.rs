@@ -77,14 +77,20 @@ fn spec(beam: &Cantilever) -> String {
 }
 
 /// `[solve] tolerance` above the residual's round-off floor ([`Cantilever::tolerance`]) for
-/// more than 20 elements; nothing (the default `1e-10`) up to 20.
+/// more than 20 elements, and without stability (Hill's dense eigenproblem on the first-order
+/// view would not fit) beyond 100; nothing (the default `1e-10`, stability on) up to 20.
 fn tolerance(beam: &Cantilever) -> String {
     if beam.elements <= 20 {
         return String::new();
     }
+    let stability = if beam.elements > 100 {
+        "# Hill's method on this size is a dense eigenproblem too large to hold\nstability = false\n"
+    } else {
+        ""
+    };
     format!(
         "\n[solve]\n# above the residual's round-off floor (stiffness entries up to 12 N^3)\n\
-         tolerance = {:.1e}\n",
+         tolerance = {:.1e}\n{stability}",
         beam.tolerance()
     )
 }

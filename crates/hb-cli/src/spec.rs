@@ -274,6 +274,10 @@ pub struct SolveSpec {
     /// Whether a structure's linear dofs are condensed out of each Newton solve: `"auto"`
     /// (the default), `true` or `false`.
     pub condense: Option<CondenseSpec>,
+    /// Whether `hb solve`, `validate` and `target` compute the Floquet multipliers (Hill's
+    /// method) of the solution (default true; false for models too large for the dense
+    /// Hill eigenproblem).
+    pub stability: Option<bool>,
 }
 
 /// `[solve] condense` as written: `"auto"`, `true` or `false`.

@@ -275,3 +275,28 @@ fn a_simulation_keeps_only_the_samples_its_output_needs_and_force_overrides() {
     let v = |j: &Value| j["outputs"]["v_net"].as_f64().unwrap_or(f64::NAN);
     assert!((v(&a) - v(&b)).abs() < 1e-9, "{} against {}", v(&a), v(&b));
 }
+
+#[test]
+fn a_solve_without_stability_does_not_need_the_hill_eigenproblem() {
+    // The 40-dof beam at H = 5: Hill's dense eigenproblem on the first-order view (880
+    // unknowns) is most of the estimate; `[solve] stability = false` drops it.
+    let text = std::fs::read_to_string(example("beam.toml"))
+        .unwrap()
+        .replace("\"beam-M.mtx\"", &format!("{:?}", example("beam-M.mtx")))
+        .replace("\"beam-K.mtx\"", &format!("{:?}", example("beam-K.mtx")));
+    let with = spec_path("beam-stability.toml", &text);
+    let o = hb_limited(&["solve", &with], Some("50MB"));
+    refused(
+        &o,
+        &["Hill eigenproblem of 880 unknowns", "above the limit"],
+    );
+    let without = spec_path(
+        "beam-no-stability.toml",
+        &format!("{text}\n[solve]\nstability = false\n"),
+    );
+    let o = hb_limited(&["solve", &without, "--json"], Some("50MB"));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["converged"], true);
+    assert!(j["stability"].is_null());
+}

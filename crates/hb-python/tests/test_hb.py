@@ -122,3 +122,16 @@ def test_ctrl_c_interrupts_a_long_continuation():
     assert time.monotonic() - start < 0.9 * whole
     # The module is usable afterwards (the flag was reset).
     assert len(hb.continuation(spec, harmonics=61)["points"]) == len(full["points"])
+
+
+def test_modes_start_from_the_linear_mode():
+    # The two-dof example's first linear mode: M = I, K = [[2, -1], [-1, 2]] (no cubic at
+    # small amplitude) has omega = 1 exactly; its Rayleigh damping 0.02 K gives the modal
+    # damping ratio 0.02 * omega^2 / (2 omega) = 0.01 there.
+    r = hb.modes(str(EX / "two-dof-cubic.toml"))
+    b = r["backbone"]
+    assert r["mode"] == 1
+    assert b["frequency"][0] == pytest.approx(1.0, abs=1e-4)
+    assert b["damping"][0] == pytest.approx(0.01, abs=1e-4)
+    # The cubic springs harden the mode: the frequency grows with the amplitude.
+    assert b["frequency"][-1] > b["frequency"][0]

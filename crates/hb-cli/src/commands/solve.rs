@@ -72,7 +72,7 @@ pub fn solve_problem(loaded: &Loaded, problem: &HbProblem<'_>) -> Result<Solved,
         }
     };
     // The stability of an iterate that is not a solution means nothing.
-    let stability = if solution.converged() {
+    let stability = if solution.converged() && loaded.solve_stability {
         stability_of(&problem, &solution)
     } else {
         None

@@ -108,7 +108,7 @@ pub fn run(a: &TargetArgs, g: &GlobalArgs) -> Result<(), CliError> {
         }
     };
     let converged = found.converged();
-    let stability = if converged {
+    let stability = if converged && loaded.solve_stability {
         stability_of(&problem, &found.solution)
     } else {
         None

@@ -25,13 +25,14 @@ impl Checker<'_> {
         purpose: Purpose,
         (harmonics, samples, selections): (usize, Option<usize>, &[HarmonicSelection]),
         newton: &NewtonOptions,
+        solve_stability: bool,
         continuation: Option<&ContinuationOptions>,
         target: Option<&Target>,
         sweep: Option<&Sweep>,
         system_span: &Range<usize>,
     ) -> Result<(), CliError> {
         let default_points = ContinuationOptions::new(0, 0.0, 1.0).max_points;
-        let workload = match purpose {
+        let mut workload = match purpose {
             Purpose::Continue | Purpose::Modes => {
                 Workload::continuation(continuation.map_or(default_points, |c| c.max_points))
             }
@@ -45,6 +46,12 @@ impl Checker<'_> {
                 None => Workload::sweep(1, 1, 1),
             },
             Purpose::Solve | Purpose::Validate | Purpose::Simulate => Workload::solve(),
+        };
+        // What skips Hill's method skips its dense eigenproblem's memory.
+        workload.stability &= match purpose {
+            Purpose::Continue => continuation.is_none_or(|c| c.stability),
+            Purpose::Solve | Purpose::Validate | Purpose::Target => solve_stability,
+            _ => true,
         };
         let e = estimate(
             sys,

@@ -126,6 +126,8 @@ pub struct Loaded {
     pub selections: Vec<(usize, HarmonicSelection)>,
     /// Newton's options.
     pub newton: NewtonOptions,
+    /// `[solve] stability`: whether a single solve computes its stability (default true).
+    pub solve_stability: bool,
     /// The starting coefficients from `[solve] guess` (`None`: zero).
     pub guess: Option<Vec<f64>>,
     /// An autonomous system's frequency guess.
@@ -366,6 +368,11 @@ impl Checker<'_> {
 
         let (newton, guesses) =
             self.solve(spec.solve.as_ref().map(Spanned::get_ref), state_names)?;
+        let solve_stability = spec
+            .solve
+            .as_ref()
+            .and_then(|s| s.get_ref().stability)
+            .unwrap_or(true);
 
         let values: Vec<(String, f64)> =
             parameters.iter().map(|(n, v, _)| (n.clone(), *v)).collect();
@@ -429,6 +436,7 @@ impl Checker<'_> {
                 purpose,
                 (harmonics, samples, &kept),
                 &newton,
+                solve_stability,
                 continuation.as_ref(),
                 target.as_ref(),
                 sweep.as_ref(),
@@ -450,6 +458,7 @@ impl Checker<'_> {
             samples,
             selections,
             newton,
+            solve_stability,
             guess,
             frequency_guess,
             continuation,

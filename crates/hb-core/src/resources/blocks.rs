@@ -45,24 +45,76 @@ fn common(a: &StateBasis, b: &StateBasis) -> usize {
 /// Errors: [`HbError::InvalidInput`] when the basis does not have one state per state of the
 /// system or the Jacobian pattern leaves the states.
 pub(super) fn sizes(system: &dyn Dynamics, basis: &SpectralBasis) -> Result<Sizes, HbError> {
-    let n = system.info().dim();
+    let pattern: Vec<(usize, usize, bool)> = system
+        .jacobian_pattern()
+        .iter()
+        .map(|e| (e.row, e.col, e.varies))
+        .collect();
+    sizes_of(system.info().dim(), system.info().name(), &pattern, basis)
+}
+
+/// [`sizes`] of a structure balanced in second-order form, on `basis` (one state per dof):
+/// the blocks of `M`, `D` and `K` couple each harmonic with itself only (constant blocks), the
+/// nonlinear forces' couple every kept harmonic (varying blocks). Its first-order view's
+/// pattern (the dense `M^-1 K` of a finite-element model) would overstate the second-order
+/// Jacobian by orders of magnitude.
+pub(super) fn second_order_sizes(
+    structure: &dyn crate::model::mechanical::Mechanical,
+    basis: &SpectralBasis,
+) -> Result<Sizes, HbError> {
+    let m = structure.matrix_patterns();
+    let f = structure.force_pattern();
+    let pattern: Vec<(usize, usize, bool)> = m
+        .mass
+        .iter()
+        .chain(&m.damping)
+        .chain(&m.stiffness)
+        .map(|&(r, c)| (r, c, false))
+        .chain(f.by_q.iter().chain(&f.by_v).map(|e| (e.row, e.col, true)))
+        .collect();
+    let mut s = sizes_of(
+        structure.info().dim(),
+        structure.info().name(),
+        &pattern,
+        basis,
+    )?;
+    // `k omega D` couples cos k with sin k: a second pair of entries per harmonic where `D`
+    // has an entry outside a varying block.
+    let states = basis.states();
+    let mut damped: Vec<(usize, usize)> = m.damping.clone();
+    damped.sort_unstable();
+    damped.dedup();
+    for (i, j) in damped {
+        if s.blocks.get(&(i, j)) == Some(&false) {
+            s.nnz += common(&states[i], &states[j]) as f64;
+        }
+    }
+    Ok(s)
+}
+
+/// The sizes of the HB Jacobian on `basis` of `n` states coupled as `pattern` says
+/// (`(row, col, varies)`).
+fn sizes_of(
+    n: usize,
+    name: &str,
+    pattern: &[(usize, usize, bool)],
+    basis: &SpectralBasis,
+) -> Result<Sizes, HbError> {
     let states = basis.states();
     if states.len() != n {
         return Err(HbError::InvalidInput(format!(
-            "{} harmonic selections for the {n} states of `{}`",
+            "{} harmonic selections for the {n} states of `{name}`",
             states.len(),
-            system.info().name()
         )));
     }
     let mut blocks: BTreeMap<(usize, usize), bool> = BTreeMap::new();
-    for e in system.jacobian_pattern() {
-        if e.row >= n || e.col >= n {
+    for &(row, col, varies) in pattern {
+        if row >= n || col >= n {
             return Err(HbError::InvalidInput(format!(
-                "Jacobian pattern entry ({}, {}) is outside the {n} states",
-                e.row, e.col
+                "Jacobian pattern entry ({row}, {col}) is outside the {n} states"
             )));
         }
-        *blocks.entry((e.row, e.col)).or_insert(false) |= e.varies;
+        *blocks.entry((row, col)).or_insert(false) |= varies;
     }
     let lens: Vec<usize> = states.iter().map(StateBasis::len).collect();
     let mut nnz = 0.0;
@@ -161,4 +213,36 @@ pub(super) fn sparse_fill(s: &Sizes) -> f64 {
         }
     }
     fill.min(dense)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::balance::mechanical::MechanicalBalance;
+    use crate::model::test_models::CubicPair;
+    use crate::spectral::selection::HarmonicSelection;
+
+    #[test]
+    fn second_order_sizes_bound_the_mechanical_balance_pattern() {
+        let structure = CubicPair::default();
+        for h in [1, 3, 7] {
+            let basis = SpectralBasis::new(
+                h,
+                &[HarmonicSelection::All, HarmonicSelection::All],
+                Some(3),
+                None,
+            )
+            .unwrap();
+            let s = second_order_sizes(&structure, &basis).unwrap();
+            let balance = MechanicalBalance::new(&structure, basis.clone()).unwrap();
+            let nnz = balance.pattern().nnz() as f64;
+            assert_eq!(s.lens.iter().sum::<usize>(), balance.len());
+            // An upper bound, and not a loose one.
+            assert!(
+                s.nnz >= nnz && s.nnz <= 2.0 * nnz,
+                "H = {h}: {} vs {nnz}",
+                s.nnz
+            );
+        }
+    }
 }

@@ -8,7 +8,7 @@ use crate::solver::linear::LinearSolverKind;
 use crate::spectral::basis::{default_samples, SpectralBasis};
 use crate::spectral::selection::HarmonicSelection;
 
-use super::blocks::{sizes, sparse_fill};
+use super::blocks::{second_order_sizes, sizes, sparse_fill, Sizes};
 use super::workload::Workload;
 use super::WARM_START_SAMPLES;
 
@@ -100,18 +100,35 @@ pub fn estimate(
     workload: &Workload,
 ) -> Result<MemoryEstimate, HbError> {
     let ns = samples.unwrap_or_else(|| default_samples(h, system.info().hints().polynomial_degree));
-    // A structure balanced in second-order form (one selection per dof) is estimated as its
-    // first-order view, the dofs' selections repeated for the velocities: an upper bound (the
-    // second-order form has half the unknowns).
-    let doubled: Vec<HarmonicSelection>;
-    let selections = if system.mechanical().is_some() && 2 * selections.len() == system.info().dim()
-    {
-        doubled = selections.iter().chain(selections).cloned().collect();
-        &doubled[..]
-    } else {
-        selections
-    };
-    estimate_on(system, &kept(h, selections)?, ns, solver, workload)
+    let basis = kept(h, selections)?;
+    let own = own_sizes(system, &basis)?;
+    estimate_on(system, &basis, own, ns, solver, workload)
+}
+
+/// The sizes of the balanced problem on `basis`, with its state count and Jacobian pattern
+/// entries (for the FFT buffers). A structure balanced in second-order form (one state per
+/// dof on `basis`) is sized on its own patterns (`M`, `D` and `K` couple each harmonic with
+/// itself; the nonlinear forces couple all), not on its first-order view's, whose `M^-1 K`
+/// is dense for a finite-element model. Hill's method runs on the view and is sized there.
+fn own_sizes(system: &dyn Dynamics, basis: &SpectralBasis) -> Result<(Sizes, usize, f64), HbError> {
+    match system.mechanical() {
+        Some(structure) if 2 * basis.states().len() == system.info().dim() => {
+            let f = structure.force_pattern();
+            let m = structure.matrix_patterns();
+            let entries =
+                m.mass.len() + m.damping.len() + m.stiffness.len() + f.by_q.len() + f.by_v.len();
+            Ok((
+                second_order_sizes(structure, basis)?,
+                structure.info().dim(),
+                entries as f64,
+            ))
+        }
+        _ => Ok((
+            sizes(system, basis)?,
+            system.info().dim(),
+            system.jacobian_pattern().len() as f64,
+        )),
+    }
 }
 
 /// The kept harmonics of each state as a basis ([`SpectralBasis::new`]); its sample count is
@@ -125,15 +142,13 @@ fn kept(h: usize, selections: &[HarmonicSelection]) -> Result<SpectralBasis, HbE
 fn estimate_on(
     system: &dyn Dynamics,
     basis: &SpectralBasis,
+    (s, n_states, entries): (Sizes, usize, f64),
     ns: usize,
     solver: LinearSolverKind,
     workload: &Workload,
 ) -> Result<MemoryEstimate, HbError> {
-    let n_states = system.info().dim();
-    let entries = system.jacobian_pattern().len() as f64;
     let degree = system.info().hints().polynomial_degree;
     let h = basis.harmonics();
-    let s = sizes(system, basis)?;
     let m: usize = s.lens.iter().sum();
     let autonomous = matches!(system.info().frequency(), FrequencyKind::Autonomous);
     let extra = workload.extra_unknowns + usize::from(autonomous);
@@ -190,7 +205,10 @@ fn estimate_on(
     parts.push((ComponentKind::Factorisation, lu_what, parallel * lu_bytes));
     // Hill's method on the full basis.
     if workload.stability {
-        let sf = sizes(system, &kept(h, &vec![HarmonicSelection::All; n_states])?)?;
+        let sf = sizes(
+            system,
+            &kept(h, &vec![HarmonicSelection::All; system.info().dim()])?,
+        )?;
         let m_full: f64 = sf.lens.iter().map(|&l| l as f64).sum();
         let bytes = 48.0 * m_full * m_full + 64.0 * sf.nnz;
         parts.push((
@@ -258,6 +276,7 @@ impl HbProblem<'_> {
         estimate_on(
             self.system(),
             basis,
+            own_sizes(self.system(), basis)?,
             basis.samples(),
             self.newton.linear_solver,
             workload,

@@ -31,6 +31,7 @@ __all__ = [
     "target",
     "simulate",
     "sweep",
+    "modes",
     "SpecError",
     "NumericalError",
 ]
@@ -177,4 +178,16 @@ def sweep(spec: str, harmonics: Optional[int] = None, set: Optional[Mapping[str,
                 values[p["row"], p["col"]] = v
         grid[name] = values
     result["grid"] = grid
+    return result
+
+
+def modes(spec: str, harmonics: Optional[int] = None, set: Optional[Mapping[str, float]] = None) -> dict:
+    """``hb modes``: a nonlinear mode of a structure (the spec's ``[modes]``). ``"backbone"``
+    holds numpy arrays ``frequency``, ``damping`` and ``energy`` over the points."""
+    result = _run("modes", spec, harmonics, set)
+    points = result["points"]
+    result["backbone"] = {
+        key: np.array([np.nan if p[key] is None else p[key] for p in points])
+        for key in ("frequency", "damping", "energy")
+    }
     return result
