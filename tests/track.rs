@@ -180,3 +180,63 @@ fn a_period_doubling_curve_keeps_a_multiplier_at_minus_one() {
         );
     }
 }
+
+#[test]
+fn a_neimark_sacker_curve_keeps_a_pair_of_multipliers_on_the_unit_circle() {
+    use hb::systems::equations::EquationSystem;
+    use hb::time::shooting::{shoot_forced, ShootingOptions};
+    // The forced Van der Pol oscillator x'' - 0.2 (1 - x^2) x' + x = F cos(Omega t): followed
+    // down in F at Omega = 1.15, its forced response loses stability at a Neimark-Sacker point
+    // near F = 0.4858 (tests/continuation.rs); the curve of such points in (F, Omega).
+    let vdp = EquationSystem::builder("forced-vdp")
+        .state("x", "v")
+        .state("v", "mu*(1 - x^2)*v - x + F*cos(Omega*t)")
+        .parameter("mu", 0.2)
+        .parameter("F", 1.0)
+        .parameter("Omega", 1.15)
+        .forced_by("Omega")
+        .build()
+        .unwrap();
+    let problem = HbProblem::new(&vdp, 15).unwrap();
+    let (f, omega) = (1, 2);
+    let options = ContinuationOptions {
+        step: Some(0.02),
+        ..ContinuationOptions::new(f, 1.0, 0.2)
+    };
+    let branch = continuation(&problem, &options, None, &mut |_, _| true).unwrap();
+    let ns = branch
+        .events
+        .iter()
+        .find(|e| e.kind == EventKind::NeimarkSacker)
+        .expect("a Neimark-Sacker point");
+    let curve = track_fold(
+        &problem,
+        ns,
+        &TrackOptions {
+            step: Some(0.01),
+            max_points: 30,
+            ..TrackOptions::new(f, (0.2, 1.0), omega, (1.05, 1.25))
+        },
+    )
+    .unwrap();
+    assert!(curve.points.len() > 10, "{} points", curve.points.len());
+    for p in curve.points.iter().step_by(5) {
+        let x0 = [p.orbit.eval(0, 0.0, 0), p.orbit.eval(1, 0.0, 0)];
+        let shot = shoot_forced(
+            &vdp,
+            &p.parameters,
+            &x0,
+            p.orbit.period(),
+            &ShootingOptions::default(),
+        )
+        .unwrap();
+        let m = &shot.monodromy.multipliers;
+        assert!(
+            m.iter()
+                .all(|mu| ((mu.norm() - 1.0).abs() < 1e-6) && mu.im.abs() > 1e-3),
+            "(F, Omega) = ({}, {}): multipliers {m:?}",
+            p.parameter,
+            p.second
+        );
+    }
+}

@@ -311,9 +311,9 @@ pub struct ContinueArgs {
     /// switches again at event 1 of the switched branch (a period-doubling cascade).
     #[arg(long, value_name = "K")]
     pub switch: Vec<usize>,
-    /// Two-parameter continuation of event K (a fold or a period_doubling) of the branch in
-    /// `[continuation] second` over `second_from .. second_to`: the curve of such points, and
-    /// on a fold curve its cusps, where two folds meet.
+    /// Two-parameter continuation of event K (a fold, period_doubling or neimark_sacker) of the
+    /// branch in `[continuation] second` over `second_from .. second_to`: the curve of such
+    /// points, and on a fold curve its cusps, where two folds meet.
     #[arg(long, value_name = "K", conflicts_with = "resume")]
     pub track: Option<usize>,
 }

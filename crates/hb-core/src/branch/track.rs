@@ -1,6 +1,6 @@
-//! Two-parameter continuation of a fold or a period doubling: the curve of such points of a
-//! forced branch in a second parameter, and the cusps on a fold curve, where two fold curves
-//! meet.
+//! Two-parameter continuation of a fold, a period doubling or a Neimark-Sacker point: the
+//! curve of such points of a forced branch in a second parameter, and the cusps on a fold
+//! curve, where two fold curves meet.
 //!
 //! The unknowns are `z = (X, lambda_1, lambda_2)`, the orbit's coefficients and both
 //! parameters. The equations are the HB residual `R(X; lambda) = 0` and one scalar condition
@@ -16,8 +16,12 @@
 //! `A = dR/dX`. For a period doubling `A` is the block on the odd harmonics of the Jacobian of
 //! the doubled-period problem (base frequency halved, `2H` harmonics) at the orbit written on
 //! that basis: a multiplier at `-1` is a `T`-antiperiodic Floquet mode, carried by exactly
-//! those harmonics (see [`crate::branch::switch`]). `b` and `c` are the left and right null
-//! vectors of `A` at the event (inverse iteration). The curve is followed by pseudo-arclength
+//! those harmonics (see [`crate::branch::switch`]). For a Neimark-Sacker point `A` is
+//! `dR/dX + i kappa I` on the full basis (Hill's: every harmonic of every state), realified
+//! as `[[J, -kappa I], [kappa I, J]]`: a Floquet exponent `i kappa` is a multiplier on the unit
+//! circle; `kappa` is one more unknown and the complex `g` two conditions (its real and
+//! imaginary parts), with the borders built from a complex null vector and `i` times it.
+//! `b` and `c` are the left and right null vectors of `A` at the event (inverse iteration). The curve is followed by pseudo-arclength
 //! continuation in `z`; `dR/dX` is exact, the parameter columns are central differences, and
 //! the row of `g` forward differences (one bordered solve per unknown: the method is meant for
 //! the small systems whose stability charts users draw, a few hundred unknowns at most).
@@ -120,8 +124,8 @@ pub const CUSP_SPEED: f64 = 1e-3;
 /// The stage of a failed track.
 const TRACK: &str = "the fold curve";
 
-/// Tracks the fold or period doubling `event` of a branch of `problem` in two parameters as
-/// `options` says.
+/// Tracks the fold, period doubling or Neimark-Sacker `event` of a branch of `problem` in
+/// two parameters as `options` says.
 ///
 /// Errors: [`HbError::InvalidInput`] for another kind of event, an autonomous system or
 /// the same parameter twice; [`HbError::Numerical`] when the event cannot be corrected onto
@@ -131,12 +135,24 @@ pub fn track_fold(
     event: &Event,
     options: &TrackOptions,
 ) -> Result<FoldCurve, HbError> {
-    if !matches!(event.kind, EventKind::Fold | EventKind::PeriodDoubling) {
-        return Err(HbError::InvalidInput(format!(
-            "two-parameter tracking is implemented for folds and period doublings, not a {}",
-            event.kind.name()
-        )));
+    if event.kind == EventKind::NeimarkSacker && problem.is_second_order() {
+        return Err(HbError::InvalidInput(
+            "a Neimark-Sacker point of a structure in second-order form cannot be tracked yet"
+                .into(),
+        ));
     }
+    let condition = match event.kind {
+        EventKind::Fold => Condition::Fold,
+        EventKind::PeriodDoubling => Condition::PeriodDoubling,
+        EventKind::NeimarkSacker => Condition::NeimarkSacker,
+        other => {
+            return Err(HbError::InvalidInput(format!(
+                "two-parameter tracking follows a fold, a period doubling or a Neimark-Sacker \
+                 point, not a {}",
+                other.name()
+            )))
+        }
+    };
     if problem.is_autonomous() || options.first == options.second {
         return Err(HbError::InvalidInput(
             "a fold is tracked for a forced system in two different parameters".into(),
@@ -146,13 +162,19 @@ pub fn track_fold(
     for (i, &v) in event.parameters.iter().enumerate() {
         at = at.with_parameter_index(i, v)?;
     }
-    let mut fold = Fold::new(&at, options, event.kind == EventKind::PeriodDoubling)?;
-    let mut z0 = fold.pack(event.orbit.coefficients(), &event.parameters);
+    let mut fold = Fold::new(&at, options, condition)?;
+    // A Neimark-Sacker point's extra unknown: the exponent's imaginary part kappa, from the
+    // critical multiplier e^{i kappa T}.
+    let kappa = event
+        .multiplier
+        .map_or(0.0, |mu| mu.arg().abs() / event.orbit.period());
+    let mut z0 = fold.pack(event.orbit.coefficients(), &event.parameters, kappa);
     fold.set_border(&z0)?;
     // Onto the curve at the event's second parameter, then the first tangent.
     let n = z0.len();
+    let m = fold.m();
     let mut fix = vec![0.0; n];
-    fix[n - 1] = 1.0;
+    fix[m + 1] = 1.0;
     let target = z0.clone();
     if !fold.correct(&mut z0, &fix, &target)? {
         return Err(HbError::numerical(
@@ -165,7 +187,7 @@ pub fn track_fold(
         .step
         .unwrap_or((options.second_range.1 - options.second_range.0).abs() / 100.0);
     // One side towards each end of the second range.
-    let towards_hi = if t0[n - 1] >= 0.0 { 1.0 } else { -1.0 };
+    let towards_hi = if t0[m + 1] >= 0.0 { 1.0 } else { -1.0 };
     let mut sides = Vec::new();
     let mut cusps = Vec::new();
     let mut end = CurveEnd::LeftRange;
@@ -204,15 +226,39 @@ struct Fold<'a, 'p> {
     ranges: [(f64, f64); 2],
     parameters: Vec<f64>,
     values: Vec<f64>,
-    /// The border `b` (a column) and `c` (a row) of the bordered matrix.
-    b: Vec<f64>,
-    c: Vec<f64>,
+    /// What vanishes on the curve.
+    condition: Condition,
+    /// The border columns `b` and rows `c` of the bordered matrix (one each, or two for the
+    /// complex condition of a Neimark-Sacker point, realified).
+    b: Vec<Vec<f64>>,
+    c: Vec<Vec<f64>>,
     /// The dense LU of the bordered matrix `(k + 1)` and of the Newton matrix `(m + 2)`.
     bordered: LinearSolver,
     newton: LinearSolver,
     /// For a period doubling: the doubled-period problem's balance, the indices of its odd
     /// harmonics (where the critical block lives) and a buffer for the embedded orbit.
     doubled: Option<Doubled<'a>>,
+    /// For a Neimark-Sacker point: the balance on the full basis (every harmonic of every
+    /// state, as Hill's method uses) and a buffer for the orbit written on it.
+    full: Option<Full<'a>>,
+}
+
+/// What is tracked.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Condition {
+    /// `dR/dX` singular.
+    Fold,
+    /// The doubled-period Jacobian's odd block singular.
+    PeriodDoubling,
+    /// `dR/dX + i kappa I` on the full basis singular (a Floquet exponent `i kappa`).
+    NeimarkSacker,
+}
+
+/// The full basis of a Neimark-Sacker curve.
+struct Full<'a> {
+    balance: crate::balance::residual::Balance<'a>,
+    x: Vec<f64>,
+    values: Vec<f64>,
 }
 
 /// The doubled-period side of a period-doubling curve.
@@ -234,8 +280,9 @@ impl<'a, 'p> Fold<'a, 'p> {
     fn new(
         problem: &'p HbProblem<'a>,
         options: &TrackOptions,
-        period_doubling: bool,
+        condition: Condition,
     ) -> Result<Self, HbError> {
+        let period_doubling = condition == Condition::PeriodDoubling;
         let balance = problem.balance()?;
         let m = balance.len();
         let dense = |n: usize| {
@@ -272,8 +319,43 @@ impl<'a, 'p> Fold<'a, 'p> {
         } else {
             None
         };
-        let k = doubled.as_ref().map_or(m, |d| d.odd.len());
+        let full = if condition == Condition::NeimarkSacker {
+            let system = problem.system();
+            let h = problem.basis().harmonics();
+            let n = system.info().dim();
+            let degree = system.info().hints().polynomial_degree;
+            let samples = problem
+                .basis()
+                .samples()
+                .max(crate::spectral::basis::default_samples(h, degree));
+            let basis = crate::spectral::basis::SpectralBasis::new(
+                h,
+                &vec![crate::spectral::selection::HarmonicSelection::All; n],
+                degree,
+                Some(samples),
+            )?;
+            let balance = crate::balance::residual::Balance::new(system, basis)?;
+            Some(Full {
+                x: vec![0.0; balance.len()],
+                values: vec![0.0; balance.pattern().nnz()],
+                balance,
+            })
+        } else {
+            None
+        };
+        let k = match (&doubled, &full) {
+            (Some(d), _) => d.odd.len(),
+            (_, Some(f)) => 2 * f.balance.len(),
+            _ => m,
+        };
+        let conditions = if condition == Condition::NeimarkSacker {
+            2
+        } else {
+            1
+        };
         Ok(Self {
+            condition,
+            full,
             doubled,
             problem,
             values: vec![0.0; balance.pattern().nnz()],
@@ -282,10 +364,10 @@ impl<'a, 'p> Fold<'a, 'p> {
             second: options.second,
             ranges: [options.first_range, options.second_range],
             parameters: problem.parameters().to_vec(),
-            b: vec![0.0; k],
-            c: vec![0.0; k],
-            bordered: dense(k + 1)?,
-            newton: dense(m + 2)?,
+            b: vec![vec![0.0; k]; conditions],
+            c: vec![vec![0.0; k]; conditions],
+            bordered: dense(k + conditions)?,
+            newton: dense(m + 1 + conditions)?,
         })
     }
 
@@ -293,10 +375,23 @@ impl<'a, 'p> Fold<'a, 'p> {
         self.balance.len()
     }
 
-    fn pack(&self, x: &[f64], p: &[f64]) -> Vec<f64> {
+    /// The number of scalar conditions (1, or 2 for the complex one).
+    fn conditions(&self) -> usize {
+        self.b.len()
+    }
+
+    /// The number of unknowns: `X`, both parameters, and `kappa` for a Neimark-Sacker curve.
+    fn n(&self) -> usize {
+        self.m() + 1 + self.conditions()
+    }
+
+    fn pack(&self, x: &[f64], p: &[f64], kappa: f64) -> Vec<f64> {
         let mut z = x.to_vec();
         z.push(p[self.first]);
         z.push(p[self.second]);
+        if self.condition == Condition::NeimarkSacker {
+            z.push(kappa);
+        }
         z
     }
 
@@ -345,6 +440,26 @@ impl<'a, 'p> Fold<'a, 'p> {
     fn critical(&mut self, z: &[f64]) -> Result<Vec<f64>, HbError> {
         let omega = self.set(z)?;
         let m = self.m();
+        if let Some(f) = self.full.as_mut() {
+            let orbit = Orbit::new(self.problem.shared_basis().clone(), z[..m].to_vec(), omega);
+            orbit.write_on(f.balance.basis(), &mut f.x);
+            f.balance
+                .jacobian(&f.x, omega, &self.parameters, &mut f.values)?;
+            let kf = f.balance.len();
+            let kappa = z[m + 2];
+            // [[J, -kappa I], [kappa I, J]], column-major 2 kf.
+            let k = 2 * kf;
+            let mut a = vec![0.0; k * k];
+            for ((r, c), v) in f.balance.pattern().positions().zip(&f.values) {
+                a[c * k + r] = *v;
+                a[(c + kf) * k + r + kf] = *v;
+            }
+            for i in 0..kf {
+                a[(i + kf) * k + i] = -kappa;
+                a[i * k + i + kf] = kappa;
+            }
+            return Ok(a);
+        }
         let Some(d) = self.doubled.as_mut() else {
             return self.jx(z);
         };
@@ -370,35 +485,39 @@ impl<'a, 'p> Fold<'a, 'p> {
 
     /// The size of the critical matrix.
     fn k(&self) -> usize {
-        self.b.len()
+        self.b[0].len()
     }
 
-    /// Factors `[A b; c^T 0]` at `z`, `A` the critical matrix.
+    /// Factors `[A B; C^T 0]` at `z`, `A` the critical matrix.
     fn factor_bordered(&mut self, z: &[f64]) -> Result<(), HbError> {
-        let k = self.k();
+        let (k, e) = (self.k(), self.conditions());
         let crit = self.critical(z)?;
-        let n = k + 1;
+        let n = k + e;
         let mut a = vec![0.0; n * n];
         for c in 0..k {
             a[c * n..c * n + k].copy_from_slice(&crit[c * k..c * k + k]);
-            a[c * n + k] = self.c[c];
+            for j in 0..e {
+                a[c * n + k + j] = self.c[j][c];
+            }
         }
-        a[k * n..k * n + k].copy_from_slice(&self.b);
+        for j in 0..e {
+            a[(k + j) * n..(k + j) * n + k].copy_from_slice(&self.b[j]);
+        }
         self.bordered
             .factor(&a)
             .map_err(|_| HbError::numerical(Stage::new(TRACK), "a singular bordered matrix"))
     }
 
-    /// `g` at `z`.
-    fn g(&mut self, z: &[f64]) -> Result<f64, HbError> {
+    /// The conditions at `z`: `g`, or `(Re g, Im g)` of the complex one.
+    fn g(&mut self, z: &[f64]) -> Result<Vec<f64>, HbError> {
         self.factor_bordered(z)?;
-        let m = self.k();
-        let mut rhs = vec![0.0; m + 1];
+        let (m, e) = (self.k(), self.conditions());
+        let mut rhs = vec![0.0; m + e];
         rhs[m] = 1.0;
         self.bordered
             .solve_in_place(&mut rhs)
             .map_err(|_| HbError::numerical(Stage::new(TRACK), "a singular bordered matrix"))?;
-        Ok(rhs[m])
+        Ok(rhs[m..].to_vec())
     }
 
     /// `b` and `c`: the left and right null vectors of the critical matrix at `z`
@@ -408,8 +527,22 @@ impl<'a, 'p> Fold<'a, 'p> {
         let k = self.k();
         let a = self.critical(z)?;
         let transposed: Vec<f64> = (0..k * k).map(|i| a[(i % k) * k + i / k]).collect();
-        self.c = null_vector(&a, k)?;
-        self.b = null_vector(&transposed, k)?;
+        let right = null_vector(&a, k)?;
+        let left = null_vector(&transposed, k)?;
+        if self.conditions() == 1 {
+            self.c = vec![right];
+            self.b = vec![left];
+        } else {
+            // A complex null vector u + i v realified as (u, v), and i (u + i v) as (-v, u).
+            let times_i = |w: &[f64]| {
+                let h = w.len() / 2;
+                let mut out: Vec<f64> = w[h..].iter().map(|v| -v).collect();
+                out.extend_from_slice(&w[..h]);
+                out
+            };
+            self.c = vec![times_i(&right), right].into_iter().rev().collect();
+            self.b = vec![times_i(&left), left].into_iter().rev().collect();
+        }
         Ok(())
     }
 
@@ -434,37 +567,41 @@ impl<'a, 'p> Fold<'a, 'p> {
     /// `F(z) = (R, g)`.
     fn equations(&mut self, z: &[f64]) -> Result<Vec<f64>, HbError> {
         let m = self.m();
-        let mut f = vec![0.0; m + 1];
+        let mut f = vec![0.0; m];
         self.residual(z, &mut f)?;
-        f[m] = self.g(z)?;
+        f.extend(self.g(z)?);
         Ok(f)
     }
 
     /// The Newton matrix `[DF(z); a^T]`, dense column-major `(m + 2)^2`.
     fn newton_matrix(&mut self, z: &[f64], a: &[f64]) -> Result<Vec<f64>, HbError> {
         let m = self.m();
-        let n = m + 2;
+        let (n, e) = (self.n(), self.conditions());
         let mut d = vec![0.0; n * n];
         let g0 = self.g(z)?;
         let jx = self.jx(z)?;
         for c in 0..m {
             d[c * n..c * n + m].copy_from_slice(&jx[c * m..c * m + m]);
         }
-        for k in m..n {
+        // The parameters' columns of R (kappa, the last unknown of a Neimark-Sacker curve,
+        // does not enter R).
+        for k in m..m + 2 {
             let col = self.parameter_column(z, k)?;
             d[k * n..k * n + m].copy_from_slice(&col);
         }
-        // The g row by forward differences.
+        // The rows of the conditions by forward differences.
         let mut zp = z.to_vec();
         for k in 0..n {
             let h = 1e-7 * z[k].abs().max(1.0);
             zp[k] = z[k] + h;
             let gk = self.g(&zp)?;
             zp[k] = z[k];
-            d[k * n + m] = (gk - g0) / h;
+            for j in 0..e {
+                d[k * n + m + j] = (gk[j] - g0[j]) / h;
+            }
         }
         for k in 0..n {
-            d[k * n + m + 1] = a[k];
+            d[k * n + n - 1] = a[k];
         }
         Ok(d)
     }
@@ -508,10 +645,10 @@ impl<'a, 'p> Fold<'a, 'p> {
 
     /// The unit tangent at `z` with `previous^T t > 0`.
     fn tangent(&mut self, z: &[f64], previous: &[f64]) -> Result<Vec<f64>, HbError> {
-        let m = self.m();
+        let n = self.n();
         let d = self.newton_matrix(z, previous)?;
-        let mut t = vec![0.0; m + 2];
-        t[m + 1] = 1.0;
+        let mut t = vec![0.0; n];
+        t[n - 1] = 1.0;
         self.newton
             .factor(&d)
             .and_then(|()| self.newton.solve_in_place(&mut t))
