@@ -160,3 +160,78 @@ fn the_nonlinear_mode_system_does_not_allocate() {
     let n_jac = count(|| sys.jacobian(&z, &mut values).unwrap());
     assert_eq!((n_res, n_jac), (0, 0), "allocations (residual, jacobian)");
 }
+
+/// Allocations of a second whole Newton solve of `sys` from `start` with the same set-up.
+fn whole_solve(sys: &mut dyn hb::NewtonSystem, start: &[f64]) -> (usize, bool) {
+    let mut newton = hb::Newton::for_system(sys, hb::NewtonOptions::default()).unwrap();
+    let mut y = start.to_vec();
+    // The first solve sizes whatever is sized lazily.
+    let first = newton.solve(sys, &mut y).unwrap();
+    assert!(first.converged, "{first:?}");
+    let mut converged = false;
+    let n = count(|| {
+        y.copy_from_slice(start);
+        converged = newton
+            .solve(sys, &mut y)
+            .map(|r| r.converged)
+            .unwrap_or(false);
+    });
+    (n, converged)
+}
+
+#[test]
+fn whole_newton_solves_allocate_nothing_after_set_up() {
+    use hb::problem::autonomous::AutonomousBalance;
+    use hb::problem::extended::{Closure, ExtendedBalance};
+    use hb::systems::equations::EquationSystem;
+    use hb::systems::VanDerPol;
+    use hb::ForcedBalance;
+
+    // Forced: the builtin Duffing and the same equations written as a user system.
+    let user = EquationSystem::builder("duffing-user")
+        .state("x", "v")
+        .state("v", "-2*zeta*v - x - gamma*x^3 + F*cos(Omega*t)")
+        .parameter("zeta", 0.05)
+        .parameter("gamma", 0.1)
+        .parameter("F", 0.5)
+        .parameter("Omega", 1.0)
+        .forced_by("Omega")
+        .build()
+        .unwrap();
+    for system in [&Duffing as &dyn Dynamics, &user] {
+        let problem = HbProblem::new(system, 7).unwrap();
+        let mut sys = ForcedBalance::new(&problem).unwrap();
+        let zero = vec![0.0; problem.basis().len()];
+        let (n, converged) = whole_solve(&mut sys, &zero);
+        assert!(converged);
+        assert_eq!(
+            n,
+            0,
+            "{}: allocations in a forced solve",
+            system.info().name()
+        );
+    }
+
+    // Autonomous (bordered with omega and the phase condition): Van der Pol from its cycle.
+    let problem = HbProblem::new(&VanDerPol, 15).unwrap();
+    let cycle = problem.solve(None).unwrap();
+    let mut sys = AutonomousBalance::new(&problem, cycle.orbit.coefficients()).unwrap();
+    let start = sys
+        .layout()
+        .pack(cycle.orbit.coefficients(), cycle.orbit.omega() * 1.01, &[]);
+    let (n, converged) = whole_solve(&mut sys, &start);
+    assert!(converged);
+    assert_eq!(n, 0, "allocations in an autonomous solve");
+
+    // Extended (continuation's corrector): Duffing with Omega free, closed by Omega = 1.1.
+    let problem = HbProblem::new(&Duffing, 7).unwrap();
+    let omega = problem.parameter_index("Omega").unwrap();
+    let at = problem.solve(None).unwrap();
+    let mut sys = ExtendedBalance::new(&problem, omega).unwrap();
+    sys.closure = Closure::Fixed(1.1);
+    let mut start = at.orbit.coefficients().to_vec();
+    start.push(1.0);
+    let (n, converged) = whole_solve(&mut sys, &start);
+    assert!(converged);
+    assert_eq!(n, 0, "allocations in an extended solve");
+}
