@@ -7,9 +7,36 @@
 //! end of `[continuation]` on the side where the new branch was found.
 
 use hb_core::branch::switch::switch_start;
-use hb_core::{continuation_from, ContinuationOptions, HbProblem, HbSolution};
+use hb_core::{continuation_from, ContinuationOptions, Event, HbProblem, HbSolution};
 
 use hb_cli::error::CliError;
+
+/// Event `k` (1-based, as printed) of `events`, or the usage error of `flag K` that lists
+/// the events there are.
+pub fn nth_event<'e>(
+    events: &'e [Event],
+    k: usize,
+    flag: &str,
+    file: &str,
+) -> Result<&'e Event, CliError> {
+    k.checked_sub(1).and_then(|i| events.get(i)).ok_or_else(|| {
+        let listed: Vec<String> = events
+            .iter()
+            .enumerate()
+            .map(|(i, e)| format!("{} {} at {}", i + 1, e.kind.name(), e.parameter))
+            .collect();
+        CliError::Usage(format!(
+            "{file}: {flag} {k}: the branch has {} event{}{}",
+            events.len(),
+            if events.len() == 1 { "" } else { "s" },
+            if listed.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", listed.join(", "))
+            }
+        ))
+    })
+}
 
 /// The problem, first point and options of the branch switched to at event `k` (1-based, as
 /// printed) of the branch of `problem` from `first` with options `c`.
@@ -24,27 +51,7 @@ pub fn switched<'a>(
         !crate::interrupt::interrupted()
     })
     .map_err(CliError::Numerical)?;
-    let listed: Vec<String> = branch
-        .events
-        .iter()
-        .enumerate()
-        .map(|(i, e)| format!("{} {} at {}", i + 1, e.kind.name(), e.parameter))
-        .collect();
-    let event = k
-        .checked_sub(1)
-        .and_then(|i| branch.events.get(i))
-        .ok_or_else(|| {
-            CliError::Usage(format!(
-                "{file}: --switch {k}: the branch has {} event{}{}",
-                branch.events.len(),
-                if branch.events.len() == 1 { "" } else { "s" },
-                if listed.is_empty() {
-                    String::new()
-                } else {
-                    format!(" ({})", listed.join(", "))
-                }
-            ))
-        })?;
+    let event = nth_event(&branch.events, k, "--switch", file)?;
     let start = switch_start(problem, event, c.parameter).map_err(|e| {
         if e.is_input() {
             CliError::Usage(format!("{file}: --switch {k}: {e}"))

@@ -41,27 +41,7 @@ pub fn run(
         !crate::interrupt::interrupted()
     })
     .map_err(CliError::Numerical)?;
-    let event = k
-        .checked_sub(1)
-        .and_then(|i| branch.events.get(i))
-        .ok_or_else(|| {
-            let listed: Vec<String> = branch
-                .events
-                .iter()
-                .enumerate()
-                .map(|(i, e)| format!("{} {} at {}", i + 1, e.kind.name(), e.parameter))
-                .collect();
-            CliError::Usage(format!(
-                "{file}: --track {k}: the branch has {} event{}{}",
-                branch.events.len(),
-                if branch.events.len() == 1 { "" } else { "s" },
-                if listed.is_empty() {
-                    String::new()
-                } else {
-                    format!(" ({})", listed.join(", "))
-                }
-            ))
-        })?;
+    let event = crate::commands::switch::nth_event(&branch.events, k, "--track", file)?;
     let options = TrackOptions::new(
         c.parameter,
         (c.from, c.to),

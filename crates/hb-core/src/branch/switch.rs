@@ -24,6 +24,7 @@ use crate::problem::solution::HbSolution;
 use crate::problem::HbProblem;
 use crate::solver::linear::{LinearSolver, LinearSolverKind};
 use crate::solver::newton::NewtonSystem;
+use crate::solver::null_vector::{inverse_iteration, NullVectorError};
 use crate::spectral::basis::{Coefficient, SpectralBasis};
 
 /// The start of a switched branch: its problem (for a period doubling, the doubled-period
@@ -194,27 +195,11 @@ fn null_vector(
         .iter()
         .flat_map(|sb| (0..sb.len()).map(move |a| carries(sb.describe(a))))
         .collect();
-    // A start with every carried coefficient, deterministic and generic.
-    let mut v: Vec<f64> = mask
-        .iter()
-        .enumerate()
-        .map(|(i, &m)| if m { 1.0 + 0.1 * (i as f64).sin() } else { 0.0 })
-        .collect();
-    for _ in 0..3 {
-        lu.solve_in_place(&mut v).map_err(singular)?;
-        for (vi, &m) in v.iter_mut().zip(&mask) {
-            if !m {
-                *vi = 0.0;
-            }
-        }
-        let n = v.iter().map(|a| a * a).sum::<f64>().sqrt();
-        if !(n.is_finite() && n > 0.0) {
-            return Err(HbError::numerical(
-                Stage::new(SWITCH),
-                "the critical mode at the event vanished",
-            ));
-        }
-        v.iter_mut().for_each(|a| *a /= n);
-    }
-    Ok(v)
+    inverse_iteration(&mut lu, mask.len(), Some(&mask)).map_err(|e| match e {
+        NullVectorError::Solve(e) => singular(e),
+        NullVectorError::Vanished => HbError::numerical(
+            Stage::new(SWITCH),
+            "the critical mode at the event vanished",
+        ),
+    })
 }

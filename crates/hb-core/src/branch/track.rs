@@ -39,6 +39,7 @@ use crate::error::{HbError, Stage};
 use crate::model::info::FrequencyKind;
 use crate::problem::HbProblem;
 use crate::solver::linear::{LinearSolver, LinearSolverKind};
+use crate::solver::null_vector::{inverse_iteration, NullVectorError};
 use crate::solver::pattern::SparsityPattern;
 use crate::spectral::basis::Coefficient;
 use crate::spectral::orbit::Orbit;
@@ -793,19 +794,12 @@ fn null_vector(a: &[f64], k: usize) -> Result<Vec<f64>, HbError> {
     }
     let singular = |_| HbError::numerical(Stage::new(TRACK), "the critical matrix at the event");
     lu.factor(&shifted).map_err(singular)?;
-    let mut v: Vec<f64> = (0..k).map(|i| 1.0 + 0.1 * (i as f64).sin()).collect();
-    for _ in 0..3 {
-        lu.solve_in_place(&mut v).map_err(singular)?;
-        let n = norm(&v);
-        if !(n.is_finite() && n > 0.0) {
-            return Err(HbError::numerical(
-                Stage::new(TRACK),
-                "no null vector at the event",
-            ));
+    inverse_iteration(&mut lu, k, None).map_err(|e| match e {
+        NullVectorError::Solve(e) => singular(e),
+        NullVectorError::Vanished => {
+            HbError::numerical(Stage::new(TRACK), "no null vector at the event")
         }
-        v.iter_mut().for_each(|a| *a /= n);
-    }
-    Ok(v)
+    })
 }
 
 fn norm(v: &[f64]) -> f64 {

@@ -1,8 +1,10 @@
 //! Layer 1, the numerical solvers: a fixed sparsity pattern ([`pattern`]), dense or sparse LU on
-//! it ([`linear`]), condensation by a Schur complement ([`condensed`]) and damped Newton on any square system ([`newton`]). Knows nothing of
+//! it ([`linear`]), condensation by a Schur complement ([`condensed`]), damped Newton on any square system ([`newton`])
+//! and null vectors by inverse iteration ([`null_vector`]). Knows nothing of
 //! harmonics.
 
 pub mod condensed;
 pub mod linear;
 pub mod newton;
+pub mod null_vector;
 pub mod pattern;
