@@ -7,7 +7,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use hb::resources::{ComponentKind, Workload};
 use hb::systems::{Duffing, DuffingChain};
-use hb::{hill_stability, Dynamics, HbProblem, LinearSolverKind, NewtonOptions, Output};
+use hb::{
+    floquet_stability, hill_stability, Dynamics, HbProblem, LinearSolverKind, NewtonOptions, Output,
+};
 use hb_cli::size::format_bytes;
 
 /// Counts the bytes held and their peak.
@@ -105,18 +107,40 @@ fn estimates_bound_the_measured_peaks() {
         LinearSolverKind::Auto,
     );
 
-    // Hill's method on the full basis.
-    let problem = HbProblem::new(&Duffing, 150).unwrap();
+    // Hill's method on the full basis (the default above 16 states): a chain of 10 masses.
+    let chain = DuffingChain::new(10);
+    let problem = HbProblem::new(&chain, 10).unwrap();
     let solution = problem.solve(None).unwrap();
     let e = problem.memory_estimate(&Workload::solve()).unwrap();
-    let hill = e
-        .components
-        .iter()
-        .find(|c| c.kind == ComponentKind::Stability)
-        .map_or(0, |c| c.bytes);
+    let hill = stability_bytes(&e);
     let (_, measured) =
-        peak(|| hill_stability(&Duffing, &solution.orbit, &solution.parameters).unwrap());
-    within("Hill stability of Duffing, H = 150", hill, measured);
+        peak(|| hill_stability(&chain, &solution.orbit, &solution.parameters).unwrap());
+    within("Hill stability of the chain of 10, H = 10", hill, measured);
+
+    // The orbit's monodromy (the default up to 16 states), with the parity check's dense
+    // Jacobian: Duffing forced hard (F = 40) at H = 12, whose tail is above the check's
+    // threshold, so the check runs.
+    let problem = HbProblem::new(&Duffing, 12)
+        .unwrap()
+        .with_parameter("F", 40.0)
+        .unwrap()
+        .with_parameter("Omega", 2.0)
+        .unwrap();
+    let solution = problem.solve(None).unwrap();
+    assert!(solution.converged(), "{:?}", solution.report);
+    assert!(
+        solution.orbit.tail() > hb::branch::floquet::PARITY_TAIL,
+        "tail {}",
+        solution.orbit.tail()
+    );
+    let e = problem.memory_estimate(&Workload::solve()).unwrap();
+    let (_, measured) =
+        peak(|| floquet_stability(&Duffing, &solution.orbit, &solution.parameters).unwrap());
+    within(
+        "monodromy stability of Duffing, H = 12",
+        stability_bytes(&e),
+        measured,
+    );
 
     // An inverse problem: the bordered system.
     let problem = HbProblem::new(&Duffing, 100).unwrap();
@@ -135,4 +159,12 @@ fn estimates_bound_the_measured_peaks() {
             .unwrap()
     });
     within("Duffing inverse problem, H = 100", e.total, measured);
+}
+
+/// The stability component of `e`.
+fn stability_bytes(e: &hb::MemoryEstimate) -> u64 {
+    e.components
+        .iter()
+        .find(|c| c.kind == ComponentKind::Stability)
+        .map_or(0, |c| c.bytes)
 }

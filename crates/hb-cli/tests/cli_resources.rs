@@ -56,7 +56,8 @@ const HUGE: &str = "[system]\nbuiltin = \"duffing\"\n\n[harmonics]\nmax = 100000
 fn a_huge_harmonic_count_is_refused_with_the_estimate() {
     let path = spec_path("resources-huge.toml", HUGE);
     // Without HB_MEMORY_LIMIT the limit is half of the machine's memory: the estimate
-    // (dense-ish LU and a Hill eigenproblem of 400002 unknowns) is terabytes.
+    // (the sparse LU and the Jacobian of 400002 unknowns; the stability of two states is the
+    // orbit's small monodromy) is terabytes.
     let o = hb_limited(&["solve", &path], None);
     refused(
         &o,
@@ -64,8 +65,7 @@ fn a_huge_harmonic_count_is_refused_with_the_estimate() {
             "resources-huge.toml:5:7:",
             "the problem needs about",
             "TiB",
-            "400002 unknowns",
-            "Hill eigenproblem",
+            "sparse LU of 400002 unknowns",
             "above the limit of",
             "lower [harmonics] max",
             "--force",

@@ -40,6 +40,7 @@ pub use branch::continuation::{
     continuation, continuation_from, continuation_resolved, resume_continuation, Branch, BranchEnd,
     BranchPoint, ContinuationOptions, Event, EventKind, OnPoint,
 };
+pub use branch::floquet::{floquet_stability, Floquet, StabilityMethod};
 pub use branch::stability::{hill_stability, Hill, Stability};
 pub use branch::target::TargetSolution;
 pub use error::{HbError, Stage};

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use hb_core::{hill_stability, HbProblem, HbSolution, Stability};
+use hb_core::{floquet_stability, HbProblem, HbSolution, Stability};
 
 use crate::cli::GlobalArgs;
 use crate::commands::{check_files, not_converged, overrides, warn, warn_unused_guess, warnings};
@@ -90,7 +90,7 @@ pub fn solve_problem(loaded: &Loaded, problem: &HbProblem<'_>) -> Result<Solved,
 
 /// Hill stability of `solution`; a failure is a warning on stderr and `None`, not an error.
 pub fn stability_of(problem: &HbProblem<'_>, solution: &HbSolution) -> Option<Stability> {
-    match hill_stability(problem.system(), &solution.orbit, &solution.parameters) {
+    match floquet_stability(problem.system(), &solution.orbit, &solution.parameters) {
         Ok(s) => Some(s),
         Err(e) => {
             warn(&[format!("the stability could not be computed: {e}")]);

@@ -198,14 +198,7 @@ impl<'a> Hill<'a> {
         pairs.sort_by(|a, b| b.0.norm().total_cmp(&a.0.norm()));
         let multipliers: Vec<Complex64> = pairs.iter().map(|p| p.0).collect();
         let exponents: Vec<Complex64> = pairs.iter().map(|p| p.1).collect();
-        let trivial = match system.info().frequency() {
-            FrequencyKind::Autonomous => multipliers
-                .iter()
-                .enumerate()
-                .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
-                .map(|(i, _)| i),
-            FrequencyKind::Parameter(_) => None,
-        };
+        let trivial = trivial_index(system, &multipliers);
         let hill = verdict(multipliers, exponents, trivial, None);
         if !self.check {
             return Ok(hill);
@@ -214,9 +207,22 @@ impl<'a> Hill<'a> {
     }
 }
 
+/// For an autonomous `system`, the index of the trivial multiplier among `multipliers` (the
+/// one nearest 1: the phase shift along the orbit); `None` for a forced one.
+pub(crate) fn trivial_index(system: &dyn Dynamics, multipliers: &[Complex64]) -> Option<usize> {
+    match system.info().frequency() {
+        FrequencyKind::Autonomous => multipliers
+            .iter()
+            .enumerate()
+            .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
+            .map(|(i, _)| i),
+        FrequencyKind::Parameter(_) => None,
+    }
+}
+
 /// The verdict of `multipliers` (descending modulus) with their `exponents`, the trivial
 /// one's index and whether it was confirmed.
-fn verdict(
+pub(crate) fn verdict(
     multipliers: Vec<Complex64>,
     exponents: Vec<Complex64>,
     trivial: Option<usize>,
@@ -273,15 +279,7 @@ fn checked(system: &dyn Dynamics, orbit: &Orbit, p: &[f64], hill: Stability) -> 
     let Ok(m) = crate::time::shooting::monodromy(system, p, &x0, 0.0, period, &options) else {
         return hill;
     };
-    let trivial = match system.info().frequency() {
-        FrequencyKind::Autonomous => m
-            .multipliers
-            .iter()
-            .enumerate()
-            .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
-            .map(|(i, _)| i),
-        FrequencyKind::Parameter(_) => None,
-    };
+    let trivial = trivial_index(system, &m.multipliers);
     let exponents = m.multipliers.iter().map(|mu| mu.ln() / period).collect();
     let mono = verdict(m.multipliers, exponents, trivial, Some(false));
     let (hill_out, hill_near) = outside(&hill, CHECK_BORDER);

@@ -1,5 +1,7 @@
 //! [`estimate`]: the memory of a computation by component, from the system and the basis.
 
+use crate::branch::floquet::PARITY_LIMIT;
+use crate::branch::stability::CHECKED_STATES;
 use crate::error::HbError;
 use crate::model::dynamics::Dynamics;
 use crate::model::info::FrequencyKind;
@@ -164,8 +166,16 @@ fn estimate_on(
     // Hill's method samples on at least the default count (its own evaluator).
     let ns_full = ns.max(default_samples(h, degree));
     let mut sample_bytes = fft(ns);
-    if workload.stability {
+    // Stability by the default method: the orbit's monodromy for small systems (with, for
+    // forced ones, the parity check's own evaluator and dense Jacobian), Hill's above.
+    let n_dim = system.info().dim();
+    let by_monodromy = n_dim <= CHECKED_STATES;
+    let parity = by_monodromy && !autonomous && m <= PARITY_LIMIT;
+    if workload.stability && !by_monodromy {
         sample_bytes += fft(ns_full);
+    }
+    if workload.stability && parity {
+        sample_bytes += fft(ns);
     }
     parts.push((
         ComponentKind::Samples,
@@ -203,8 +213,27 @@ fn estimate_on(
         ),
     };
     parts.push((ComponentKind::Factorisation, lu_what, parallel * lu_bytes));
+    if workload.stability && by_monodromy {
+        // Gauss-Legendre stage matrix and right-hand sides, the propagators, the Jacobian
+        // blocks and the trigonometric tables; the parity check's dense dR/dX three times (the
+        // pattern's dense copy, the matrix, its LU) and its Jacobian layout.
+        let (nf, sn) = (n_dim as f64, 4.0 * n_dim as f64);
+        let mut bytes = 8.0 * (sn * sn + 2.0 * sn * nf + 4.0 * nf * nf + 8.0 * (h as f64 + 1.0));
+        if parity {
+            bytes += 24.0 * (m * m) as f64 + 128.0 * s.nnz;
+        }
+        parts.push((
+            ComponentKind::Stability,
+            if parity {
+                format!("orbit monodromy of {n_dim} states with a parity check of {m} unknowns")
+            } else {
+                format!("orbit monodromy of {n_dim} states")
+            },
+            parallel * bytes,
+        ));
+    }
     // Hill's method on the full basis.
-    if workload.stability {
+    if workload.stability && !by_monodromy {
         let sf = sizes(
             system,
             &kept(h, &vec![HarmonicSelection::All; system.info().dim()])?,

@@ -23,7 +23,8 @@
 //! | Jacobian structure and values | `56` per non-zero of `dR/dX` (the block layout with its construction), `40` more per non-zero for a bordered system, `8` per non-zero of Newton's values |
 //! | dense LU ([`LinearSolverKind::Dense`](crate::LinearSolverKind::Dense)) | `8 M^2` for the matrix, `8` per non-zero for the solver's copy of the pattern |
 //! | sparse LU | `14` per factor entry (`L + U`: values, indices, numeric workspace), `16` per non-zero of the pattern |
-//! | Hill stability ([`crate::hill_stability`]) | `48 M_f^2`, six dense `M_f x M_f` real matrices (the dense Jacobian, the Hill matrix, the Schur form and its vectors, the complex eigenvectors), and `64` per non-zero of the full basis' Jacobian; `M_f = n (2H + 1)` |
+//! | Stability of a system of at most 16 states ([`crate::floquet_stability`], the orbit's monodromy) | `8 ((4n)^2 + 8 n^2 + 4 n^2 + 8 (H + 1))` for the collocation, plus for forced systems of at most 600 unknowns the parity check's `24 M^2 + 128 nnz` and a second set of FFT buffers |
+//! | Hill stability of larger systems ([`crate::hill_stability`]) | `48 M_f^2`, six dense `M_f x M_f` real matrices (the dense Jacobian, the Hill matrix, the Schur form and its vectors, the complex eigenvectors), and `64` per non-zero of the full basis' Jacobian; `M_f = n (2H + 1)` |
 //! | warm start of an autonomous system | `16 (n + aux) + 100` per time sample, up to [`WARM_START_SAMPLES`] ([`crate::time::warmstart`]) |
 //! | a continuation branch | `16 M + 128 n + 256` per point (coefficients, tangent, stability and the report) |
 //! | a sweep's results | `2 (96 + 8 k)` per grid point with `k` outputs (the rows, then the sorted whole) |

@@ -325,7 +325,19 @@ impl<'p, 'a> Tracer<'p, 'a> {
                         _ if fold_here => EventKind::Fold,
                         _ => EventKind::BranchPoint,
                     };
-                    if kind != EventKind::Fold {
+                    // A real multiplier through +1 without a fold is a branch point only where
+                    // the harmonic-balance branch itself has one (its bordered determinant
+                    // changes sign): at low H the multipliers of the linearisation about an
+                    // orbit that is not yet resolved cross +1 beside the discretised fold.
+                    let confirmed = kind != EventKind::BranchPoint
+                        || match (
+                            self.bordered_sign(y, t),
+                            self.bordered_sign(y_new, &point.tangent),
+                        ) {
+                            (Some(a), Some(b)) => a != b,
+                            _ => true,
+                        };
+                    if kind != EventKind::Fold && confirmed {
                         events.push(self.event(kind, &ye, k, mu));
                     }
                 }

@@ -26,10 +26,14 @@ pub struct ContinuationOptions {
     pub stability: bool,
     /// The corrector's iteration cap. Default 12.
     pub max_corrector_iterations: usize,
-    /// Whether each Hill verdict is checked against the monodromy matrix
+    /// Whether each verdict of Hill's method is checked against the monodromy matrix
     /// ([`crate::Hill::with_check`]); `None` (the default) checks systems with at most
-    /// [`crate::branch::stability::CHECKED_STATES`] states.
+    /// [`crate::branch::stability::CHECKED_STATES`] states (which use Hill's method only with
+    /// [`crate::StabilityMethod::Hill`]).
     pub check_stability: Option<bool>,
+    /// How stability is computed ([`crate::StabilityMethod`]); default `Auto`: the monodromy
+    /// of each orbit's linearisation for small systems, Hill's method for large ones.
+    pub stability_method: crate::branch::floquet::StabilityMethod,
 }
 
 impl ContinuationOptions {
@@ -47,6 +51,7 @@ impl ContinuationOptions {
             stability: true,
             max_corrector_iterations: 12,
             check_stability: None,
+            stability_method: Default::default(),
         }
     }
 }

@@ -10,7 +10,12 @@ use crate::branch::continuation::collapse::cycle_amplitude;
 use crate::branch::continuation::options::ContinuationOptions;
 use crate::branch::continuation::steps::Steps;
 use crate::branch::continuation::{Branch, BranchEnd, BranchPoint, OnPoint};
-use crate::branch::stability::{Hill, Stability};
+use crate::branch::floquet::Floquet;
+
+/// The most unknowns for which the branch-point test (`Tracer::bordered_sign`) computes a
+/// dense determinant.
+pub const BORDERED_SIGN_LIMIT: usize = 600;
+use crate::branch::stability::Stability;
 use crate::error::{HbError, Stage};
 use crate::problem::extended::{Closure, ExtendedBalance};
 use crate::problem::packed::PackedLayout;
@@ -37,8 +42,8 @@ pub(super) struct Tracer<'p, 'a> {
     pub(super) layout: PackedLayout,
     newton: Newton,
     values: Vec<f64>,
-    /// The Hill set-up, when stability is computed.
-    hill: Option<Hill<'a>>,
+    /// The stability set-up, when stability is computed.
+    hill: Option<Floquet<'a>>,
     /// The free parameter's index, in the system's order.
     parameter: usize,
 }
@@ -56,17 +61,20 @@ impl<'p, 'a> Tracer<'p, 'a> {
         };
         let newton = Newton::for_system(&sys, newton_opts)?;
         let values = vec![0.0; sys.pattern().nnz()];
-        // Hysteretic structures have no pointwise Jacobian for Hill's method: no stability.
+        // Hysteretic structures have no pointwise Jacobian: no stability.
         let hysteretic = start_problem
             .system()
             .mechanical()
             .is_some_and(|m| m.hysteretic());
         let hill = if options.stability && !hysteretic {
-            let hill = Hill::new(start_problem.system(), start_problem.basis())?;
-            Some(match options.check_stability {
-                Some(check) => hill.with_check(check),
-                None => hill,
-            })
+            Some(
+                Floquet::new(
+                    start_problem.system(),
+                    start_problem.basis(),
+                    options.stability_method,
+                )?
+                .with_check(options.check_stability),
+            )
         } else {
             None
         };
@@ -105,7 +113,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
         self.parameter
     }
 
-    /// Hill stability of `orbit` at parameters `p`, when computed.
+    /// The stability of `orbit` at parameters `p`, when computed.
     pub fn stability_of(&mut self, orbit: &Orbit, p: &[f64]) -> Result<Option<Stability>, HbError> {
         match &mut self.hill {
             Some(hill) => hill.stability(orbit, p).map(Some),
@@ -113,7 +121,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
         }
     }
 
-    /// Hill stability at `y`, when computed.
+    /// The stability at `y`, when computed.
     pub fn stability_at(&mut self, y: &[f64]) -> Result<Option<Stability>, HbError> {
         if self.hill.is_none() {
             return Ok(None);
@@ -173,6 +181,31 @@ impl<'p, 'a> Tracer<'p, 'a> {
             z.iter_mut().for_each(|v| *v = -*v);
         }
         Ok(z)
+    }
+
+    /// The sign of the determinant of the corrector's Jacobian `[dF/dy; t^T]` at `y` with
+    /// tangent `t`: the test function of branch points, which changes sign where two branches
+    /// cross and not at folds. `None` when it cannot be told (a system of more than
+    /// [`BORDERED_SIGN_LIMIT`] unknowns, a Jacobian that fails, a determinant that is zero or
+    /// not finite).
+    pub fn bordered_sign(&mut self, y: &[f64], t: &[f64]) -> Option<f64> {
+        let size = self.sys.pattern().dim();
+        if size > BORDERED_SIGN_LIMIT {
+            return None;
+        }
+        let saved = std::mem::replace(
+            &mut self.sys.closure,
+            Closure::Arclength {
+                tangent: t.to_vec(),
+                predicted: y.to_vec(),
+            },
+        );
+        let res = self.sys.jacobian(y, &mut self.values);
+        self.sys.closure = saved;
+        res.ok()?;
+        let dense = self.sys.pattern().to_dense(&self.values);
+        let det = faer::Mat::<f64>::from_fn(size, size, |i, j| dense[i * size + j]).determinant();
+        (det.is_finite() && det != 0.0).then(|| det.signum())
     }
 
     /// The point at arclength `sigma` from `(y0, t0)`, corrected, with its tangent.

@@ -36,7 +36,8 @@ pub mod system;
 use crate::branch::continuation::options::ContinuationOptions;
 use crate::branch::continuation::steps::Steps;
 use crate::branch::continuation::BranchEnd;
-use crate::branch::stability::{Hill, Stability, UNIT_CIRCLE_TOLERANCE};
+use crate::branch::floquet::{Floquet, StabilityMethod};
+use crate::branch::stability::{Stability, UNIT_CIRCLE_TOLERANCE};
 use crate::error::{HbError, Stage};
 use crate::model::first_order::FirstOrder;
 use crate::model::mechanical::Mechanical;
@@ -305,7 +306,7 @@ pub fn nonlinear_modes(
     }
     let view = FirstOrder::new(&free);
     let mut hill = if conservative && options.stability {
-        Some(Hill::new(&view, &basis)?)
+        Some(Floquet::new(&view, &basis, StabilityMethod::Auto)?)
     } else {
         None
     };

@@ -1,0 +1,264 @@
+//! The stability verdict of a periodic solution, by the method that suits the system: the
+//! monodromy matrix of the linearisation about the orbit
+//! ([`crate::time::orbit_monodromy`]) for systems of at most
+//! [`crate::branch::stability::CHECKED_STATES`] states, Hill's method ([`Hill`]) above.
+//!
+//! Both judge the same linearisation, `y' = J(t) y` about the harmonic-balance orbit. Hill's
+//! method truncates it to `n (2H + 1)` Fourier unknowns and must pick `n` of the `n (2H + 1)`
+//! eigenvalues by a sorting rule, which can fail at low `H`; its dense eigenproblem costs
+//! `O((n (2H + 1))^3)`. The monodromy matrix is the same linearisation integrated over one
+//! period to `1e-11` (Gauss-Legendre collocation with an error estimate), whose `n`
+//! eigenvalues are the multipliers themselves: no sorting, and a cost of `O(n^3)` per step that
+//! hardly grows with `H`. For small `n` it is both cheaper and exact, so it is the default
+//! there; its verdicts are `trusted`, but for one doubt: an orbit that `H` does not resolve
+//! (spectral tail above [`PARITY_TAIL`]) is not an exact orbit, and the multipliers of its
+//! linearisation need not change where the harmonic-balance branch folds. Such a verdict is
+//! checked against the branch itself (forced systems of at most [`PARITY_LIMIT`]
+//! harmonic-balance unknowns): the sign of `det(-dR/dX)` is the
+//! parity of the real multipliers in `(0, 1)` for an orbit that the HB Jacobian and the
+//! monodromy judge alike; a verdict whose parity disagrees is marked untrusted (it makes no
+//! event). When its integration fails (it does not converge within
+//! [`crate::time::orbit_monodromy::MAX_STEPS`] steps), Hill's method answers instead.
+
+use faer::diag::Diag;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::evd;
+use faer::{Mat, Par};
+use num_complex::Complex64;
+
+use crate::balance::residual::Balance;
+use crate::branch::stability::{trivial_index, verdict, Hill, Stability, CHECKED_STATES};
+use crate::error::{HbError, Stage};
+use crate::model::dynamics::Dynamics;
+use crate::model::info::FrequencyKind;
+use crate::spectral::basis::SpectralBasis;
+use crate::spectral::orbit::Orbit;
+use crate::time::orbit_monodromy::OrbitMonodromy;
+
+/// Orbits whose spectral tail ([`Orbit::tail`]) exceeds this have their monodromy verdicts
+/// checked against the parity of the harmonic-balance Jacobian (module docs).
+pub const PARITY_TAIL: f64 = 1e-6;
+
+/// The most harmonic-balance unknowns for which that parity check computes its dense
+/// determinant (above, verdicts are not checked).
+pub const PARITY_LIMIT: usize = 600;
+
+/// How stability is computed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum StabilityMethod {
+    /// The monodromy of the orbit's linearisation for at most
+    /// [`CHECKED_STATES`] states, Hill's method above (the default).
+    #[default]
+    Auto,
+    /// Hill's method, its verdicts checked against a monodromy matrix for small systems
+    /// ([`Hill::with_check`]).
+    Hill,
+    /// The monodromy matrix of the linearisation about the orbit, whatever the size.
+    Monodromy,
+}
+
+/// The stability set-up of one system on one orbit basis, made once per branch.
+pub struct Floquet<'a> {
+    system: &'a dyn Dynamics,
+    basis: SpectralBasis,
+    monodromy: Option<OrbitMonodromy>,
+    hill: Option<Hill<'a>>,
+    check: Option<bool>,
+    /// The harmonic-balance residual on the orbits' basis, for the parity check of
+    /// under-resolved orbits (forced systems whose orbits carry every state), with its
+    /// buffers.
+    parity: Option<(Balance<'a>, Vec<f64>, Vec<f64>)>,
+    /// The monodromy matrix for faer, the eigenvalues and the eigensolver's workspace.
+    matrix: Mat<f64>,
+    re: Diag<f64>,
+    im: Diag<f64>,
+    scratch: MemBuffer,
+}
+
+impl<'a> Floquet<'a> {
+    /// The set-up for orbits of `system` on `basis` by `method`. Structures with hysteretic
+    /// forces have no pointwise Jacobian: refused.
+    pub fn new(
+        system: &'a dyn Dynamics,
+        basis: &SpectralBasis,
+        method: StabilityMethod,
+    ) -> Result<Self, HbError> {
+        let n = system.info().dim();
+        let use_monodromy = match method {
+            StabilityMethod::Auto => n <= CHECKED_STATES,
+            StabilityMethod::Hill => false,
+            StabilityMethod::Monodromy => true,
+        };
+        let hill = if use_monodromy {
+            if system.mechanical().is_some_and(|m| m.hysteretic()) {
+                // The same refusal as Hill's, with its message.
+                Hill::new(system, basis)?;
+            }
+            None
+        } else {
+            Some(Hill::new(system, basis)?)
+        };
+        let monodromy = use_monodromy.then(|| {
+            let mut m = OrbitMonodromy::new(system);
+            m.reserve(basis.harmonics());
+            m
+        });
+        let parity = match system.info().frequency() {
+            FrequencyKind::Parameter(_)
+                if use_monodromy && basis.states().len() == n && basis.len() <= PARITY_LIMIT =>
+            {
+                let balance = Balance::new(system, basis.clone())?;
+                let (len, nnz) = (balance.len(), balance.pattern().nnz());
+                Some((balance, vec![0.0; len], vec![0.0; nnz]))
+            }
+            _ => None,
+        };
+        let scratch = evd::evd_scratch::<f64>(
+            n,
+            evd::ComputeEigenvectors::No,
+            evd::ComputeEigenvectors::No,
+            Par::Seq,
+            Default::default(),
+        );
+        Ok(Self {
+            system,
+            basis: basis.clone(),
+            monodromy,
+            hill,
+            check: None,
+            parity,
+            matrix: Mat::zeros(n, n),
+            re: Diag::zeros(n),
+            im: Diag::zeros(n),
+            scratch: MemBuffer::new(scratch),
+        })
+    }
+
+    /// Turns Hill's monodromy check on or off (`None`: its default, on for at most
+    /// [`CHECKED_STATES`] states). Verdicts from the orbit's monodromy need no check.
+    pub fn with_check(mut self, check: Option<bool>) -> Self {
+        self.check = check;
+        if let (Some(h), Some(c)) = (self.hill.take(), check) {
+            self.hill = Some(h.with_check(c));
+        } else if let Some(h) = self.hill.take() {
+            self.hill = Some(h);
+        }
+        self
+    }
+
+    /// The stability of `orbit` (on the basis this set-up was made for) at parameters `p`.
+    pub fn stability(&mut self, orbit: &Orbit, p: &[f64]) -> Result<Stability, HbError> {
+        if let Some(mono) = self.monodromy.as_mut() {
+            let n = self.system.info().dim();
+            if let Ok((phi, _steps)) = mono.monodromy(self.system, orbit, p) {
+                for r in 0..n {
+                    for c in 0..n {
+                        self.matrix[(r, c)] = phi[r * n + c];
+                    }
+                }
+                let mut verdict = self.verdict(orbit)?;
+                if !self.parity_agrees(orbit, p, &verdict.multipliers)? {
+                    verdict.trusted = Some(false);
+                }
+                return Ok(verdict);
+            }
+        }
+        if self.hill.is_none() {
+            let hill = Hill::new(self.system, &self.basis)?;
+            self.hill = Some(match self.check {
+                Some(c) => hill.with_check(c),
+                None => hill,
+            });
+        }
+        match self.hill.as_mut() {
+            Some(h) => h.stability(orbit, p),
+            None => Err(HbError::InvalidInput("no stability method".into())),
+        }
+    }
+
+    /// Whether the sign of `det(-dR/dX)` at `orbit` is `(-1)^q`, `q` the number of real
+    /// multipliers in `(0, 1)`; `true` without a check (a resolved orbit, an autonomous system,
+    /// a determinant that is zero or not finite).
+    fn parity_agrees(
+        &mut self,
+        orbit: &Orbit,
+        p: &[f64],
+        multipliers: &[Complex64],
+    ) -> Result<bool, HbError> {
+        let Some((balance, x, values)) = self.parity.as_mut() else {
+            return Ok(true);
+        };
+        if orbit.tail() <= PARITY_TAIL {
+            return Ok(true);
+        }
+        orbit.write_on(balance.basis(), x);
+        balance.jacobian(x, orbit.omega(), p, values)?;
+        let m = balance.len();
+        let dense = balance.pattern().to_dense(values);
+        let det = Mat::<f64>::from_fn(m, m, |i, j| -dense[i * m + j]).determinant();
+        if !(det.is_finite() && det != 0.0) {
+            return Ok(true);
+        }
+        let inside = multipliers
+            .iter()
+            .filter(|mu| mu.im == 0.0 && mu.re > 0.0 && mu.re < 1.0)
+            .count();
+        Ok((det > 0.0) == (inside % 2 == 0))
+    }
+
+    /// The verdict from the monodromy matrix in `self.matrix`.
+    fn verdict(&mut self, orbit: &Orbit) -> Result<Stability, HbError> {
+        let n = self.matrix.nrows();
+        evd::evd_real(
+            self.matrix.as_ref(),
+            self.re.as_mut(),
+            self.im.as_mut(),
+            None,
+            None,
+            Par::Seq,
+            MemStack::new(&mut self.scratch),
+            Default::default(),
+        )
+        .map_err(|e| {
+            HbError::numerical(
+                Stage::new("the monodromy eigenproblem"),
+                format!("the eigenvalues of the monodromy matrix failed: {e:?}"),
+            )
+        })?;
+        let period = orbit.period();
+        let mut multipliers: Vec<Complex64> = (0..n)
+            .map(|j| Complex64::new(self.re[j], self.im[j]))
+            .collect();
+        multipliers.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+        let exponents = multipliers
+            .iter()
+            .map(|mu| Complex64::new(mu.norm().max(f64::MIN_POSITIVE).ln(), mu.arg()) / period)
+            .collect();
+        let trivial = trivial_index(self.system, &multipliers);
+        Ok(verdict(multipliers, exponents, trivial, Some(true)))
+    }
+}
+
+/// The stability of `orbit` of `system` at parameters `p` by the default method
+/// ([`StabilityMethod::Auto`]): a [`Floquet`] set-up made for this one orbit. Along a
+/// branch, make the set-up once and call [`Floquet::stability`] instead.
+///
+/// ```
+/// use hb_core::{floquet_stability, test_models::LinearOscillator, HbProblem};
+///
+/// // x'' + 0.2 x' + x = cos(t): both multipliers have modulus exp(-zeta T), zeta = 0.1.
+/// let problem = HbProblem::new(&LinearOscillator, 3)?;
+/// let solution = problem.solve(None)?;
+/// let s = floquet_stability(&LinearOscillator, &solution.orbit, &solution.parameters)?;
+/// let expected = (-0.1 * 2.0 * std::f64::consts::PI).exp();
+/// assert!(s.stable);
+/// assert!(s.multipliers.iter().all(|mu| (mu.norm() - expected).abs() < 1e-12));
+/// # Ok::<(), hb_core::HbError>(())
+/// ```
+pub fn floquet_stability(
+    system: &dyn Dynamics,
+    orbit: &Orbit,
+    p: &[f64],
+) -> Result<Stability, HbError> {
+    Floquet::new(system, orbit.basis(), StabilityMethod::Auto)?.stability(orbit, p)
+}
