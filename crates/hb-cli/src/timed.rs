@@ -5,7 +5,7 @@
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use hb_core::{Dynamics, JacobianEntry, Outputs, SimulationExtras, SystemInfo};
+use hb_core::{Dynamics, JacobianEntry, Outputs, SimulationExtras, Switched, SystemInfo};
 
 use crate::progress::Progress;
 
@@ -68,6 +68,56 @@ impl Dynamics for Timed<'_> {
     fn simulation(&self) -> Option<&dyn SimulationExtras> {
         self.inner.simulation()
     }
+
+    fn switched(&self) -> Option<&dyn Switched> {
+        self.inner.switched().map(|_| self as &dyn Switched)
+    }
+}
+
+/// The inner system's switches, with the progress noted as for [`Dynamics::rhs`]. Only
+/// reached through [`Dynamics::switched`], which offers it when the inner system has them.
+impl Switched for Timed<'_> {
+    fn switch_count(&self) -> usize {
+        self.inner.switched().map_or(0, |s| s.switch_count())
+    }
+
+    fn internal_count(&self) -> usize {
+        self.inner.switched().map_or(0, |s| s.internal_count())
+    }
+
+    fn initial_modes(&self, t: f64, x: &[f64], z: &mut [f64], p: &[f64], modes: &mut [i8]) {
+        if let Some(s) = self.inner.switched() {
+            s.initial_modes(t, x, z, p, modes);
+        }
+    }
+
+    fn rhs(
+        &self,
+        t: f64,
+        x: &[f64],
+        z: &[f64],
+        modes: &[i8],
+        p: &[f64],
+        dx: &mut [f64],
+        dz: &mut [f64],
+    ) {
+        self.note(t);
+        if let Some(s) = self.inner.switched() {
+            s.rhs(t, x, z, modes, p, dx, dz);
+        }
+    }
+
+    fn switching(&self, t: f64, x: &[f64], z: &[f64], modes: &[i8], p: &[f64], out: &mut [f64]) {
+        if let Some(s) = self.inner.switched() {
+            s.switching(t, x, z, modes, p, out);
+        }
+    }
+
+    fn switch(&self, k: usize, t: f64, x: &[f64], z: &mut [f64], modes: &mut [i8], p: &[f64]) {
+        if let Some(s) = self.inner.switched() {
+            s.switch(k, t, x, z, modes, p);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -83,7 +133,7 @@ mod tests {
         let p = inner.info().defaults();
         let (mut a, mut b) = (vec![0.0; 2], vec![0.0; 2]);
         inner.rhs(0.3, &[1.0, 2.0], &p, &mut a);
-        timed.rhs(0.3, &[1.0, 2.0], &p, &mut b);
+        Dynamics::rhs(&timed, 0.3, &[1.0, 2.0], &p, &mut b);
         assert_eq!(a, b);
         assert_eq!(timed.info().name(), inner.info().name());
         assert_eq!(timed.jacobian_pattern(), inner.jacobian_pattern());

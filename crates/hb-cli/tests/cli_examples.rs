@@ -59,6 +59,8 @@ const RUNS: &[(&str, &str, &str)] = &[
     ("validate", "contact", ""),
     ("solve", "jenkins-damper", ""),
     ("continue", "jenkins-damper", ""),
+    ("simulate", "jenkins-damper", ""),
+    ("validate", "jenkins-damper", ""),
     ("solve", "beam", ""),
 ];
 

@@ -6,7 +6,7 @@ mod common;
 
 use serde_json::Value;
 
-use common::{example, hb, ok_json, spec_file, stderr};
+use common::{example, f, hb, ok_json, spec_file, stderr};
 
 /// The model of `examples/two-dof-cubic.toml` as first-order equations (D = 0.02 K).
 const FIRST_ORDER: &str = r#"
@@ -175,16 +175,35 @@ fn bad_structures_exit_2_at_the_spec_or_mtx_line() {
 }
 
 #[test]
-fn a_jenkins_damper_solves_and_is_refused_in_time() {
-    let j = ok_json(&["solve", &example("jenkins-damper.toml"), "--json"]);
+fn a_jenkins_damper_solves_simulates_and_validates() {
+    let spec = example("jenkins-damper.toml");
+    let j = ok_json(&["solve", &spec, "--json"]);
     assert_eq!(j["converged"], Value::Bool(true));
-    let o = hb(&["simulate", &example("jenkins-damper.toml")]);
-    assert_eq!(o.status.code(), Some(2));
+    // The slider is integrated as a state with its stick-slip switches located.
+    let s = ok_json(&["simulate", &spec, "--json"]);
+    let end = &s["final_state"];
+    let (x, z) = (f(&end["x"]), f(&end["slider_0"]));
+    // Never stressed past its limit: |k (x - z)| <= slip_force (2 and mu = 0.2).
     assert!(
-        stderr(&o).contains("jenkins-damper.toml:10:1:"),
-        "{}",
-        stderr(&o)
+        (2.0 * (x - z)).abs() <= 0.2 * (1.0 + 1e-12),
+        "x {x}, slider {z}"
     );
+    // Forced by a cosine, the odd system's steady orbit is half-wave symmetric
+    // (x(t + T/2) = -x(t)): no mean, no even harmonics.
+    let last = &s["last_period"]["x"];
+    assert!(f(&last["mean"]).abs() < 1e-10, "{last}");
+    assert!(f(&last["harmonics"][1]["amplitude"]) < 1e-10, "{last}");
+    // It slips: the amplitude exceeds the stick limit mu / k = 0.1 far.
+    assert!(f(&last["amplitude"]) > 1.0, "{last}");
+    // HB at the example's H = 15 against it: the kink allows about 1e-4.
+    let o = hb(&["validate", &spec, "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let e = f(&v["error"]);
+    assert!(e > 0.0 && e < 5e-4, "error {e}");
+    assert!(f(&v["max_pointwise"]) < 5e-4, "{v}");
+    let sim_amplitude = f(&v["states"]["x"]["simulated_amplitude"]);
+    assert!((sim_amplitude - f(&last["amplitude"])).abs() < 1e-9);
 }
 
 #[test]

@@ -51,6 +51,7 @@ pub use model::mechanical::{
 };
 pub use model::output::{Output, Outputs};
 pub use model::simulation::SimulationExtras;
+pub use model::switched::Switched;
 pub use model::test_models;
 pub use problem::forced::ForcedBalance;
 pub use problem::solution::{Fallback, FallbackMethod, HbSolution};

@@ -304,14 +304,6 @@ impl Checker<'_> {
         let system_span = spec.system.span();
         let (system, equation_spans) = self.system(spec)?;
         let sys = system.as_ref();
-        if matches!(purpose, Purpose::Simulate | Purpose::Validate)
-            && sys.mechanical().is_some_and(|m| m.hysteretic())
-        {
-            return Err(self.at(
-                &system_span,
-                "this structure has a `jenkins` element, whose force depends on the slider's history: it cannot be integrated in time yet (solve, continue, target and sweep balance it)",
-            ));
-        }
         let blame = Blame {
             fallback: spec
                 .parameters

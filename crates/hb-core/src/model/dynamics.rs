@@ -11,6 +11,7 @@ use crate::model::info::SystemInfo;
 use crate::model::mechanical::Mechanical;
 use crate::model::output::Outputs;
 use crate::model::simulation::SimulationExtras;
+use crate::model::switched::Switched;
 
 /// One structurally non-zero entry `df_row / dx_col` of the state Jacobian.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -97,6 +98,12 @@ pub trait Dynamics: Send + Sync {
     /// ([`crate::model::first_order::FirstOrder`]). An [`HbProblem`](crate::HbProblem) made from
     /// such a system balances the second-order form. Default: none.
     fn mechanical(&self) -> Option<&dyn Mechanical> {
+        None
+    }
+
+    /// The system's switches, if it is piecewise smooth and wants them located in time
+    /// ([`Switched`]): [`simulate`](crate::simulate) then stops at each one. Default: none.
+    fn switched(&self) -> Option<&dyn Switched> {
         None
     }
 }

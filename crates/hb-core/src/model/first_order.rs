@@ -20,6 +20,7 @@ use crate::model::info::SystemInfo;
 use crate::model::mechanical::{Mechanical, PointScratch};
 use crate::model::output::Outputs;
 use crate::model::simulation::SimulationExtras;
+use crate::model::switched::Switched;
 
 impl<T: Mechanical + ?Sized> Mechanical for &T {
     fn info(&self) -> &SystemInfo {
@@ -85,6 +86,60 @@ impl<T: Mechanical + ?Sized> Mechanical for &T {
     ) {
         (**self).periodic_memory_jacobian(motion, p, scratch, out)
     }
+    fn switch_count(&self) -> usize {
+        (**self).switch_count()
+    }
+    fn internal_names(&self) -> &[String] {
+        (**self).internal_names()
+    }
+    fn initial_modes(
+        &self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        w: &mut [f64],
+        p: &[f64],
+        modes: &mut [i8],
+    ) {
+        (**self).initial_modes(t, q, v, w, p, modes)
+    }
+    fn mode_force(
+        &self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        w: &[f64],
+        modes: &[i8],
+        p: &[f64],
+        out: &mut [f64],
+        dw: &mut [f64],
+    ) {
+        (**self).mode_force(t, q, v, w, modes, p, out, dw)
+    }
+    fn switching(
+        &self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        w: &[f64],
+        modes: &[i8],
+        p: &[f64],
+        out: &mut [f64],
+    ) {
+        (**self).switching(t, q, v, w, modes, p, out)
+    }
+    fn switch(
+        &self,
+        k: usize,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        w: &mut [f64],
+        modes: &mut [i8],
+        p: &[f64],
+    ) {
+        (**self).switch(k, t, q, v, w, modes, p)
+    }
     fn outputs(&self) -> Option<&dyn Outputs> {
         (**self).outputs()
     }
@@ -128,6 +183,9 @@ pub struct FirstOrder<S: Mechanical> {
     info: SystemInfo,
     /// The structure's force pattern, read once.
     pattern: crate::model::mechanical::ForcePattern,
+    /// The internal states' names then the structure's own auxiliary quantities' (the
+    /// auxiliary quantities of a simulation when the structure has internal states).
+    auxiliary: Vec<String>,
     cache: Mutex<Cache>,
 }
 
@@ -221,10 +279,15 @@ impl<S: Mechanical> FirstOrder<S> {
             jv: vec![0.0; pat.by_v.len()],
             work: vec![0.0; n * 2 * n],
         };
+        let mut auxiliary = system.internal_names().to_vec();
+        if let Some(extras) = system.simulation() {
+            auxiliary.extend_from_slice(extras.auxiliary_names());
+        }
         Self {
             system,
             info,
             pattern: pat,
+            auxiliary,
             cache: Mutex::new(cache),
         }
     }
@@ -280,6 +343,128 @@ impl<S: Mechanical> FirstOrder<S> {
     }
 }
 
+impl<S: Mechanical> FirstOrder<S> {
+    /// Writes `x' = (v, M^-1 (f_ex - D v - K q - f_nl))` into `out`, `f_nl` already in `c.f`
+    /// and the matrices refreshed at `p`.
+    fn accelerate(&self, c: &mut Cache, t: f64, q: &[f64], v: &[f64], p: &[f64], out: &mut [f64]) {
+        let n = q.len();
+        self.system.excitation(t, p, &mut c.ex);
+        for i in 0..n {
+            let mut s = c.ex[i] - c.f[i];
+            for j in 0..n {
+                s -= c.damping[i * n + j] * v[j] + c.stiffness[i * n + j] * q[j];
+            }
+            c.rhs[i] = s;
+        }
+        cholesky_solve(&c.chol, n, &mut c.rhs);
+        out[..n].copy_from_slice(v);
+        out[n..2 * n].copy_from_slice(&c.rhs);
+    }
+}
+
+/// The structure's switches (contacts, sliders) for a time integration that locates them; its
+/// internal states are the first auxiliary quantities.
+impl<S: Mechanical> Switched for FirstOrder<S> {
+    fn switch_count(&self) -> usize {
+        self.system.switch_count()
+    }
+
+    fn internal_count(&self) -> usize {
+        self.system.internal_names().len()
+    }
+
+    fn initial_modes(&self, t: f64, x: &[f64], z: &mut [f64], p: &[f64], modes: &mut [i8]) {
+        let (q, v) = x.split_at(self.system.info().dim());
+        let ni = self.system.internal_names().len();
+        self.system.initial_modes(t, q, v, &mut z[..ni], p, modes);
+    }
+
+    fn rhs(
+        &self,
+        t: f64,
+        x: &[f64],
+        z: &[f64],
+        modes: &[i8],
+        p: &[f64],
+        dx: &mut [f64],
+        dz: &mut [f64],
+    ) {
+        let (q, v) = x.split_at(self.system.info().dim());
+        let ni = self.system.internal_names().len();
+        let mut guard = self.lock();
+        let c = &mut *guard;
+        if self.refresh(c, p).is_err() {
+            dx.iter_mut()
+                .chain(dz.iter_mut())
+                .for_each(|o| *o = f64::NAN);
+            return;
+        }
+        let (dw, rest) = dz.split_at_mut(ni);
+        self.system
+            .mode_force(t, q, v, &z[..ni], modes, p, &mut c.f, dw);
+        self.accelerate(c, t, q, v, p, dx);
+        drop(guard);
+        if let (false, Some(extras)) = (rest.is_empty(), self.system.simulation()) {
+            extras.auxiliary_rhs(t, x, &z[ni..], p, rest);
+        }
+    }
+
+    fn switching(&self, t: f64, x: &[f64], z: &[f64], modes: &[i8], p: &[f64], out: &mut [f64]) {
+        let (q, v) = x.split_at(self.system.info().dim());
+        let ni = self.system.internal_names().len();
+        self.system.switching(t, q, v, &z[..ni], modes, p, out);
+    }
+
+    fn switch(&self, k: usize, t: f64, x: &[f64], z: &mut [f64], modes: &mut [i8], p: &[f64]) {
+        let (q, v) = x.split_at(self.system.info().dim());
+        let ni = self.system.internal_names().len();
+        self.system.switch(k, t, q, v, &mut z[..ni], modes, p);
+    }
+}
+
+/// A structure with internal states: they are the first auxiliary quantities (their
+/// derivatives come from [`Switched::rhs`]; written as zeros here), the structure's own ones
+/// follow, and its simulation outputs see the states and its own quantities only.
+impl<S: Mechanical> SimulationExtras for FirstOrder<S> {
+    fn auxiliary_names(&self) -> &[String] {
+        &self.auxiliary
+    }
+
+    fn auxiliary_rhs(&self, t: f64, x: &[f64], z: &[f64], p: &[f64], out: &mut [f64]) {
+        let ni = self.system.internal_names().len();
+        let (internal, rest) = out.split_at_mut(ni);
+        internal.iter_mut().for_each(|o| *o = 0.0);
+        if let (false, Some(extras)) = (rest.is_empty(), self.system.simulation()) {
+            extras.auxiliary_rhs(t, x, &z[ni..], p, rest);
+        }
+    }
+
+    fn simulation_output_names(&self) -> &[String] {
+        self.system
+            .simulation()
+            .map_or(&[], |e| e.simulation_output_names())
+    }
+
+    fn simulation_output(
+        &self,
+        index: usize,
+        times: &[f64],
+        values: &[Vec<f64>],
+        p: &[f64],
+    ) -> f64 {
+        let Some(extras) = self.system.simulation() else {
+            return f64::NAN;
+        };
+        // Once per measured period: the internal columns are cut out of a copy.
+        let (n, ni) = (self.info.dim(), self.system.internal_names().len());
+        let own: Vec<Vec<f64>> = values
+            .iter()
+            .map(|v| [&v[..n.min(v.len())], v.get(n + ni..).unwrap_or(&[])].concat())
+            .collect();
+        extras.simulation_output(index, times, &own, p)
+    }
+}
+
 impl<S: Mechanical> Dynamics for FirstOrder<S> {
     fn info(&self) -> &SystemInfo {
         &self.info
@@ -294,18 +479,8 @@ impl<S: Mechanical> Dynamics for FirstOrder<S> {
             out.iter_mut().for_each(|o| *o = f64::NAN);
             return;
         }
-        self.system.excitation(t, p, &mut c.ex);
         self.system.force(t, q, v, p, &mut c.f);
-        for i in 0..n {
-            let mut s = c.ex[i] - c.f[i];
-            for j in 0..n {
-                s -= c.damping[i * n + j] * v[j] + c.stiffness[i * n + j] * q[j];
-            }
-            c.rhs[i] = s;
-        }
-        cholesky_solve(&c.chol, n, &mut c.rhs);
-        out[..n].copy_from_slice(v);
-        out[n..2 * n].copy_from_slice(&c.rhs);
+        self.accelerate(c, t, q, v, p, out);
     }
 
     fn jacobian(&self, t: f64, x: &[f64], p: &[f64], values: &mut [f64]) {
@@ -363,10 +538,22 @@ impl<S: Mechanical> Dynamics for FirstOrder<S> {
     }
 
     fn simulation(&self) -> Option<&dyn SimulationExtras> {
-        self.system.simulation()
+        if self.system.internal_names().is_empty() {
+            self.system.simulation()
+        } else {
+            Some(self)
+        }
     }
 
     fn mechanical(&self) -> Option<&dyn Mechanical> {
         Some(&self.system)
+    }
+
+    fn switched(&self) -> Option<&dyn Switched> {
+        if self.system.switch_count() > 0 {
+            Some(self)
+        } else {
+            None
+        }
     }
 }

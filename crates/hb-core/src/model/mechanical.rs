@@ -134,6 +134,85 @@ pub trait Mechanical: Send + Sync {
         false
     }
 
+    /// The number of piecewise elements whose switches a time integration locates (contacts,
+    /// sliders), each with a mode and a switching function (see
+    /// [`crate::model::switched`]). Default: none.
+    fn switch_count(&self) -> usize {
+        0
+    }
+
+    /// The names of the internal states a time integration carries (a Jenkins slider's
+    /// position), in the order of `w` below. Default: none.
+    fn internal_names(&self) -> &[String] {
+        &[]
+    }
+
+    /// Sets `modes` (one per switching element) to the ones that hold at `(t, q, v, w)`, and
+    /// moves internal states that are not admissible onto their limit. Default: nothing.
+    #[allow(clippy::too_many_arguments)]
+    fn initial_modes(
+        &self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        w: &mut [f64],
+        p: &[f64],
+        modes: &mut [i8],
+    ) {
+        let _ = (t, q, v, w, p, modes);
+    }
+
+    /// Writes `f_nl` in the fixed `modes` with internal states `w` into `out` and their
+    /// derivatives into `dw`: the smooth extension of each mode past its switch. Default:
+    /// [`Mechanical::force`], no internal states.
+    #[allow(clippy::too_many_arguments)]
+    fn mode_force(
+        &self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        w: &[f64],
+        modes: &[i8],
+        p: &[f64],
+        out: &mut [f64],
+        dw: &mut [f64],
+    ) {
+        let _ = (w, modes, dw);
+        self.force(t, q, v, p, out);
+    }
+
+    /// Writes the switching functions in `modes` (length [`Mechanical::switch_count`]):
+    /// positive while each element's mode holds. Default: nothing.
+    #[allow(clippy::too_many_arguments)]
+    fn switching(
+        &self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        w: &[f64],
+        modes: &[i8],
+        p: &[f64],
+        out: &mut [f64],
+    ) {
+        let _ = (t, q, v, w, modes, p, out);
+    }
+
+    /// Changes the mode of switching element `k`, whose function has just reached zero.
+    /// Default: nothing.
+    #[allow(clippy::too_many_arguments)]
+    fn switch(
+        &self,
+        k: usize,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        w: &mut [f64],
+        modes: &mut [i8],
+        p: &[f64],
+    ) {
+        let _ = (k, t, q, v, w, modes, p);
+    }
+
     /// Writes `f_nl` at every sample of a periodic `motion` into `out` (dof-major like the
     /// motion). Default: [`Mechanical::force`] at each sample, through `scratch`.
     fn periodic_forces(

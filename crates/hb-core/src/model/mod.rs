@@ -105,4 +105,5 @@ pub mod info;
 pub mod mechanical;
 pub mod output;
 pub mod simulation;
+pub mod switched;
 pub mod test_models;

@@ -7,5 +7,6 @@ mod integrator_error;
 pub mod measure;
 pub mod shooting;
 pub mod simulate;
+pub mod switched;
 pub mod validation;
 pub mod warmstart;

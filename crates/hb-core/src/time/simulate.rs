@@ -35,9 +35,21 @@ impl SimulationOptions {
     pub(crate) fn stepper<F: System<f64, DVector<f64>>>(
         &self,
         rhs: F,
-        (t0, t_end, dt): (f64, f64, f64),
+        span: (f64, f64, f64),
         y0: DVector<f64>,
         h_max: f64,
+        output: OutputType,
+    ) -> Dop853<f64, DVector<f64>, F> {
+        self.stepper_from(rhs, span, y0, (h_max, 0.0), output)
+    }
+
+    /// [`Self::stepper`] with a first step `h0` (`0`: the integrator chooses it).
+    pub(crate) fn stepper_from<F: System<f64, DVector<f64>>>(
+        &self,
+        rhs: F,
+        (t0, t_end, dt): (f64, f64, f64),
+        y0: DVector<f64>,
+        (h_max, h0): (f64, f64),
         output: OutputType,
     ) -> Dop853<f64, DVector<f64>, F> {
         Dop853::from_param(
@@ -53,7 +65,7 @@ impl SimulationOptions {
             0.333,
             6.0,
             h_max,
-            0.0,
+            h0,
             self.max_steps,
             1000,
             output,
@@ -124,10 +136,12 @@ impl System<f64, DVector<f64>> for Rhs<'_> {
 }
 
 /// The stage of a failed [`simulate`].
-const SIMULATION: &str = "the time integration";
+pub(crate) const SIMULATION: &str = "the time integration";
 
 /// Integrates `system` at parameters `p` from the states `x0` and auxiliary values `z0` at
-/// time `t0` to `t_end`, returning samples at `t0 + k dt` up to `t_end`.
+/// time `t0` to `t_end`, returning samples at `t0 + k dt` up to `t_end`. A piecewise-smooth
+/// system ([`Dynamics::switched`]) is integrated mode by mode with its switches located
+/// ([`crate::time::switched`]).
 ///
 /// ```
 /// use std::sync::LazyLock;
@@ -176,6 +190,15 @@ pub fn simulate(
             "initial values must be finite".to_string(),
         ));
     }
+    if let Some(switched) = system.switched() {
+        return crate::time::switched::simulate_switched(
+            switched,
+            p,
+            (x0, z0),
+            (t0, t_end, dt),
+            options,
+        );
+    }
     let mut y0 = DVector::zeros(n + n_aux + 1);
     y0.as_mut_slice()[..n].copy_from_slice(x0);
     y0.as_mut_slice()[n..n + n_aux].copy_from_slice(z0);
@@ -203,7 +226,17 @@ pub fn simulate(
         .iter()
         .map(|y| y.as_slice()[..n + n_aux].to_vec())
         .collect();
-    if let Some((s, _)) = values
+    finite(Trajectory {
+        times,
+        values,
+        dim: n,
+    })
+}
+
+/// `traj`, or the failure at its first non-finite sample.
+pub(crate) fn finite(traj: Trajectory) -> Result<Trajectory, HbError> {
+    if let Some((s, _)) = traj
+        .values
         .iter()
         .enumerate()
         .find(|(_, v)| v.iter().any(|x| !x.is_finite()))
@@ -212,13 +245,9 @@ pub fn simulate(
             Stage::new(SIMULATION),
             format!(
                 "the solution became non-finite at t = {}",
-                crate::error::number(times[s])
+                crate::error::number(traj.times[s])
             ),
         ));
     }
-    Ok(Trajectory {
-        times,
-        values,
-        dim: n,
-    })
+    Ok(traj)
 }

@@ -323,6 +323,7 @@ impl MechanicalSystemBuilder {
         let mut elements = Vec::new();
         let mut force = ForcePattern::default();
         let mut degree = Some(1u32);
+        let (mut switches, mut internal_names) = (0usize, Vec::new());
         for (index, el) in self.elements.iter().enumerate() {
             let kind = el.kind.name();
             let bad = |message: String| MechanicalError::Element {
@@ -405,12 +406,21 @@ impl MechanicalSystemBuilder {
             if uv {
                 force.by_v.extend(entries.iter().map(|e| e.0));
             }
+            let switch =
+                matches!(law, Law::Unilateral { .. } | Law::Jenkins { .. }).then_some(switches);
+            switches += usize::from(switch.is_some());
+            let internal = matches!(law, Law::Jenkins { .. }).then_some(internal_names.len());
+            if internal.is_some() {
+                internal_names.push(format!("slider_{index}"));
+            }
             elements.push(Compiled {
                 law,
                 a,
                 b,
                 q_offset,
                 v_offset,
+                switch,
+                internal,
             });
         }
         if elements
@@ -458,6 +468,8 @@ impl MechanicalSystemBuilder {
             elements,
             force_pattern: force,
             hysteretic,
+            switches,
+            internal_names,
         };
         check_mass(&system, &defaults)?;
         Ok(system)

@@ -52,6 +52,9 @@ mod error;
 mod expressions;
 pub mod matrix_market;
 #[cfg(test)]
+mod switch_tests;
+mod switching;
+#[cfg(test)]
 mod tests;
 
 pub use builder::{Matrix, MechanicalSystemBuilder};
@@ -99,6 +102,10 @@ struct Compiled {
     /// Offsets of this element's entries in `by_q` and `by_v` (2x2 or 1 entries each).
     q_offset: usize,
     v_offset: usize,
+    /// Its switching function and mode in a time integration (contacts and sliders).
+    switch: Option<usize>,
+    /// Its internal state (a Jenkins slider's position).
+    internal: Option<usize>,
 }
 
 impl Compiled {
@@ -154,6 +161,10 @@ pub struct MechanicalSystem {
     elements: Vec<Compiled>,
     force_pattern: ForcePattern,
     hysteretic: bool,
+    /// The number of switching elements.
+    switches: usize,
+    /// `slider_<element index>` for each Jenkins element.
+    internal_names: Vec<String>,
 }
 
 impl MechanicalSystem {
@@ -236,6 +247,100 @@ impl Mechanical for MechanicalSystem {
 
     fn hysteretic(&self) -> bool {
         self.hysteretic
+    }
+
+    fn switch_count(&self) -> usize {
+        self.switches
+    }
+
+    fn internal_names(&self) -> &[String] {
+        &self.internal_names
+    }
+
+    fn initial_modes(
+        &self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        w: &mut [f64],
+        p: &[f64],
+        modes: &mut [i8],
+    ) {
+        let _ = t;
+        for e in &self.elements {
+            if let Some(k) = e.switch {
+                let (d, dv) = (e.relative(q, 1, 0), e.relative(v, 1, 0));
+                let z = e.internal.map(|i| &mut w[i]);
+                modes[k] = switching::initial(&e.law, d, dv, z, p);
+            }
+        }
+    }
+
+    fn mode_force(
+        &self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        w: &[f64],
+        modes: &[i8],
+        p: &[f64],
+        out: &mut [f64],
+        dw: &mut [f64],
+    ) {
+        out.iter_mut().for_each(|o| *o = 0.0);
+        for e in &self.elements {
+            let (d, dv) = (e.relative(q, 1, 0), e.relative(v, 1, 0));
+            let f = match e.switch {
+                Some(k) => {
+                    let z = e.internal.map_or(0.0, |i| w[i]);
+                    let (f, rate) = switching::force(&e.law, modes[k], d, dv, z, p);
+                    if let Some(i) = e.internal {
+                        dw[i] = rate;
+                    }
+                    f
+                }
+                None => e.law.eval(d, dv, t, p).0,
+            };
+            e.load(out, 1, 0, f);
+        }
+    }
+
+    fn switching(
+        &self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        w: &[f64],
+        modes: &[i8],
+        p: &[f64],
+        out: &mut [f64],
+    ) {
+        let _ = t;
+        for e in &self.elements {
+            if let Some(k) = e.switch {
+                let (d, dv) = (e.relative(q, 1, 0), e.relative(v, 1, 0));
+                let z = e.internal.map_or(0.0, |i| w[i]);
+                out[k] = switching::function(&e.law, modes[k], d, dv, z, p);
+            }
+        }
+    }
+
+    fn switch(
+        &self,
+        k: usize,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        w: &mut [f64],
+        modes: &mut [i8],
+        p: &[f64],
+    ) {
+        let _ = (t, v);
+        if let Some(e) = self.elements.iter().find(|e| e.switch == Some(k)) {
+            let d = e.relative(q, 1, 0);
+            let z = e.internal.map(|i| &mut w[i]);
+            modes[k] = switching::next(&e.law, modes[k], d, z, p);
+        }
     }
 
     fn periodic_forces(

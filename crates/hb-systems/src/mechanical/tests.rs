@@ -291,38 +291,6 @@ fn parameter_expressions_in_matrices_and_force_laws_are_exact() {
     }
 }
 
-/// `x'' + c x' + k x + f_J = F cos(Omega t)` by a fixed-step RK4 with the Jenkins slider
-/// updated (return mapping) after each step; (min, max) of x over the last of 300 periods.
-fn jenkins_reference(c: f64, k: f64, kt: f64, mu: f64, f: f64, w: f64) -> (f64, f64) {
-    let steps = 4000;
-    let dt = 2.0 * std::f64::consts::PI / w / steps as f64;
-    let (mut x, mut v, mut z) = (0.0f64, 0.0f64, 0.0f64);
-    let acc = |t: f64, x: f64, v: f64, z: f64| {
-        f * (w * t).cos() - c * v - k * x - (kt * (x - z)).clamp(-mu, mu)
-    };
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    let periods = 300;
-    for n in 0..periods * steps {
-        let t = n as f64 * dt;
-        let h = 0.5 * dt;
-        let (k1x, k1v) = (v, acc(t, x, v, z));
-        let (k2x, k2v) = (v + h * k1v, acc(t + h, x + h * k1x, v + h * k1v, z));
-        let (k3x, k3v) = (v + h * k2v, acc(t + h, x + h * k2x, v + h * k2v, z));
-        let (k4x, k4v) = (v + dt * k3v, acc(t + dt, x + dt * k3x, v + dt * k3v, z));
-        x += dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
-        v += dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
-        let trial = kt * (x - z);
-        if trial.abs() > mu {
-            z = x - trial.signum() * mu / kt;
-        }
-        if n >= (periods - 1) * steps {
-            lo = lo.min(x);
-            hi = hi.max(x);
-        }
-    }
-    (lo, hi)
-}
-
 fn jenkins_structure(relative: bool) -> MechanicalSystem {
     let b = MechanicalSystem::builder("jenkins")
         .parameter("Omega", 1.1)
@@ -373,19 +341,4 @@ fn the_jenkins_jacobian_is_the_derivative_of_the_marched_residual() {
         }
         assert!(worst < 1e-5, "relative {relative}: worst {worst}");
     }
-}
-
-#[test]
-fn a_jenkins_damper_agrees_with_time_integration() {
-    // H = 25 against RK4 with 4000 steps per period and the slider updated after each step:
-    // the kink (in H) and the slider update (in dt) both leave errors of order 1e-3 here.
-    let view = FirstOrder::new(jenkins_structure(false));
-    let sol = HbProblem::new(&view, 25).unwrap().solve(None).unwrap();
-    assert!(sol.converged(), "{:?}", sol.report);
-    let (lo, hi) = sol.orbit.extremes(0);
-    let (rlo, rhi) = jenkins_reference(0.02, 1.0, 2.0, 0.2, 0.3, 1.1);
-    assert!((hi - rhi).abs() < 5e-3 * rhi.abs(), "max {hi} vs {rhi}");
-    assert!((lo - rlo).abs() < 5e-3 * rlo.abs(), "min {lo} vs {rlo}");
-    // It slips: the amplitude exceeds the stick limit mu / kt of the slider's spring.
-    assert!(hi > 0.2 / 2.0);
 }
