@@ -302,3 +302,48 @@ fn a_jenkins_damper_agrees_with_time_integration() {
     );
     assert!(errors[2].1 < errors[0].1, "{errors:?}");
 }
+
+#[test]
+fn a_relative_jenkins_element_agrees_between_hb_and_time_integration() {
+    // Two masses, K = [[2, -1], [-1, 2]], D = 0.02 K, a Jenkins element (stiffness 2, slip
+    // force 0.05) between them (the
+    // slider on d = x - y), x forced near the second (out-of-phase) mode, where the slider
+    // slips: HB at H = 25 against the located integration.
+    let structure = MechanicalSystem::builder("relative_jenkins")
+        .dofs(["x", "y"])
+        .parameter("Omega", 1.6)
+        .mass(Matrix::identity(2))
+        .stiffness(Matrix::dense(vec![
+            vec![2.0.into(), (-1.0).into()],
+            vec![(-1.0).into(), 2.0.into()],
+        ]))
+        .rayleigh(0.0, 0.02)
+        .element(Element::jenkins(["x", "y"], 2.0, 0.05))
+        .forcing("x", "0.3*cos(Omega*t)")
+        .forced_by("Omega")
+        .build()
+        .unwrap();
+    let view = FirstOrder::new(structure);
+    let run = run_simulation(&view, &[1.6], &SimulationSetup::default()).unwrap();
+    // The slider stays within its limit over the last period, and slips there.
+    let (_, values) = run.last_period_samples();
+    let peak = values
+        .iter()
+        .map(|v| (2.0 * (v[0] - v[1] - v[4])).abs())
+        .fold(0.0, f64::max);
+    println!("relative: peak stress {peak}");
+    let stress = |v: &Vec<f64>| 2.0 * (v[0] - v[1] - v[4]);
+    assert!(values
+        .iter()
+        .all(|v| stress(v).abs() <= 0.05 * (1.0 + 1e-12)));
+    assert!(values.iter().any(|v| stress(v).abs() > 0.05 * (1.0 - 1e-9)));
+    let sol = HbProblem::new(&view, 25).unwrap().solve(None).unwrap();
+    assert!(sol.converged(), "{:?}", sol.report);
+    let v = compare(&view, &sol.orbit, &sol.outputs, &run);
+    println!(
+        "relative: e = {:e}, pointwise {:e}",
+        v.error, v.max_pointwise
+    );
+    // Measured: e = 6.4e-6, pointwise 5.8e-6.
+    assert!(v.error < 3e-5 && v.max_pointwise < 3e-5, "{v:?}");
+}
