@@ -142,5 +142,44 @@ mod tests {
             f64::from_bits(timed.next.load(Ordering::Relaxed)),
             0.3 + 0.01
         );
+        // A system without switches offers none through the wrapper either.
+        assert!(timed.switched().is_none());
+    }
+
+    #[test]
+    fn forwards_the_switches_of_a_structure() {
+        use hb_systems::mechanical::{Element, Matrix, MechanicalSystem};
+        let structure = MechanicalSystem::builder("contact")
+            .dofs(["x"])
+            .mass(Matrix::identity(1))
+            .stiffness(Matrix::identity(1))
+            .element(Element::jenkins(["x"], 2.0, 0.2))
+            .autonomous()
+            .build()
+            .unwrap();
+        let inner = hb_core::FirstOrder::new(structure);
+        let progress = Progress::fraction("the test");
+        let timed = Timed::new(&inner, &progress, 10.0);
+        let (Some(a), Some(b)) = (inner.switched(), timed.switched()) else {
+            panic!("the structure's switches are not offered");
+        };
+        assert_eq!((b.switch_count(), b.internal_count()), (1, 1));
+        let (x, z, modes) = ([0.3, 0.1], [0.05], [0i8]);
+        let (mut da, mut db) = ([0.0; 2], [0.0; 2]);
+        let (mut wa, mut wb) = ([0.0; 1], [0.0; 1]);
+        a.rhs(0.7, &x, &z, &modes, &[], &mut da, &mut wa);
+        b.rhs(0.7, &x, &z, &modes, &[], &mut db, &mut wb);
+        assert_eq!((da, wa), (db, wb));
+        let (mut ga, mut gb) = ([0.0; 1], [0.0; 1]);
+        a.switching(0.7, &x, &z, &modes, &[], &mut ga);
+        b.switching(0.7, &x, &z, &modes, &[], &mut gb);
+        assert_eq!(ga, gb);
+        // Sticking at stress 2 (0.3 - 0.05) = 0.5 past the slip force 0.2: the mode holds no more.
+        assert!((ga[0] - (0.2 - 0.5)).abs() < 1e-15);
+        // The progress moved with the switched right-hand side.
+        assert_eq!(
+            f64::from_bits(timed.next.load(Ordering::Relaxed)),
+            0.7 + 0.01
+        );
     }
 }
