@@ -320,8 +320,12 @@ pub(crate) fn simulate_switched(
         let mut immediate = 0;
         loop {
             let (mut states, hit) = it.run(&y, to, true)?;
+            // A run holds its start and at least one step.
             let (Some(b), Some(a)) = (states.pop(), states.pop()) else {
-                break;
+                return Err(HbError::integration(
+                    Stage::new(SIMULATION),
+                    format!("the integrator took no step at t = {}", number(time(&y))),
+                ));
             };
             if !hit {
                 y = b;
