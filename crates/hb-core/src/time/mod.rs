@@ -9,5 +9,6 @@ pub mod measure;
 pub mod orbit_monodromy;
 pub mod shooting;
 pub mod simulate;
+pub mod switched;
 pub mod validation;
 pub mod warmstart;
