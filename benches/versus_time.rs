@@ -6,6 +6,9 @@
 //!
 //! - `hb_h10`: `HbProblem::solve(None)` at `H = 10` from zero, set-up and the `v_net` output
 //!   (a spectral quadrature of the kinematics) included.
+//! - `hb_to_1e-8`: the same at the least `H` whose `v_net` is within `1e-8` of the reference
+//!   (found at set-up, as `integrate_to_1e-8` knows when to stop; `--harmonics auto` finds
+//!   such an H from the spectral tail).
 //! - `integrate_160_periods`: what the paper did: DOP853 from rest (`u = w = 0`, heading and
 //!   position 0) over 160 periods at `rtol = atol = 1e-10`, `v_net` from the displacement of
 //!   the centre over the last period.
@@ -88,6 +91,28 @@ fn versus_time(c: &mut Criterion) {
         .output("v_net")
         .expect("v_net");
     let hb10 = HbProblem::new(&Sleigh, 10).expect("problem");
+    // The least H that gets v_net to 1e-8.
+    let least = (1..=20)
+        .find(|&h| {
+            let v = HbProblem::new(&Sleigh, h)
+                .expect("problem")
+                .solve(None)
+                .expect("solve")
+                .output("v_net")
+                .expect("v_net");
+            (v - reference).abs() <= 1e-8
+        })
+        .unwrap_or(20);
+    let hb_least = HbProblem::new(&Sleigh, least).expect("problem");
+    let v_least = hb_least
+        .solve(None)
+        .expect("solve")
+        .output("v_net")
+        .expect("v");
+    eprintln!(
+        "HB H = {least} (the least within 1e-8): v_net = {v_least:.15}, error {:.2e}",
+        (v_least - reference).abs()
+    );
     let v10 = hb10.solve(None).expect("solve").output("v_net").expect("v");
     eprintln!("v_net reference (HB, H = 20) = {reference:.15}");
     eprintln!(
@@ -138,6 +163,9 @@ fn versus_time(c: &mut Criterion) {
     let mut group = c.benchmark_group("versus_time");
     group.bench_function("hb_h10", |b| {
         b.iter(|| hb10.solve(None).expect("solve").output("v_net"))
+    });
+    group.bench_function("hb_to_1e-8", |b| {
+        b.iter(|| hb_least.solve(None).expect("solve").output("v_net"))
     });
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(3));

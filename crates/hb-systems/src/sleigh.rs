@@ -18,6 +18,7 @@ use std::f64::consts::PI;
 
 use hb_core::spectral::basis::next_fast_size;
 use hb_core::spectral::collocation::Collocation;
+use std::cell::RefCell;
 use std::sync::LazyLock;
 
 use hb_core::{
@@ -71,41 +72,103 @@ impl Sleigh {
     /// The net velocity (eq. 10) of a periodic orbit: the distance the centre travels over one
     /// period divided by the period, from the heading `theta = integral of w` (mean heading 0,
     /// which does not change the distance) and the kinematics (4)-(5), integrated spectrally
-    /// (trapezoidal rule on a fine grid, exponentially accurate for periodic integrands).
+    /// (trapezoidal rule, exponentially accurate for periodic integrands).
+    ///
+    /// The grid starts at `8 (H + 1)` samples (at least 64) and doubles until the rule on it
+    /// and on its even samples (half the grid, for free) agree to `1e-14` relative, up to
+    /// `64 (H + 1)` samples; `u`, `w` and `theta` are synthesised by inverse FFTs whose plans
+    /// and buffers are kept per thread for the last grid size, so repeated calls (a branch, a
+    /// target search) neither plan nor allocate.
     pub fn v_net(orbit: &Orbit, p: &[f64]) -> f64 {
+        let harmonics = orbit.basis().harmonics();
+        let cap = next_fast_size((64 * (harmonics + 1)).max(512));
+        let mut m = 2 * next_fast_size((4 * (harmonics + 1)).max(32));
+        loop {
+            let (full, half) = KINEMATICS.with(|cell| {
+                let mut grid = cell.borrow_mut();
+                if grid.as_ref().is_none_or(|g| g.col.samples() != m) {
+                    *grid = Some(Kinematics::new(m));
+                }
+                grid.as_mut()
+                    .map_or(([f64::NAN; 2], [f64::NAN; 2]), |g| g.displacement(orbit, p))
+            });
+            let (dx, dy) = (full[0] - half[0], full[1] - half[1]);
+            let size = full[0].hypot(full[1]);
+            if dx.hypot(dy) <= 1e-14 * size.max(1e-300) || m >= cap || !size.is_finite() {
+                return size;
+            }
+            m *= 2;
+        }
+    }
+}
+
+/// [`Sleigh::v_net`]'s grid: FFT plans and the samples of `u`, `w`, `theta` for one size.
+struct Kinematics {
+    col: Collocation,
+    u: Vec<f64>,
+    w: Vec<f64>,
+    theta: Vec<f64>,
+    theta_coeffs: Vec<f64>,
+}
+
+impl Kinematics {
+    fn new(m: usize) -> Self {
+        Self {
+            col: Collocation::new(m),
+            u: vec![0.0; m],
+            w: vec![0.0; m],
+            theta: vec![0.0; m],
+            theta_coeffs: Vec::new(),
+        }
+    }
+
+    /// The mean velocity of the centre `(x, y)` over a period by the trapezoidal rule on this
+    /// grid and on its even samples.
+    fn displacement(&mut self, orbit: &Orbit, p: &[f64]) -> ([f64; 2], [f64; 2]) {
         let b = p[param::B];
         let omega = orbit.omega();
         let basis = orbit.basis();
         let x = orbit.coefficients();
         let (su, sw) = (basis.state(0), basis.state(1));
         let w_mean = orbit.mean(1);
-        // u, w and the periodic part of theta sampled by inverse FFTs on a fine grid.
-        let m = next_fast_size((64 * (basis.harmonics() + 1)).max(512));
-        let mut col = Collocation::new(m);
-        let (mut u, mut w, mut theta) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
-        col.to_time(su, &x[su.offset..su.offset + su.len()], &mut u);
-        col.to_time(sw, &x[sw.offset..sw.offset + sw.len()], &mut w);
+        let m = self.col.samples();
+        self.col
+            .to_time(su, &x[su.offset..su.offset + su.len()], &mut self.u);
+        self.col
+            .to_time(sw, &x[sw.offset..sw.offset + sw.len()], &mut self.w);
         // theta = integral of w: cos_k <- -sin_k / (k omega), sin_k <- cos_k / (k omega).
-        let mut tc = vec![0.0; sw.len()];
+        self.theta_coeffs.clear();
+        self.theta_coeffs.resize(sw.len(), 0.0);
         for (q, &k) in sw.harmonics.iter().enumerate() {
             let a = sw.cos_index(q);
             let kw = k as f64 * omega;
-            tc[a] = -x[sw.offset + a + 1] / kw;
-            tc[a + 1] = x[sw.offset + a] / kw;
+            self.theta_coeffs[a] = -x[sw.offset + a + 1] / kw;
+            self.theta_coeffs[a + 1] = x[sw.offset + a] / kw;
         }
-        col.to_time(sw, &tc, &mut theta);
-        let (mut sx, mut sy) = (0.0, 0.0);
+        self.col.to_time(sw, &self.theta_coeffs, &mut self.theta);
+        let (mut full, mut half) = ([0.0; 2], [0.0; 2]);
         for j in 0..m {
             let tau = 2.0 * PI * j as f64 / m as f64;
-            let (st, ct) = (theta[j] + w_mean * tau / omega).sin_cos();
-            sx += u[j] * ct - b * w[j] * st;
-            sy += u[j] * st + b * w[j] * ct;
+            let (st, ct) = (self.theta[j] + w_mean * tau / omega).sin_cos();
+            let vx = self.u[j] * ct - b * self.w[j] * st;
+            let vy = self.u[j] * st + b * self.w[j] * ct;
+            full[0] += vx;
+            full[1] += vy;
+            if j % 2 == 0 {
+                half[0] += vx;
+                half[1] += vy;
+            }
         }
         // With a drifting heading (a mean in w, possible only when w is not odd) the sums
         // are a trapezoidal estimate of the displacement over [0, T], no longer spectral.
-        let (mx, my) = (sx / m as f64, sy / m as f64);
-        (mx * mx + my * my).sqrt()
+        let scale = |s: [f64; 2], n: usize| [s[0] / n as f64, s[1] / n as f64];
+        (scale(full, m), scale(half, m / 2))
     }
+}
+
+thread_local! {
+    /// [`Sleigh::v_net`]'s grid for the last size used on this thread.
+    static KINEMATICS: RefCell<Option<Kinematics>> = const { RefCell::new(None) };
 }
 
 static INFO: LazyLock<SystemInfo> = LazyLock::new(|| {
@@ -253,5 +316,53 @@ impl SimulationExtras for Sleigh {
         out[0] = w;
         out[1] = u * ct - b * w * st;
         out[2] = u * st + b * w * ct;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hb_core::HbProblem;
+
+    /// `v_net` by direct sums: `u`, `w` and `theta` evaluated harmonic by harmonic at each of
+    /// `n` points (no FFT, no adaptive grid), the trapezoidal rule on them.
+    fn v_net_direct(orbit: &Orbit, p: &[f64], n: usize) -> f64 {
+        let omega = orbit.omega();
+        let b = p[param::B];
+        let (mut sx, mut sy) = (0.0, 0.0);
+        for j in 0..n {
+            let tau = 2.0 * PI * j as f64 / n as f64;
+            let (u, w) = (orbit.eval_tau(0, tau, 0), orbit.eval_tau(1, tau, 0));
+            let theta: f64 = orbit
+                .harmonics(1)
+                .map(|(k, c, s)| {
+                    let kt = k as f64 * tau;
+                    (c * kt.sin() - s * kt.cos()) / (k as f64 * omega)
+                })
+                .sum();
+            let (st, ct) = theta.sin_cos();
+            sx += u * ct - b * w * st;
+            sy += u * st + b * w * ct;
+        }
+        (sx / n as f64).hypot(sy / n as f64)
+    }
+
+    #[test]
+    fn v_net_matches_a_dense_direct_quadrature_for_mild_and_large_headings() {
+        for (a, harmonics) in [(2.0, 10), (12.0, 40)] {
+            let problem = HbProblem::new(&Sleigh, harmonics)
+                .unwrap()
+                .with_parameter("A", a)
+                .unwrap();
+            let sol = problem.solve(None).unwrap();
+            assert!(sol.converged());
+            let p = problem.parameters().to_vec();
+            let direct = v_net_direct(&sol.orbit, &p, 20_000);
+            let fast = Sleigh::v_net(&sol.orbit, &p);
+            assert!(
+                (fast - direct).abs() <= 1e-13 * direct,
+                "A = {a}: {fast} vs direct {direct}"
+            );
+        }
     }
 }
