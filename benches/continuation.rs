@@ -10,6 +10,10 @@
 //!   verdict (`options.check_stability = Some(false)`), what the check costs.
 //! - `duffing_frc/no_stability`: `options.stability = false`.
 //!
+//! - `duffing_frc_h15/stability`, `duffing_frc_h15/no_stability`: the same at `H = 15`, the
+//!   library side of the `hb continue examples/duffing.toml --harmonics 15` process
+//!   (docs/performance.md compares the two).
+//!
 //! The number of points (printed to stderr) over the time gives points per second.
 //!
 //! Run: `cargo bench --bench continuation`.
@@ -23,13 +27,15 @@ use hb::systems::Duffing;
 use hb::{continuation, ContinuationOptions, HbProblem};
 
 fn frc(c: &mut Criterion) {
-    let problem = HbProblem::new(&Duffing, 7).expect("problem");
     let mut group = c.benchmark_group("continuation");
-    for (name, stability, check) in [
-        ("duffing_frc/stability", true, None),
-        ("duffing_frc/stability_unchecked", true, Some(false)),
-        ("duffing_frc/no_stability", false, None),
+    for (harmonics, name, stability, check) in [
+        (7, "duffing_frc/stability", true, None),
+        (7, "duffing_frc/stability_unchecked", true, Some(false)),
+        (7, "duffing_frc/no_stability", false, None),
+        (15, "duffing_frc_h15/stability", true, None),
+        (15, "duffing_frc_h15/no_stability", false, None),
     ] {
+        let problem = HbProblem::new(&Duffing, harmonics).expect("problem");
         let mut options =
             ContinuationOptions::new(problem.parameter_index("Omega").expect("Omega"), 0.5, 2.5);
         options.stability = stability;

@@ -93,6 +93,13 @@ fn duffing_frequency_response_has_the_two_folds() {
         let p: f64 = cols[1].parse().unwrap_or(f64::NAN);
         assert!((p - params[i]).abs() <= 1e-12 * p.abs(), "{row}");
         assert!(cols[3] == "true" || cols[3] == "false", "{row}");
+        // The extremes are computed for the CSV (the table skips them): Duffing's orbit is
+        // odd under the half-period shift, x(t + T/2) = -x(t), so min x = -max x.
+        let (lo, hi): (f64, f64) = (
+            cols[5].parse().unwrap_or(f64::NAN),
+            cols[6].parse().unwrap_or(f64::NAN),
+        );
+        assert!(hi > 0.0 && (lo + hi).abs() <= 1e-9 * hi, "{row}");
     }
 
     // --out FILE.json writes what --json prints.

@@ -180,10 +180,12 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
     let system = problem.system();
     let state_names = problem.balanced_info().state_names().to_vec();
     let output_names = hb_core::model::output::names(system).to_vec();
+    // Only the JSON and the CSV show the states' extremes.
+    let extremes = g.json || out.is_some();
     let mut points: Vec<PointReport> = history.as_ref().map_or_else(Vec::new, |h| {
         h.points
             .iter()
-            .map(|bp| PointReport::new(&problem, bp))
+            .map(|bp| PointReport::new(&problem, bp, extremes))
             .collect()
     });
     let mut csv = match out {
@@ -205,7 +207,7 @@ pub fn run(a: &ContinueArgs, g: &GlobalArgs) -> Result<(), Ended> {
     ));
     let mut furthest = 0.0f64;
     let mut on_point = |bp: &BranchPoint, events: &[Event]| -> bool {
-        let p = PointReport::new(&problem, bp);
+        let p = PointReport::new(&problem, bp, extremes);
         let i = points.len();
         furthest = furthest.max((p.parameter - c.from) / (c.to - c.from));
         progress.set_fraction(furthest, progress_text(&name, i, &p));

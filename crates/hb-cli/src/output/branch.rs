@@ -17,9 +17,9 @@ use crate::output::table::{complex, fixed, num};
 pub struct PointState {
     /// The mean.
     pub mean: f64,
-    /// The minimum over one period.
+    /// The minimum over one period (NaN when not computed: see [`PointReport::new`]).
     pub min: f64,
-    /// The maximum over one period.
+    /// The maximum over one period (NaN when not computed).
     pub max: f64,
     /// The amplitude of the first kept harmonic `k >= 1` (NaN when none is kept).
     pub amplitude: f64,
@@ -28,7 +28,17 @@ pub struct PointState {
 impl PointState {
     /// State `i` of `orbit`.
     pub fn of(orbit: &Orbit, i: usize) -> Self {
-        let (min, max) = orbit.extremes(i);
+        Self::with_extremes(orbit, i, true)
+    }
+
+    /// State `i` of `orbit`, its extremes (an inverse FFT and a Newton refinement of each)
+    /// only if `extremes`, NaN otherwise.
+    pub fn with_extremes(orbit: &Orbit, i: usize, extremes: bool) -> Self {
+        let (min, max) = if extremes {
+            orbit.extremes(i)
+        } else {
+            (f64::NAN, f64::NAN)
+        };
         PointState {
             mean: orbit.mean(i),
             min,
@@ -63,11 +73,15 @@ pub struct PointReport {
 }
 
 impl PointReport {
-    /// The report of `point` of a branch of `problem`.
-    pub fn new(problem: &HbProblem<'_>, point: &BranchPoint) -> Self {
+    /// The report of `point` of a branch of `problem`. The states' extremes are computed only
+    /// if `extremes` (the JSON and the CSV show them, the table does not: about 5 % of a
+    /// branch without stability at H = 7 went into extremes that nothing printed).
+    pub fn new(problem: &HbProblem<'_>, point: &BranchPoint, extremes: bool) -> Self {
         let (orbit, p) = (&point.orbit, &point.parameters);
         let system = problem.system();
-        let states = (0..orbit.dim()).map(|i| PointState::of(orbit, i)).collect();
+        let states = (0..orbit.dim())
+            .map(|i| PointState::with_extremes(orbit, i, extremes))
+            .collect();
         let outputs = (0..output::names(system).len())
             .map(|k| output::system_output(system, k, orbit, p))
             .collect();
