@@ -12,7 +12,9 @@
 //!   (`options.check_stability = Some(false)`).
 //! - `duffing_frc/no_stability`: `options.stability = false`.
 //!
-//! Each at `H = 7` and, with the suffix `_h15`, at `H = 15`.
+//! Each at `H = 7` and, as `duffing_frc_h15/...`, at `H = 15`: the library side of the
+//! `hb continue examples/duffing.toml --harmonics 15` process (docs/performance.md compares
+//! the two).
 //!
 //! The number of points (printed to stderr) over the time gives points per second.
 //!
@@ -62,7 +64,7 @@ fn frc(c: &mut Criterion) {
             let name = if h == 7 {
                 name.to_string()
             } else {
-                format!("{name}_h{h}")
+                name.replace("duffing_frc/", &format!("duffing_frc_h{h}/"))
             };
             let branch = continuation(&problem, &options, None, &mut |_, _| true).expect("branch");
             eprintln!(
