@@ -1,15 +1,20 @@
 //! Branch switching: the start of the other branch at a period doubling or a branch point.
 //!
 //! **Period doubling.** The branch born there has twice the period. Written with half the
-//! base frequency (`Omega / 2`, or `Omega / 4` on a branch that doubled already:
-//! [`HbProblem::with_subharmonic`]) and `2H` harmonics, the old orbit
-//! is a solution whose odd harmonics are zero, and the period doubling is a symmetry-breaking
-//! branch point: the Jacobian's block on the odd harmonics (which decouples from the even one
-//! on such an orbit) is singular there, its null vector the doubled-period mode.
+//! base frequency and `2H` harmonics, the old orbit is a solution whose odd harmonics are
+//! zero, and the period doubling is a symmetry-breaking branch point: the Jacobian's block on
+//! the odd harmonics (which decouples from the even one on such an orbit) is singular there,
+//! its null vector the doubled-period mode. For a forced system the half frequency is the
+//! forcing's divided by 2 (or 4 on a branch that doubled already:
+//! [`HbProblem::with_subharmonic`]). For an autonomous one it is the cycle's own `omega / 2`,
+//! an unknown like any autonomous frequency: the unknowns are `(X, omega)` on the doubled
+//! basis with the phase condition relative to the start there. The odd block still
+//! decouples: `dR/domega = D X` and the phase row `D X_ref` of an orbit with even harmonics
+//! only have no odd entries.
 //!
-//! **Branch point.** The Jacobian `dR/dX` of the orbit is singular; its null vector is the
-//! direction of the other branch (a pitchfork of a symmetric structure, a transcritical
-//! crossing).
+//! **Branch point.** The Jacobian `dR/dX` of the orbit (bordered by the `omega` column and
+//! the phase row for an autonomous system) is singular; its null vector is the direction of
+//! the other branch (a pitchfork of a symmetric structure, a transcritical crossing).
 //!
 //! In both cases the null vector comes from inverse iteration (three sparse or dense LU solves
 //! with the Jacobian at the event), and the start is a Newton solve from the event's orbit
@@ -19,6 +24,7 @@
 
 use crate::branch::continuation::{Event, EventKind};
 use crate::error::{HbError, Stage};
+use crate::problem::autonomous::AutonomousBalance;
 use crate::problem::forced::ForcedBalance;
 use crate::problem::solution::HbSolution;
 use crate::problem::HbProblem;
@@ -46,20 +52,15 @@ const STEPS: [f64; 4] = [1e-4, 1e-3, 1e-2, 3e-2];
 const AMPLITUDES: [f64; 4] = [1e-2, 3e-2, 1e-1, 3e-1];
 
 /// The start of the other branch at `event` (a period doubling or a branch point) of a branch
-/// of `problem` in the parameter with index `parameter`. Forced systems only.
+/// of `problem` in the parameter with index `parameter`, forced or autonomous.
 ///
-/// Errors: [`HbError::InvalidInput`] for another kind of event or an autonomous system;
+/// Errors: [`HbError::InvalidInput`] for another kind of event;
 /// [`HbError::Numerical`] when no start away from the old branch converges.
 pub fn switch_start<'a>(
     problem: &HbProblem<'a>,
     event: &Event,
     parameter: usize,
 ) -> Result<SwitchStart<'a>, HbError> {
-    if problem.is_autonomous() {
-        return Err(HbError::InvalidInput(
-            "branch switching is implemented for forced systems only".into(),
-        ));
-    }
     let doubled = match event.kind {
         EventKind::PeriodDoubling => true,
         EventKind::BranchPoint => false,
@@ -75,18 +76,25 @@ pub fn switch_start<'a>(
         at = at.with_parameter_index(i, v)?;
     }
     let factor = if doubled { 2 } else { 1 };
+    let autonomous = at.is_autonomous();
     if doubled {
         let (h, order) = (at.basis().harmonics(), at.subharmonic());
-        at = at.with_subharmonic(2 * order)?.with_harmonics(2 * h)?;
+        if !autonomous {
+            at = at.with_subharmonic(2 * order)?;
+        }
+        at = at.with_harmonics(2 * h)?;
     }
     let mut x0 = vec![0.0; at.basis().len()];
     event.orbit.write_on_multiple(at.basis(), factor, &mut x0);
+    // The base frequency on the new basis (an autonomous start's; a forced problem's own).
+    let omega0 = event.orbit.omega() / factor as f64;
     // Only the odd harmonics of the doubled basis carry the new mode.
     let carries = |c: Coefficient| match c {
         Coefficient::Mean => !doubled,
         Coefficient::Cos(k) | Coefficient::Sin(k) => !doubled || k % 2 == 1,
     };
-    let null = null_vector(&at, &x0, &carries)?;
+    let null = null_vector(&at, &x0, omega0, &carries)?;
+    let m = x0.len();
     let norm = x0.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-12);
     let lambda = event.parameter;
     for &step in &STEPS {
@@ -96,7 +104,7 @@ pub fn switch_start<'a>(
                 continue;
             };
             // The old branch there, to tell the new one from it.
-            let old = there.clone().with_fallback(false).solve(Some(&x0)).ok();
+            let old = there.solve_from(&x0, omega0).ok();
             for &a in &AMPLITUDES {
                 for sign in [1.0, -1.0] {
                     let start: Vec<f64> = x0
@@ -104,7 +112,9 @@ pub fn switch_start<'a>(
                         .zip(&null)
                         .map(|(x, v)| x + sign * a * norm * v)
                         .collect();
-                    let Ok(sol) = there.clone().with_fallback(false).solve(Some(&start)) else {
+                    // The null vector's omega component (autonomous, branch point only).
+                    let omega = omega0 + null.get(m).map_or(0.0, |v| sign * a * norm * v);
+                    let Ok(sol) = there.solve_from(&start, omega) else {
                         continue;
                     };
                     if sol.converged() && away(&sol, old.as_ref(), at.basis(), &carries, norm) {
@@ -166,16 +176,36 @@ fn away(
     }
 }
 
-/// The null vector of the Jacobian of `problem` at `x` restricted to the coefficients that
-/// `carries` (zero elsewhere), normalised: inverse iteration, three solves.
+/// The null vector of the Jacobian of `problem` at `x` (and `omega`, for an autonomous
+/// system: the Jacobian in `(X, omega)` with the phase row, whose null vector has `M + 1`
+/// components) restricted to the coefficients that `carries` (zero elsewhere; the `omega`
+/// component is kept when every coefficient is), normalised: inverse iteration, three solves.
 fn null_vector(
     problem: &HbProblem<'_>,
     x: &[f64],
+    omega: f64,
     carries: &dyn Fn(Coefficient) -> bool,
 ) -> Result<Vec<f64>, HbError> {
-    let mut sys = ForcedBalance::new(problem)?;
+    if problem.is_autonomous() {
+        let mut sys = AutonomousBalance::new(problem, x)?;
+        let y = sys.layout().pack(x, omega, &[]);
+        null_vector_of(&mut sys, &y, problem.basis(), carries)
+    } else {
+        let mut sys = ForcedBalance::new(problem)?;
+        null_vector_of(&mut sys, x, problem.basis(), carries)
+    }
+}
+
+/// The restricted null vector of `sys`'s Jacobian at `y`, whose first unknowns are the
+/// coefficients of `basis` (any further one, `omega`, kept when every coefficient is).
+fn null_vector_of(
+    sys: &mut dyn NewtonSystem,
+    y: &[f64],
+    basis: &SpectralBasis,
+    carries: &dyn Fn(Coefficient) -> bool,
+) -> Result<Vec<f64>, HbError> {
     let mut values = vec![0.0; sys.pattern().nnz()];
-    sys.jacobian(x, &mut values)?;
+    sys.jacobian(y, &mut values)?;
     let mut lu = LinearSolver::new(sys.pattern(), LinearSolverKind::Auto)
         .map_err(|e| HbError::InvalidInput(e.to_string()))?;
     let singular = |_| HbError::numerical(Stage::new(SWITCH), "the Jacobian at the event");
@@ -189,12 +219,13 @@ fn null_vector(
         }
         lu.factor(&values).map_err(singular)?;
     }
-    let basis = problem.basis();
-    let mask: Vec<bool> = basis
+    let mut mask: Vec<bool> = basis
         .states()
         .iter()
         .flat_map(|sb| (0..sb.len()).map(move |a| carries(sb.describe(a))))
         .collect();
+    let all = mask.iter().all(|&k| k);
+    mask.resize(y.len(), all);
     inverse_iteration(&mut lu, mask.len(), Some(&mask)).map_err(|e| match e {
         NullVectorError::Solve(e) => singular(e),
         NullVectorError::Vanished => HbError::numerical(

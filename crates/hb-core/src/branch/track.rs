@@ -1,10 +1,13 @@
 //! Two-parameter continuation of a fold, a period doubling or a Neimark-Sacker point: the
-//! curve of such points of a forced branch in a second parameter, and the cusps on a fold
-//! curve, where two fold curves meet.
+//! curve of such points of a forced or autonomous branch in a second parameter, and the cusps
+//! on a fold curve, where two fold curves meet.
 //!
-//! The unknowns are `z = (X, lambda_1, lambda_2)`, the orbit's coefficients and both
-//! parameters. The equations are the HB residual `R(X; lambda) = 0` and one scalar condition
-//! `g(X; lambda) = 0`, the last component of the solution of the bordered system
+//! The unknowns are `z = (Y, lambda_1, lambda_2)`, the orbit's unknowns and both parameters:
+//! `Y = X`, the coefficients, for a forced system; `Y = (X, omega)` for an autonomous one,
+//! whose equations include the phase condition of [`crate::problem::autonomous`] (its
+//! reference moved to each point of the curve as it is accepted). The equations are the HB
+//! residual `R(Y; lambda) = 0` (with the phase row) and one scalar condition
+//! `g(Y; lambda) = 0`, the last component of the solution of the bordered system
 //!
 //! ```text
 //! [ A  b ] [ v ]   [ 0 ]
@@ -13,16 +16,20 @@
 //!
 //! (the minimally augmented systems of Govaerts, *Numerical Methods for Bifurcations of
 //! Dynamical Equilibria*, SIAM 2000): `g` vanishes exactly where `A` is singular. For a fold
-//! `A = dR/dX`. For a period doubling `A` is the block on the odd harmonics of the Jacobian of
+//! `A = dR/dY`: `dR/dX` of a forced system; of an autonomous one, `dR/dX` bordered by the
+//! `omega` column `D X` and the phase row, regular on a cycle whose only multiplier at `+1` is
+//! the trivial one and singular at a fold of cycles. For a period doubling `A` is the block on the odd harmonics of the Jacobian of
 //! the doubled-period problem (base frequency halved, `2H` harmonics) at the orbit written on
 //! that basis: a multiplier at `-1` is a `T`-antiperiodic Floquet mode, carried by exactly
-//! those harmonics (see [`crate::branch::switch`]). For a Neimark-Sacker point `A` is
+//! those harmonics (see [`crate::branch::switch`]); for an autonomous system the doubled
+//! basis is taken at `omega / 2` of the cycle's own `omega`, and neither the `omega` column
+//! nor the phase row enters the odd block. For a Neimark-Sacker point `A` is
 //! `dR/dX + i kappa I` on the full basis (Hill's: every harmonic of every state), realified
 //! as `[[J, -kappa I], [kappa I, J]]`: a Floquet exponent `i kappa` is a multiplier on the unit
 //! circle; `kappa` is one more unknown and the complex `g` two conditions (its real and
 //! imaginary parts), with the borders built from a complex null vector and `i` times it.
 //! `b` and `c` are the left and right null vectors of `A` at the event (inverse iteration). The curve is followed by pseudo-arclength
-//! continuation in `z`; `dR/dX` is exact, the parameter columns are central differences, and
+//! continuation in `z`; `dR/dY` is exact, the parameter columns are central differences, and
 //! the row of `g` forward differences (one bordered solve per unknown: the method is meant for
 //! the small systems whose stability charts users draw, a few hundred unknowns at most).
 //!
@@ -36,7 +43,7 @@
 use crate::balance::form::FormBalance;
 use crate::branch::continuation::{Event, EventKind};
 use crate::error::{HbError, Stage};
-use crate::model::info::FrequencyKind;
+use crate::problem::bordered::Bordered;
 use crate::problem::HbProblem;
 use crate::solver::linear::{LinearSolver, LinearSolverKind};
 use crate::solver::null_vector::{inverse_iteration, NullVectorError};
@@ -128,8 +135,8 @@ const TRACK: &str = "the fold curve";
 /// Tracks the fold, period doubling or Neimark-Sacker `event` of a branch of `problem` in
 /// two parameters as `options` says.
 ///
-/// Errors: [`HbError::InvalidInput`] for another kind of event, an autonomous system or
-/// the same parameter twice; [`HbError::Numerical`] when the event cannot be corrected onto
+/// Errors: [`HbError::InvalidInput`] for another kind of event, the same parameter twice, or
+/// a Neimark-Sacker point of an autonomous system or of a structure in second-order form; [`HbError::Numerical`] when the event cannot be corrected onto
 /// the fold curve.
 pub fn track_fold(
     problem: &HbProblem<'_>,
@@ -154,9 +161,14 @@ pub fn track_fold(
             )))
         }
     };
-    if problem.is_autonomous() || options.first == options.second {
+    if event.kind == EventKind::NeimarkSacker && problem.is_autonomous() {
         return Err(HbError::InvalidInput(
-            "a fold is tracked for a forced system in two different parameters".into(),
+            "a Neimark-Sacker point of an autonomous system cannot be tracked yet".into(),
+        ));
+    }
+    if options.first == options.second {
+        return Err(HbError::InvalidInput(
+            "a fold is tracked in two different parameters".into(),
         ));
     }
     let mut at = problem.clone();
@@ -169,7 +181,8 @@ pub fn track_fold(
     let kappa = event
         .multiplier
         .map_or(0.0, |mu| mu.arg().abs() / event.orbit.period());
-    let mut z0 = fold.pack(event.orbit.coefficients(), &event.parameters, kappa);
+    let mut z0 = fold.pack(&event.orbit, &event.parameters, kappa);
+    fold.set_phase_reference(&z0)?;
     fold.set_border(&z0)?;
     // Onto the curve at the event's second parameter, then the first tangent.
     let n = z0.len();
@@ -218,15 +231,18 @@ pub fn track_fold(
     Ok(FoldCurve { points, cusps, end })
 }
 
-/// The fold system in `z = (X, lambda_1, lambda_2)`.
+/// The fold system in `z = (Y, lambda_1, lambda_2)`.
 struct Fold<'a, 'p> {
     problem: &'p HbProblem<'a>,
-    balance: FormBalance<'a>,
+    /// `R` and the phase condition with both parameters free: its unknowns are `z`'s first
+    /// `m + 2`.
+    core: Bordered<'a>,
     first: usize,
     second: usize,
     ranges: [(f64, f64); 2],
-    parameters: Vec<f64>,
     values: Vec<f64>,
+    /// A residual buffer of the core's length.
+    r: Vec<f64>,
     /// What vanishes on the curve.
     condition: Condition,
     /// The border columns `b` and rows `c` of the bordered matrix (one each, or two for the
@@ -284,18 +300,23 @@ impl<'a, 'p> Fold<'a, 'p> {
         condition: Condition,
     ) -> Result<Self, HbError> {
         let period_doubling = condition == Condition::PeriodDoubling;
-        let balance = problem.balance()?;
-        let m = balance.len();
+        let core = Bordered::new(problem, &[options.first, options.second])?;
+        let m = core.free_start();
         let dense = |n: usize| {
             LinearSolver::new(&SparsityPattern::dense(n), LinearSolverKind::Dense)
                 .map_err(|e| HbError::InvalidInput(e.to_string()))
         };
         let doubled = if period_doubling {
             let h = problem.basis().harmonics();
-            let p2 = problem
-                .clone()
-                .with_subharmonic(2 * problem.subharmonic())?
-                .with_harmonics(2 * h)?;
+            // An autonomous cycle's half frequency is `omega / 2` of its own: no subharmonic.
+            let p2 = if problem.is_autonomous() {
+                problem.clone()
+            } else {
+                problem
+                    .clone()
+                    .with_subharmonic(2 * problem.subharmonic())?
+            }
+            .with_harmonics(2 * h)?;
             let b2 = p2.balance()?;
             let odd: Vec<usize> = p2
                 .basis()
@@ -359,12 +380,12 @@ impl<'a, 'p> Fold<'a, 'p> {
             full,
             doubled,
             problem,
-            values: vec![0.0; balance.pattern().nnz()],
-            balance,
+            values: vec![0.0; core.pattern().nnz()],
+            r: vec![0.0; core.pattern().dim()],
+            core,
             first: options.first,
             second: options.second,
             ranges: [options.first_range, options.second_range],
-            parameters: problem.parameters().to_vec(),
             b: vec![vec![0.0; k]; conditions],
             c: vec![vec![0.0; k]; conditions],
             bordered: dense(k + conditions)?,
@@ -372,8 +393,14 @@ impl<'a, 'p> Fold<'a, 'p> {
         })
     }
 
+    /// The number of the orbit's unknowns `Y` (`M`, or `M + 1` with `omega`).
     fn m(&self) -> usize {
-        self.balance.len()
+        self.core.free_start()
+    }
+
+    /// The number of HB coefficients `M`.
+    fn coefficients(&self) -> usize {
+        self.core.coefficients()
     }
 
     /// The number of scalar conditions (1, or 2 for the complex one).
@@ -381,13 +408,16 @@ impl<'a, 'p> Fold<'a, 'p> {
         self.b.len()
     }
 
-    /// The number of unknowns: `X`, both parameters, and `kappa` for a Neimark-Sacker curve.
+    /// The number of unknowns: `Y`, both parameters, and `kappa` for a Neimark-Sacker curve.
     fn n(&self) -> usize {
         self.m() + 1 + self.conditions()
     }
 
-    fn pack(&self, x: &[f64], p: &[f64], kappa: f64) -> Vec<f64> {
-        let mut z = x.to_vec();
+    fn pack(&self, orbit: &Orbit, p: &[f64], kappa: f64) -> Vec<f64> {
+        let mut z = orbit.coefficients().to_vec();
+        if self.core.autonomous() {
+            z.push(orbit.omega());
+        }
         z.push(p[self.first]);
         z.push(p[self.second]);
         if self.condition == Condition::NeimarkSacker {
@@ -396,17 +426,12 @@ impl<'a, 'p> Fold<'a, 'p> {
         z
     }
 
-    /// Sets the parameters from `z`; the base frequency.
-    fn set(&mut self, z: &[f64]) -> Result<f64, HbError> {
-        let m = self.m();
-        self.parameters[self.first] = z[m];
-        self.parameters[self.second] = z[m + 1];
-        let omega = match self.problem.system().info().frequency() {
-            FrequencyKind::Parameter(i) => self.parameters[i] / self.problem.subharmonic() as f64,
-            FrequencyKind::Autonomous => f64::NAN,
-        };
+    /// The parameters at `z` and the base frequency, checked positive.
+    fn set(&self, z: &[f64]) -> Result<(Vec<f64>, f64), HbError> {
+        let y = &z[..self.m() + 2];
+        let omega = self.core.omega_at(y);
         if omega.is_finite() && omega > 0.0 {
-            Ok(omega)
+            Ok((self.core.parameters_at(y), omega))
         } else {
             Err(HbError::numerical(
                 Stage::new(TRACK),
@@ -415,22 +440,33 @@ impl<'a, 'p> Fold<'a, 'p> {
         }
     }
 
-    fn residual(&mut self, z: &[f64], r: &mut [f64]) -> Result<(), HbError> {
-        let omega = self.set(z)?;
-        let m = self.m();
-        self.balance
-            .residual(&z[..m], omega, &self.parameters, &mut r[..m])
+    /// Moves the phase condition's reference to the orbit of `z` (autonomous only).
+    fn set_phase_reference(&mut self, z: &[f64]) -> Result<(), HbError> {
+        if self.core.autonomous() {
+            let k = self.coefficients();
+            self.core.set_phase_reference(&z[..k])?;
+        }
+        Ok(())
     }
 
-    /// `J_X` at `z`, dense column-major `m x m`.
-    fn jx(&mut self, z: &[f64]) -> Result<Vec<f64>, HbError> {
-        let omega = self.set(z)?;
+    /// `R` and the phase condition at `z` into `r[..m]`.
+    fn residual(&mut self, z: &[f64], r: &mut [f64]) -> Result<(), HbError> {
         let m = self.m();
-        self.balance
-            .jacobian(&z[..m], omega, &self.parameters, &mut self.values)?;
+        self.core.equations(&z[..m + 2], &mut self.r)?;
+        r[..m].copy_from_slice(&self.r[..m]);
+        Ok(())
+    }
+
+    /// `J_Y` at `z` (with the `omega` column and the phase row of an autonomous system),
+    /// dense column-major `m x m`.
+    fn jx(&mut self, z: &[f64]) -> Result<Vec<f64>, HbError> {
+        let m = self.m();
+        self.core.jacobian_block(&z[..m + 2], &mut self.values)?;
         let mut d = vec![0.0; m * m];
-        for ((r, c), v) in self.balance.pattern().positions().zip(&self.values) {
-            d[c * m + r] = *v;
+        for ((r, c), v) in self.core.pattern().positions().zip(&self.values) {
+            if r < m && c < m {
+                d[c * m + r] = *v;
+            }
         }
         Ok(d)
     }
@@ -439,13 +475,17 @@ impl<'a, 'p> Fold<'a, 'p> {
     /// period doubling, the block on the odd harmonics of the doubled-period Jacobian at the
     /// orbit written on that basis.
     fn critical(&mut self, z: &[f64]) -> Result<Vec<f64>, HbError> {
-        let omega = self.set(z)?;
-        let m = self.m();
+        let (parameters, omega) = self.set(z)?;
+        let (m, coefficients) = (self.m(), self.coefficients());
         if let Some(f) = self.full.as_mut() {
-            let orbit = Orbit::new(self.problem.shared_basis().clone(), z[..m].to_vec(), omega);
+            let orbit = Orbit::new(
+                self.problem.shared_basis().clone(),
+                z[..coefficients].to_vec(),
+                omega,
+            );
             orbit.write_on(f.balance.basis(), &mut f.x);
             f.balance
-                .jacobian(&f.x, omega, &self.parameters, &mut f.values)?;
+                .jacobian(&f.x, omega, &parameters, &mut f.values)?;
             let kf = f.balance.len();
             let kappa = z[m + 2];
             // [[J, -kappa I], [kappa I, J]], column-major 2 kf.
@@ -464,10 +504,14 @@ impl<'a, 'p> Fold<'a, 'p> {
         let Some(d) = self.doubled.as_mut() else {
             return self.jx(z);
         };
-        let orbit = Orbit::new(self.problem.shared_basis().clone(), z[..m].to_vec(), omega);
+        let orbit = Orbit::new(
+            self.problem.shared_basis().clone(),
+            z[..coefficients].to_vec(),
+            omega,
+        );
         orbit.write_on_multiple(d.problem.basis(), 2, &mut d.x);
         d.balance
-            .jacobian(&d.x, omega / 2.0, &self.parameters, &mut d.values)?;
+            .jacobian(&d.x, omega / 2.0, &parameters, &mut d.values)?;
         let k = d.odd.len();
         // Dense position of each full index in the odd block (usize::MAX elsewhere).
         let mut at = vec![usize::MAX; d.balance.len()];
@@ -673,18 +717,17 @@ impl<'a, 'p> Fold<'a, 'p> {
 
     fn point(&self, z: &[f64]) -> CurvePoint {
         let m = self.m();
-        let mut parameters = self.problem.parameters().to_vec();
-        parameters[self.first] = z[m];
-        parameters[self.second] = z[m + 1];
-        let omega = match self.problem.system().info().frequency() {
-            FrequencyKind::Parameter(i) => parameters[i] / self.problem.subharmonic() as f64,
-            FrequencyKind::Autonomous => f64::NAN,
-        };
+        let y = &z[..m + 2];
+        let orbit = Orbit::new(
+            self.problem.shared_basis().clone(),
+            z[..self.coefficients()].to_vec(),
+            self.core.omega_at(y),
+        );
         CurvePoint {
             parameter: z[m],
             second: z[m + 1],
-            orbit: Orbit::new(self.problem.shared_basis().clone(), z[..m].to_vec(), omega),
-            parameters,
+            orbit,
+            parameters: self.core.parameters_at(y),
         }
     }
 
@@ -742,6 +785,14 @@ impl<'a, 'p> Fold<'a, 'p> {
                         return Ok((points, cusps, CurveEnd::LeftRange));
                     }
                     points.push(self.point(&y));
+                    // The phase condition's reference moves to the accepted orbit; the
+                    // tangent follows it.
+                    let tn = if self.core.autonomous() {
+                        self.set_phase_reference(&y)?;
+                        self.tangent(&y, &tn)?
+                    } else {
+                        tn
+                    };
                     (z, t) = (y, tn);
                     sigma = (sigma * 1.3).min(max_step);
                 }

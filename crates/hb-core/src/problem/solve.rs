@@ -104,27 +104,7 @@ impl HbProblem<'_> {
     /// [`crate::time::warmstart::guess_from_simulation`].
     fn solve_autonomous(&self, guess: Option<&[f64]>) -> Result<HbSolution, HbError> {
         let m = self.basis().len();
-        let attempt = |x0: &[f64], omega0: f64| -> Result<HbSolution, HbError> {
-            let mut sys = AutonomousBalance::new(self, x0)?;
-            let layout = sys.layout();
-            let mut y = layout.pack(x0, omega0, &[]);
-            let mut newton = Newton::for_system(&sys, self.newton.clone())?;
-            let report = newton.solve(&mut sys, &mut y)?;
-            let omega = layout.omega(&y).unwrap_or(omega0);
-            y.truncate(layout.coefficient_count());
-            let sol = self.solution(y, omega, report);
-            match sol.converged().then(|| equilibrium(&sol.orbit)).flatten() {
-                Some((amplitude, mean)) => Err(HbError::numerical(
-                    Stage::new(AUTONOMOUS),
-                    format!(
-                        "Newton converged onto an equilibrium, not a limit cycle: every harmonic \
-                         is at round-off (largest amplitude {amplitude:.1e} against states of \
-                         size {mean:.3}), so there is no cycle near this start"
-                    ),
-                )),
-                None => Ok(sol),
-            }
-        };
+        let attempt = |x0: &[f64], omega0: f64| self.solve_cycle_from(x0, omega0);
         // A failure from the given guess, reported if the warm start fails too.
         let mut from_guess: Option<HbError> = None;
         // Why Newton failed from the complete guess, for the report of a warm start that then
@@ -170,6 +150,50 @@ impl HbProblem<'_> {
             }),
             (Err(_), Some(e)) => Err(e),
             (Err(e), None) => Err(e),
+        }
+    }
+
+    /// Newton from `guess` alone, with no fall-back start: for a forced system the forced
+    /// equations (`omega` is ignored), for an autonomous one the equations in `(X, omega)`
+    /// from `(guess, omega)` with the phase condition relative to `guess`. An autonomous
+    /// solve that converges onto an equilibrium is a [`HbError::Numerical`] failure. Used
+    /// where a start near a known orbit must not be replaced by another one (branch
+    /// switching).
+    pub fn solve_from(&self, guess: &[f64], omega: f64) -> Result<HbSolution, HbError> {
+        if !self.is_autonomous() {
+            return self.clone().with_fallback(false).solve(Some(guess));
+        }
+        if guess.len() != self.basis().len() {
+            return Err(HbError::InvalidInput(format!(
+                "the guess has {} coefficients, the basis {}",
+                guess.len(),
+                self.basis().len()
+            )));
+        }
+        self.solve_cycle_from(guess, omega)
+    }
+
+    /// Newton on the autonomous equations from `(x0, omega0)`, the phase condition relative
+    /// to `x0`; a converged equilibrium is refused.
+    fn solve_cycle_from(&self, x0: &[f64], omega0: f64) -> Result<HbSolution, HbError> {
+        let mut sys = AutonomousBalance::new(self, x0)?;
+        let layout = sys.layout();
+        let mut y = layout.pack(x0, omega0, &[]);
+        let mut newton = Newton::for_system(&sys, self.newton.clone())?;
+        let report = newton.solve(&mut sys, &mut y)?;
+        let omega = layout.omega(&y).unwrap_or(omega0);
+        y.truncate(layout.coefficient_count());
+        let sol = self.solution(y, omega, report);
+        match sol.converged().then(|| equilibrium(&sol.orbit)).flatten() {
+            Some((amplitude, mean)) => Err(HbError::numerical(
+                Stage::new(AUTONOMOUS),
+                format!(
+                    "Newton converged onto an equilibrium, not a limit cycle: every harmonic \
+                     is at round-off (largest amplitude {amplitude:.1e} against states of \
+                     size {mean:.3}), so there is no cycle near this start"
+                ),
+            )),
+            None => Ok(sol),
         }
     }
 
