@@ -27,6 +27,8 @@ const RUNS: &[(&str, &str, &str)] = &[
     ("continue", "van-der-pol", ""),
     ("continue", "rayleigh", ""),
     ("continue", "two-well-duffing", ""),
+    ("continue", "rossler", ""),
+    ("continue", "cycle-fold", ""),
     ("simulate", "sleigh", ""),
     ("simulate", "van-der-pol", ""),
     ("validate", "sleigh", "--harmonics 2"),

@@ -2,13 +2,16 @@
 //! doubling of the two-well Duffing example, whose own period doubling (the next of the
 //! cascade) is checked against shooting computed here: over two forcing periods, the
 //! period-2 orbit's multiplier crosses -1 there. (tests/switch.rs checks the doubled
-//! branch's orbits themselves against shooting.)
+//! branch's orbits themselves against shooting.) The Rossler example's doubled-period limit
+//! cycle (autonomous: omega halved, the phase condition on the doubled basis) is checked
+//! against shooting over two old periods.
 
 mod common;
 
 use common::{assert_bad_input, example, f, hb, ok_json, tmp};
-use hb_core::time::shooting::{shoot_forced, ShootingOptions};
+use hb_core::time::shooting::{shoot_autonomous, shoot_forced, ShootingOptions};
 use hb_core::{simulate, SimulationOptions};
+use hb_systems::equations::EquationSystem;
 use hb_systems::Duffing;
 
 /// The builtin Duffing's parameters (zeta, gamma, F, Omega, alpha) of the example at `f`.
@@ -42,17 +45,20 @@ fn period_two_multiplier(f: f64) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// The parameter of the first period doubling of the branch `j` (JSON), if any.
+fn period_doubling(j: &serde_json::Value) -> Option<f64> {
+    j["events"]
+        .as_array()?
+        .iter()
+        .find(|e| e["kind"] == "period_doubling")
+        .map(|e| f(&e["parameter"]))
+}
+
 #[test]
 fn switch_follows_the_doubled_period_branch_to_its_own_period_doubling() {
     let spec = example("two-well-duffing.toml");
     let first = ok_json(&["continue", &spec, "--json"]);
-    let pd1 = first["events"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|e| e["kind"] == "period_doubling")
-        .map(|e| f(&e["parameter"]))
-        .expect("the spec's branch period-doubles");
+    let pd1 = period_doubling(&first).expect("the spec's branch period-doubles");
 
     let j = ok_json(&["continue", &spec, "--switch", "1", "--json"]);
     let points = j["points"].as_array().unwrap();
@@ -69,13 +75,7 @@ fn switch_follows_the_doubled_period_branch_to_its_own_period_doubling() {
         "starts at {from}, event at {pd1}"
     );
 
-    let pd2 = j["events"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|e| e["kind"] == "period_doubling")
-        .map(|e| f(&e["parameter"]))
-        .expect("the doubled branch period-doubles again");
+    let pd2 = period_doubling(&j).expect("the doubled branch period-doubles again");
     let below = period_two_multiplier(pd2 - 2e-3);
     let above = period_two_multiplier(pd2 + 2e-3);
     assert!(
@@ -138,5 +138,71 @@ fn switch_at_a_branch_point_follows_the_asymmetric_branch() {
         points.iter().take(5).all(|p| asymmetry(p) > 1e-3),
         "{:?}",
         points.iter().take(5).map(asymmetry).collect::<Vec<_>>()
+    );
+}
+
+#[test]
+fn switch_follows_the_rossler_doubled_cycle_as_shooting_finds_it() {
+    let spec = example("rossler.toml");
+    let first = ok_json(&["continue", &spec, "--json"]);
+    let pd = period_doubling(&first).expect("the Rossler cycle period-doubles");
+
+    let j = ok_json(&["continue", &spec, "--switch", "1", "--json"]);
+    assert_eq!(j["autonomous"], true);
+    assert_eq!(j["harmonics"], 80);
+    let points = j["points"].as_array().unwrap();
+    assert!(points.len() > 5);
+    let from = f(&points[0]["parameter"]);
+    assert!(
+        from > pd && from - pd < 0.1,
+        "starts at {from}, event at {pd}"
+    );
+    // The end, c = 3.2, where the doubled cycle attracts: a long integration lands on it;
+    // shooting with phase state x from the state at the last maximum of x converges to the
+    // cycle's global maximum of x, with the period HB found.
+    let last = points.last().unwrap();
+    let c = f(&last["parameter"]);
+    assert!((c - 3.2).abs() < 1e-12, "ends at {c}");
+    let rossler = EquationSystem::builder("rossler")
+        .state("x", "-y - z")
+        .state("y", "x + a*y")
+        .state("z", "b + z*(x - c)")
+        .parameter("a", 0.2)
+        .parameter("b", 0.2)
+        .parameter("c", c)
+        .autonomous()
+        .build()
+        .unwrap();
+    let p = [0.2, 0.2, c];
+    let period = 2.0 * std::f64::consts::PI / f(&last["frequency"]);
+    let traj = simulate(
+        &rossler,
+        &p,
+        &[1.0, 1.0, 0.0],
+        &[],
+        0.0,
+        600.0,
+        1e-3,
+        &SimulationOptions::default(),
+    )
+    .unwrap();
+    let recent = traj.values.len() - (1.05 * period / 1e-3) as usize;
+    let seed = traj.values[recent..]
+        .iter()
+        .max_by(|a, b| a[0].total_cmp(&b[0]))
+        .unwrap()[..3]
+        .to_vec();
+    let shot =
+        shoot_autonomous(&rossler, &p, &seed, period, 0, &ShootingOptions::default()).unwrap();
+    assert!(
+        (shot.period / period - 1.0).abs() < 1e-8,
+        "shooting's period {}, HB's {period}",
+        shot.period
+    );
+    let max_x = f(&last["states"]["x"]["max"]);
+    assert!(
+        (shot.x0[0] - max_x).abs() < 1e-7,
+        "shooting's max x {}, HB's {max_x}",
+        shot.x0[0]
     );
 }

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{assert_bad_input, f, hb, ok_json, spec_path};
+use common::{assert_bad_input, example, f, hb, ok_json, spec_path};
 
 const SPEC: &str = r#"
 [system]
@@ -79,4 +79,30 @@ fn track_needs_a_second_parameter_and_a_fold() {
         &hb(&["continue", &spec, "--track", "7"]),
         "--track 7: the branch has 2 events",
     );
+}
+
+#[test]
+fn an_autonomous_fold_of_cycles_is_tracked_on_its_closed_form() {
+    // examples/cycle-fold.toml: the cycles are the circles r^2 = s, mu + b s - s^2 = 0,
+    // omega = 1; they fold where the root is double, mu = -b^2/4 and r^2 = b/2.
+    let j = ok_json(&[
+        "continue",
+        &example("cycle-fold.toml"),
+        "--track",
+        "1",
+        "--json",
+    ]);
+    assert_eq!(j["tracked"], "fold");
+    assert_eq!(j["second"], "b");
+    let points = j["points"].as_array().unwrap();
+    assert!(points.len() > 10, "{} points", points.len());
+    for p in points {
+        let (mu, b) = (f(&p["parameter"]), f(&p["second"]));
+        assert!((mu + b * b / 4.0).abs() < 1e-9, "{p}");
+        assert!((f(&p["frequency"]) - 1.0).abs() < 1e-9, "{p}");
+        assert!(
+            (f(&p["states"]["x"]["max"]) - (b / 2.0).sqrt()).abs() < 1e-9,
+            "{p}"
+        );
+    }
 }
