@@ -308,7 +308,10 @@ fn the_rossler_period_doubling_curve_has_a_multiplier_at_minus_one() {
     let curve = track_fold(
         &problem,
         &pd,
-        &TrackOptions::new(c, (2.0, 4.0), a, (0.19, 0.21)),
+        &TrackOptions {
+            step: Some(0.05),
+            ..TrackOptions::new(c, (2.0, 4.0), a, (0.19, 0.21))
+        },
     )
     .unwrap();
     eprintln!("{} points in {:?}", curve.points.len(), t0.elapsed());
