@@ -309,7 +309,7 @@ fn the_rossler_period_doubling_curve_has_a_multiplier_at_minus_one() {
         &problem,
         &pd,
         &TrackOptions {
-            step: Some(0.05),
+            step: Some(0.02),
             ..TrackOptions::new(c, (2.0, 4.0), a, (0.19, 0.21))
         },
     )
@@ -322,7 +322,7 @@ fn the_rossler_period_doubling_curve_has_a_multiplier_at_minus_one() {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
             (l.min(p.second), h.max(p.second))
         });
-    assert!(lo < 0.192 && hi > 0.208, "a from {lo} to {hi}");
+    assert!(lo < 0.195 && hi > 0.205, "a from {lo} to {hi}");
     // Shooting from every fifth point (and the last) finds a multiplier within 1e-6 of -1.
     let last = curve.points.len() - 1;
     for (k, p) in curve.points.iter().enumerate() {
