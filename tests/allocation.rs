@@ -235,3 +235,18 @@ fn whole_newton_solves_allocate_nothing_after_set_up() {
     assert!(converged);
     assert_eq!(n, 0, "allocations in an extended solve");
 }
+
+#[test]
+fn the_orbit_monodromy_allocates_nothing_after_set_up() {
+    // The stability of a small system along a branch: one monodromy per point, its buffers
+    // made once (the first call sizes the trigonometric tables for the basis).
+    let problem = HbProblem::new(&Duffing, 7).unwrap();
+    let solution = problem.solve(None).unwrap();
+    let (orbit, p) = (&solution.orbit, &solution.parameters);
+    let mut mono = hb::time::orbit_monodromy::OrbitMonodromy::new(&Duffing);
+    mono.monodromy(&Duffing, orbit, p).unwrap();
+    let n = count(|| {
+        std::hint::black_box(mono.monodromy(&Duffing, orbit, p).unwrap());
+    });
+    assert_eq!(n, 0, "the orbit's monodromy allocated {n} times");
+}

@@ -23,6 +23,7 @@ const RUNS: &[(&str, &str, &str)] = &[
     ("solve", "brusselator", ""),
     ("solve", "pendulum", ""),
     ("continue", "duffing-frc", ""),
+    ("continue", "duffing", ""),
     ("continue", "duffing-user", ""),
     ("continue", "van-der-pol", ""),
     ("continue", "rayleigh", ""),

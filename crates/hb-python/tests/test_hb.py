@@ -109,19 +109,28 @@ def test_numerical_failure_raises_with_what_was_computed():
     assert e.value.result is not None and e.value.result["converged"] is False
 
 
-def test_ctrl_c_interrupts_a_long_continuation():
-    spec = str(EX / "van-der-pol.toml")
-    start = time.monotonic()
-    full = hb.continuation(spec, harmonics=61)
-    whole = time.monotonic() - start
-    timer = threading.Timer(whole / 4, lambda: os.kill(os.getpid(), signal.SIGINT))
+def test_ctrl_c_interrupts_a_long_continuation(tmp_path):
+    # A branch that cannot finish before the signal on any machine: 4,000 points of steps
+    # 1e-4 at H = 61 (each point a Newton solve of 124 unknowns and its stability), so
+    # seconds at the least; the signal lands after 0.3 s, the polling every 50 ms sees it and
+    # the run stops after the current point. What is asserted does not depend on the speed:
+    # the run was interrupted (KeyboardInterrupt) well before it could have ended.
+    text = (EX / "van-der-pol.toml").read_text()
+    text = text.replace("to = 5.0", "to = 5.0\nstep = 1e-4\nmax_step = 1e-4\nmax_points = 4000")
+    spec = tmp_path / "long.toml"
+    spec.write_text(text)
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     start = time.monotonic()
     timer.start()
     with pytest.raises(KeyboardInterrupt):
-        hb.continuation(spec, harmonics=61)
-    assert time.monotonic() - start < 0.9 * whole
-    # The module is usable afterwards (the flag was reset).
-    assert len(hb.continuation(spec, harmonics=61)["points"]) == len(full["points"])
+        hb.continuation(str(spec), harmonics=61)
+    interrupted_after = time.monotonic() - start
+    # The module is usable afterwards (the flag was reset): the shipped branch runs whole.
+    start = time.monotonic()
+    full = hb.continuation(str(EX / "van-der-pol.toml"), harmonics=61)
+    assert full["end"]["reason"] == "reached_end", full["end"]
+    # 4,000 points cost far more than the 17 of the whole shipped branch.
+    assert interrupted_after < 0.3 + 40 * (time.monotonic() - start) + 1.0
 
 
 def test_modes_start_from_the_linear_mode():
