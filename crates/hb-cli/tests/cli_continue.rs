@@ -340,3 +340,38 @@ fn a_branch_that_stops_early_exits_1_with_every_point_written() {
     assert!(stderr(&o).contains("singular Jacobian"), "{}", stderr(&o));
     assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
 }
+
+#[test]
+fn doubtful_verdicts_at_a_low_h_are_flagged_and_make_no_event() {
+    // The Duffing curve at H = 1: its orbits are crude, and near the upper fold the monodromy
+    // of their linearisation disagrees with the parity of their HB Jacobian (the exact curve
+    // has two folds and no other bifurcation: tests/continuation.rs checks it by shooting).
+    let o = hb(&[
+        "continue",
+        &example("duffing-frc.toml"),
+        "--harmonics",
+        "1",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j = json(&o);
+    let kinds: Vec<&Value> = j["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| &e["kind"])
+        .collect();
+    assert_eq!(kinds, ["fold", "fold"], "{kinds:?}");
+    let doubted = j["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| p["stability"]["trusted"] == false)
+        .count();
+    assert!((1..20).contains(&doubted), "{doubted} doubted verdicts");
+    let warned = j["warnings"].as_array().unwrap().iter().any(|w| {
+        w.as_str()
+            .is_some_and(|w| w.contains(&format!("{doubted} of ")))
+    });
+    assert!(warned, "{}", j["warnings"]);
+}

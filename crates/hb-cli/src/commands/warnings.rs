@@ -68,10 +68,11 @@ pub fn untrusted_stability(untrusted: usize, total: usize) -> Option<String> {
             format!("the stability verdict of {untrusted} of {total} points")
         };
         format!(
-            "{what} of Hill's method was contradicted by a monodromy check from the orbit's \
-             initial state (the eigenvalue sorting is unreliable at this H): the verdict \
-             reported is the monodromy's (`trusted`: false), and no bifurcation event is \
-             made from it; raise H"
+            "{what} is doubtful at this H (`trusted`: false): either Hill's eigenvalue \
+             sorting was contradicted by a monodromy check from the orbit's initial state \
+             (the verdict reported is then the monodromy's), or the orbit is under-resolved \
+             and the monodromy of its linearisation disagrees with the parity of its \
+             harmonic-balance Jacobian; no bifurcation event is made from it; raise H"
         )
     })
 }
