@@ -18,7 +18,8 @@
 //! parity of the real multipliers in `(0, 1)` for an orbit that the HB Jacobian and the
 //! monodromy judge alike; a verdict whose parity disagrees is marked untrusted (it makes no
 //! event). When its integration fails (it does not converge within
-//! [`crate::time::orbit_monodromy::MAX_STEPS`] steps), Hill's method answers instead.
+//! [`crate::time::orbit_monodromy::MAX_STEPS`] steps), Hill's method answers instead, for
+//! that orbit and every later one of the set-up.
 
 use faer::diag::Diag;
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -138,10 +139,8 @@ impl<'a> Floquet<'a> {
     /// [`CHECKED_STATES`] states). Verdicts from the orbit's monodromy need no check.
     pub fn with_check(mut self, check: Option<bool>) -> Self {
         self.check = check;
-        if let (Some(h), Some(c)) = (self.hill.take(), check) {
-            self.hill = Some(h.with_check(c));
-        } else if let Some(h) = self.hill.take() {
-            self.hill = Some(h);
+        if let Some(c) = check {
+            self.hill = self.hill.take().map(|h| h.with_check(c));
         }
         self
     }
@@ -150,17 +149,23 @@ impl<'a> Floquet<'a> {
     pub fn stability(&mut self, orbit: &Orbit, p: &[f64]) -> Result<Stability, HbError> {
         if let Some(mono) = self.monodromy.as_mut() {
             let n = self.system.info().dim();
-            if let Ok((phi, _steps)) = mono.monodromy(self.system, orbit, p) {
-                for r in 0..n {
-                    for c in 0..n {
-                        self.matrix[(r, c)] = phi[r * n + c];
+            match mono.monodromy(self.system, orbit, p) {
+                Ok((phi, _steps)) => {
+                    for r in 0..n {
+                        for c in 0..n {
+                            self.matrix[(r, c)] = phi[r * n + c];
+                        }
                     }
+                    let mut verdict = self.verdict(orbit)?;
+                    if !self.parity_agrees(orbit, p, &verdict.multipliers)? {
+                        verdict.trusted = Some(false);
+                    }
+                    return Ok(verdict);
                 }
-                let mut verdict = self.verdict(orbit)?;
-                if !self.parity_agrees(orbit, p, &verdict.multipliers)? {
-                    verdict.trusted = Some(false);
-                }
-                return Ok(verdict);
+                // The neighbouring orbits of a branch are alike: after one integration that
+                // did not converge, Hill's method answers for the rest of the set-up's life
+                // instead of each orbit paying for the whole ladder of step counts again.
+                Err(_) => self.monodromy = None,
             }
         }
         if self.hill.is_none() {
@@ -261,4 +266,41 @@ pub fn floquet_stability(
     p: &[f64],
 ) -> Result<Stability, HbError> {
     Floquet::new(system, orbit.basis(), StabilityMethod::Auto)?.stability(orbit, p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::test_models::{linear, LinearOscillator};
+    use crate::problem::HbProblem;
+
+    #[test]
+    fn a_monodromy_that_cannot_converge_hands_over_to_hill() {
+        // x'' + 2 zeta x' + w0^2 x = cos t with w0 = 1e4: 1e4 oscillations of the
+        // variational equations per period, beyond the collocation's 65536 steps. Hill's
+        // method (exact for a constant Jacobian) answers: multipliers exp((-zeta +- i wd) T).
+        let problem = HbProblem::new(&LinearOscillator, 3)
+            .unwrap()
+            .with_parameter("w0", 1e4)
+            .unwrap();
+        let solution = problem.solve(None).unwrap();
+        let (orbit, p) = (&solution.orbit, &solution.parameters);
+        let mut mono = OrbitMonodromy::new(&LinearOscillator);
+        assert!(mono.monodromy(&LinearOscillator, orbit, p).is_err());
+        let mut floquet =
+            Floquet::new(&LinearOscillator, orbit.basis(), StabilityMethod::Auto).unwrap();
+        for _ in 0..2 {
+            let s = floquet.stability(orbit, p).unwrap();
+            let modulus = (-p[linear::ZETA] * orbit.period()).exp();
+            assert_eq!(s.multipliers.len(), 2);
+            for mu in &s.multipliers {
+                assert!((mu.norm() - modulus).abs() < 1e-9 * modulus, "{mu}");
+            }
+            assert!(s.stable);
+        }
+        assert!(
+            floquet.monodromy.is_none(),
+            "Hill's method answers from then on"
+        );
+    }
 }
