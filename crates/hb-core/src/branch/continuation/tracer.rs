@@ -162,18 +162,24 @@ impl<'p, 'a> Tracer<'p, 'a> {
         }
     }
 
-    /// The unit tangent at `y`, oriented along `previous`.
-    pub fn tangent(&mut self, y: &[f64], previous: &[f64]) -> Result<Vec<f64>, HbError> {
+    /// The corrector's Jacobian `[dF/dy; t^T]` at `y`, bordered by `t`, into `self.values`;
+    /// the closure Newton corrects with is left as it was.
+    fn bordered_jacobian(&mut self, y: &[f64], t: &[f64]) -> Result<(), HbError> {
         let saved = std::mem::replace(
             &mut self.sys.closure,
             Closure::Arclength {
-                tangent: previous.to_vec(),
+                tangent: t.to_vec(),
                 predicted: y.to_vec(),
             },
         );
         let res = self.sys.jacobian(y, &mut self.values);
         self.sys.closure = saved;
-        res?;
+        res
+    }
+
+    /// The unit tangent at `y`, oriented along `previous`.
+    pub fn tangent(&mut self, y: &[f64], previous: &[f64]) -> Result<Vec<f64>, HbError> {
+        self.bordered_jacobian(y, previous)?;
         let mut z = self.layout.parameter_direction(0, 1.0);
         self.newton.solve_linear(&self.values, &mut z)?;
         normalise(&mut z);
@@ -193,16 +199,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
         if size > BORDERED_SIGN_LIMIT {
             return None;
         }
-        let saved = std::mem::replace(
-            &mut self.sys.closure,
-            Closure::Arclength {
-                tangent: t.to_vec(),
-                predicted: y.to_vec(),
-            },
-        );
-        let res = self.sys.jacobian(y, &mut self.values);
-        self.sys.closure = saved;
-        res.ok()?;
+        self.bordered_jacobian(y, t).ok()?;
         let dense = self.sys.pattern().to_dense(&self.values);
         let det = faer::Mat::<f64>::from_fn(size, size, |i, j| dense[i * size + j]).determinant();
         (det.is_finite() && det != 0.0).then(|| det.signum())
