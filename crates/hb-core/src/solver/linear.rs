@@ -15,6 +15,7 @@ use faer::{Conj, Mat, MatMut, Par};
 
 use crate::solver::condensed::CondensedSolver;
 use crate::solver::pattern::SparsityPattern;
+use crate::solver::small_lu::{self, SMALL_LU_LIMIT};
 
 /// Which factorisation to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -67,11 +68,23 @@ pub enum LinearError {
 
 #[allow(clippy::large_enum_variant)] // one per solver, made once
 enum Backend {
+    /// [`small_lu`] on a column-major copy; `offsets` places each pattern value in it, `sign`
+    /// is the last factorisation's determinant sign.
+    Small {
+        a: Vec<f64>,
+        pivots: Vec<usize>,
+        offsets: Vec<usize>,
+        sign: f64,
+    },
+    /// faer's LU; `sign` is the last factorisation's determinant sign, `seen` the scratch
+    /// of the permutation's parity.
     Dense {
         mat: Mat<f64>,
         perm: Vec<usize>,
         perm_inv: Vec<usize>,
         buf: MemBuffer,
+        sign: f64,
+        seen: Vec<bool>,
     },
     Sparse {
         symbolic: SymbolicSparseColMat<usize>,
@@ -118,6 +131,12 @@ impl LinearSolver {
                     buf: MemBuffer::new(req),
                 }
             }
+            _ if n <= SMALL_LU_LIMIT => Backend::Small {
+                a: vec![0.0; n * n],
+                pivots: vec![0; n],
+                offsets: pattern.positions().map(|(r, c)| c * n + r).collect(),
+                sign: 1.0,
+            },
             _ => {
                 let req = StackReq::any_of(&[
                     dense_factor::lu_in_place_scratch::<usize, f64>(
@@ -133,6 +152,8 @@ impl LinearSolver {
                     perm: vec![0; n],
                     perm_inv: vec![0; n],
                     buf: MemBuffer::new(req),
+                    sign: 1.0,
+                    seen: vec![false; n],
                 }
             }
         };
@@ -179,11 +200,29 @@ impl LinearSolver {
             return Err(LinearError::Singular);
         }
         match &mut self.backend {
+            Backend::Small {
+                a,
+                pivots,
+                offsets,
+                sign,
+            } => {
+                a.fill(0.0);
+                for (&o, &v) in offsets.iter().zip(values) {
+                    a[o] = v;
+                }
+                let n = pivots.len();
+                *sign = small_lu::lu_in_place(a, pivots, n).ok_or(LinearError::Singular)?;
+                if tiny_pivot((0..n).map(|i| a[i * n + i])) {
+                    return Err(LinearError::Singular);
+                }
+            }
             Backend::Dense {
                 mat,
                 perm,
                 perm_inv,
                 buf,
+                sign,
+                seen,
             } => {
                 mat.fill(0.0);
                 for ((r, c), v) in self.pattern.positions().zip(values) {
@@ -198,17 +237,14 @@ impl LinearSolver {
                     Default::default(),
                 );
                 let n = mat.nrows();
-                let mut dmax: f64 = 0.0;
-                let mut dmin = f64::INFINITY;
-                for i in 0..n {
-                    let d = mat[(i, i)].abs();
-                    dmax = dmax.max(d);
-                    dmin = dmin.min(d);
-                }
-                let tiny_pivot =
-                    dmin.partial_cmp(&(1e-14 * dmax)) != Some(std::cmp::Ordering::Greater);
-                if n > 0 && (tiny_pivot || !dmax.is_finite()) {
+                if tiny_pivot((0..n).map(|i| mat[(i, i)])) {
                     return Err(LinearError::Singular);
+                }
+                *sign = permutation_parity(perm, seen);
+                for i in 0..n {
+                    if mat[(i, i)] < 0.0 {
+                        *sign = -*sign;
+                    }
                 }
             }
             Backend::Sparse {
@@ -233,6 +269,20 @@ impl LinearSolver {
         Ok(())
     }
 
+    /// The sign of the determinant of the last factored matrix (`+1` or `-1`), read from a
+    /// dense factorisation at no cost; `None` for the sparse and condensed paths or when the
+    /// last factorisation failed.
+    pub fn determinant_sign(&self) -> Option<f64> {
+        if !self.factored {
+            return None;
+        }
+        match &self.backend {
+            Backend::Small { sign, .. } => Some(*sign),
+            Backend::Dense { sign, .. } => Some(*sign),
+            Backend::Sparse { .. } | Backend::Condensed(_) => None,
+        }
+    }
+
     /// Solves `A x = rhs` with the last factorisation, overwriting `rhs` with `x`.
     pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> Result<(), LinearError> {
         if !self.factored {
@@ -247,6 +297,14 @@ impl LinearSolver {
                 Err(LinearError::Singular)
             };
         }
+        if let Backend::Small { a, pivots, .. } = &self.backend {
+            small_lu::lu_solve(a, pivots, n, rhs, 1);
+            return if rhs.iter().all(|v| v.is_finite()) {
+                Ok(())
+            } else {
+                Err(LinearError::Singular)
+            };
+        }
         let rhs_mat = MatMut::from_column_major_slice_mut(rhs, n, 1);
         match &mut self.backend {
             Backend::Dense {
@@ -254,6 +312,7 @@ impl LinearSolver {
                 perm,
                 perm_inv,
                 buf,
+                ..
             } => {
                 // Safety of the permutation: `perm`/`perm_inv` come from `lu_in_place`.
                 let p = unsafe { faer::perm::PermRef::new_unchecked(perm, perm_inv, n) };
@@ -276,7 +335,7 @@ impl LinearSolver {
                     MemStack::new(buf),
                 );
             }
-            Backend::Condensed(_) => {}
+            Backend::Small { .. } | Backend::Condensed(_) => {}
         }
         if rhs.iter().all(|v| v.is_finite()) {
             Ok(())
@@ -284,6 +343,40 @@ impl LinearSolver {
             Err(LinearError::Singular)
         }
     }
+}
+
+/// `+1` for an even permutation `perm`, `-1` for an odd one (a cycle of length `l` is `l - 1`
+/// transpositions); `seen` is scratch of the same length.
+fn permutation_parity(perm: &[usize], seen: &mut [bool]) -> f64 {
+    seen.fill(false);
+    let mut sign = 1.0;
+    for start in 0..perm.len() {
+        let mut i = start;
+        let mut length = 0usize;
+        while !seen[i] {
+            seen[i] = true;
+            i = perm[i];
+            length += 1;
+        }
+        if length > 0 && length % 2 == 0 {
+            sign = -sign;
+        }
+    }
+    sign
+}
+
+/// Whether the diagonal of `U` has a pivot at or below `1e-14` of the largest, or one that is
+/// not finite: the factorisation is then treated as singular (both dense paths).
+fn tiny_pivot(diagonal: impl Iterator<Item = f64>) -> bool {
+    let (mut dmax, mut dmin, mut any) = (0.0_f64, f64::INFINITY, false);
+    for d in diagonal {
+        let d = d.abs();
+        dmax = dmax.max(d);
+        dmin = dmin.min(d);
+        any = true;
+    }
+    any && (dmin.partial_cmp(&(1e-14 * dmax)) != Some(std::cmp::Ordering::Greater)
+        || !dmax.is_finite())
 }
 
 #[cfg(test)]
@@ -313,6 +406,35 @@ mod tests {
     fn dense_and_sparse_solve() {
         check(LinearSolverKind::Dense);
         check(LinearSolverKind::Sparse);
+    }
+
+    #[test]
+    fn both_dense_paths_sign_the_determinant_as_faer_computes_it() {
+        // Matrices of 5 and 120 unknowns (the small LU and faer's), from a fixed sequence.
+        let mut state = 7_u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for n in [5, 120] {
+            for _ in 0..4 {
+                let p = SparsityPattern::dense(n);
+                let vals: Vec<f64> = (0..p.nnz()).map(|_| next()).collect();
+                let mut s = LinearSolver::new(&p, LinearSolverKind::Dense).unwrap();
+                s.factor(&vals).unwrap();
+                let dense = p.to_dense(&vals);
+                let det = faer::Mat::<f64>::from_fn(n, n, |i, j| dense[i * n + j]).determinant();
+                assert_eq!(s.determinant_sign(), Some(det.signum()), "n = {n}");
+            }
+        }
+        let mut sparse =
+            LinearSolver::new(&SparsityPattern::dense(3), LinearSolverKind::Sparse).unwrap();
+        sparse
+            .factor(&[2.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0])
+            .unwrap();
+        assert_eq!(sparse.determinant_sign(), None);
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! Layer 1, the numerical solvers: a fixed sparsity pattern ([`pattern`]), dense or sparse LU on
 //! it ([`linear`]), condensation by a Schur complement ([`condensed`]), damped Newton on any square system ([`newton`])
-//! and null vectors by inverse iteration ([`null_vector`]). Knows nothing of
+//! and null vectors by inverse iteration ([`null_vector`]), and the LU of small dense matrices
+//! ([`small_lu`]). Knows nothing of
 //! harmonics.
 
 pub mod condensed;
@@ -8,3 +9,4 @@ pub mod linear;
 pub mod newton;
 pub mod null_vector;
 pub mod pattern;
+pub mod small_lu;

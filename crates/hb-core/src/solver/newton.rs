@@ -244,6 +244,13 @@ impl Newton {
             .map_err(|_| HbError::SingularJacobian { iteration: 0 })
     }
 
+    /// The sign of the determinant of the matrix the linear solver factored last (after
+    /// [`Newton::solve_linear`] or a step), when its path reads it
+    /// ([`LinearSolver::determinant_sign`]).
+    pub fn determinant_sign(&self) -> Option<f64> {
+        self.solver.determinant_sign()
+    }
+
     /// Solves `R(x) = 0` from the guess in `x`, leaving the last iterate in `x`.
     ///
     /// A loop over [`Newton::step`]: the residual at the guess, then steps until the residual
