@@ -458,7 +458,10 @@ fn secant(g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
         (a, ga) = (b, gb);
         b = c;
         gb = g(b);
-        if gb.abs() < 1e-13 || (b - a).abs() < 1e-14 {
+        // A step of 1e-10 is far below what the tests assert (1e-9, 1e-7) and above the
+        // noise of shooting's multipliers next to a branch point (about 5e-9 in `g`, where
+        // shooting's own Newton matrix is singular and a closer iterate may not converge).
+        if gb.abs() < 1e-13 || (b - a).abs() < 1e-10 {
             break;
         }
     }
@@ -588,13 +591,20 @@ fn branch_points_are_symmetry_breaking_pitchforks_as_shooting_shows() {
             }
         }
         let x_start: Vec<f64> = (0..4).map(|i| orbit.eval(i, 0.0, 0)).collect();
-        let shoot = |w: f64| {
+        let shoot_to = |w: f64, options: &ShootingOptions| {
             let p = [0.3, w, 0.2];
-            shoot_forced(&system, &p, &x_start, TWO_PI / w, &options).unwrap()
+            shoot_forced(&system, &p, &x_start, TWO_PI / w, options).unwrap()
         };
-        // The real multiplier nearest +1, minus 1.
+        let shoot = |w: f64| shoot_to(w, &options);
+        // The real multiplier nearest +1, minus 1. Within 1e-10 of the pitchfork shooting's
+        // Newton matrix `Phi - I` is singular and its residual stalls about 1e-12: there the
+        // multiplier (the root's test function, noisy at 5e-9 anyway) asks for 1e-10.
+        let near = ShootingOptions {
+            tolerance: 1e-10,
+            ..ShootingOptions::default()
+        };
         let g = |w: f64| {
-            let r = shoot(w);
+            let r = shoot_to(w, &near);
             r.monodromy
                 .multipliers
                 .iter()

@@ -134,6 +134,10 @@ struct StabilityRecord {
     /// Absent in journals written before the monodromy check existed.
     #[serde(default)]
     trusted: Option<bool>,
+    /// The monodromy's steps per period, which a resumed branch starts its next integration
+    /// from; absent in journals written before it was recorded.
+    #[serde(default)]
+    steps: Option<usize>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -207,6 +211,7 @@ impl PointRecord {
                 trivial: s.trivial,
                 unstable: s.unstable,
                 trusted: s.trusted,
+                steps: s.steps,
             }),
             tangent_parameter: Num(p.tangent_parameter),
             iterations: p.iterations,
@@ -305,6 +310,7 @@ impl PointRecord {
                 trivial: s.trivial,
                 unstable: s.unstable,
                 trusted: s.trusted,
+                steps: s.steps,
             }),
             tangent_parameter: self.tangent_parameter.0,
             iterations: self.iterations,

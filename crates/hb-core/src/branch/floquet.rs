@@ -147,17 +147,32 @@ impl<'a> Floquet<'a> {
 
     /// The stability of `orbit` (on the basis this set-up was made for) at parameters `p`.
     pub fn stability(&mut self, orbit: &Orbit, p: &[f64]) -> Result<Stability, HbError> {
+        self.stability_with_parity(orbit, p, None)
+    }
+
+    /// [`Floquet::stability`] with the sign of `det(-dR/dX)` at the orbit given when the
+    /// caller knows it (`parity`: a continuation reads it from its tangent's factorisation),
+    /// so that the parity check of an under-resolved orbit (module docs) computes no
+    /// determinant of its own. `dR/dX` is the Jacobian of the first-order harmonic-balance
+    /// residual on this set-up's basis.
+    pub fn stability_with_parity(
+        &mut self,
+        orbit: &Orbit,
+        p: &[f64],
+        parity: Option<f64>,
+    ) -> Result<Stability, HbError> {
         if let Some(mono) = self.monodromy.as_mut() {
             let n = self.system.info().dim();
             match mono.monodromy(self.system, orbit, p) {
-                Ok((phi, _steps)) => {
+                Ok((phi, steps)) => {
                     for r in 0..n {
                         for c in 0..n {
                             self.matrix[(r, c)] = phi[r * n + c];
                         }
                     }
                     let mut verdict = self.verdict(orbit)?;
-                    if !self.parity_agrees(orbit, p, &verdict.multipliers)? {
+                    verdict.steps = Some(steps);
+                    if !self.parity_agrees(orbit, p, &verdict.multipliers, parity)? {
                         verdict.trusted = Some(false);
                     }
                     return Ok(verdict);
@@ -181,14 +196,49 @@ impl<'a> Floquet<'a> {
         }
     }
 
-    /// Whether the sign of `det(-dR/dX)` at `orbit` is `(-1)^q`, `q` the number of real
-    /// multipliers in `(0, 1)`; `true` without a check (a resolved orbit, an autonomous system,
-    /// a determinant that is zero or not finite).
+    /// [`Floquet::stability_with_parity`] without moving the step count that the next
+    /// [`Floquet::stability`] starts from: for trial orbits (an event's location) between the
+    /// points of a branch, so that the points' integrations do not depend on where events
+    /// were looked for.
+    pub fn probe(&mut self, orbit: &Orbit, p: &[f64]) -> Result<Stability, HbError> {
+        let start = self.monodromy.as_ref().map(OrbitMonodromy::start);
+        let result = self.stability_with_parity(orbit, p, None);
+        if let (Some(mono), Some(start)) = (self.monodromy.as_mut(), start) {
+            mono.set_start(start);
+        }
+        result
+    }
+
+    /// Puts the set-up in the state it was in right after the verdict `done` of `orbit` at
+    /// parameters `p` (the last point of an interrupted branch): its monodromy integration is
+    /// redone from the step count it took, which sets the count the next orbit starts from
+    /// exactly as it was; a verdict from Hill's method where the monodromy would have been
+    /// used means the monodromy had failed, and Hill's method goes on answering.
+    pub fn resume(&mut self, orbit: &Orbit, p: &[f64], done: &Stability) -> Result<(), HbError> {
+        let Some(mono) = self.monodromy.as_mut() else {
+            return Ok(());
+        };
+        match done.steps {
+            Some(steps) => {
+                mono.set_start(steps / 2);
+                if mono.monodromy(self.system, orbit, p).is_err() {
+                    self.monodromy = None;
+                }
+            }
+            None => self.monodromy = None,
+        }
+        Ok(())
+    }
+
+    /// Whether the sign of `det(-dR/dX)` at `orbit` (`known`, or computed) is `(-1)^q`, `q`
+    /// the number of real multipliers in `(0, 1)`; `true` without a check (a resolved orbit,
+    /// an autonomous system, a determinant that is zero or not finite).
     fn parity_agrees(
         &mut self,
         orbit: &Orbit,
         p: &[f64],
         multipliers: &[Complex64],
+        known: Option<f64>,
     ) -> Result<bool, HbError> {
         let Some((balance, x, values)) = self.parity.as_mut() else {
             return Ok(true);
@@ -196,11 +246,16 @@ impl<'a> Floquet<'a> {
         if orbit.tail() <= PARITY_TAIL {
             return Ok(true);
         }
-        orbit.write_on(balance.basis(), x);
-        balance.jacobian(x, orbit.omega(), p, values)?;
-        let m = balance.len();
-        let dense = balance.pattern().to_dense(values);
-        let det = Mat::<f64>::from_fn(m, m, |i, j| -dense[i * m + j]).determinant();
+        let det = match known {
+            Some(sign) => sign,
+            None => {
+                orbit.write_on(balance.basis(), x);
+                balance.jacobian(x, orbit.omega(), p, values)?;
+                let m = balance.len();
+                let dense = balance.pattern().to_dense(values);
+                Mat::<f64>::from_fn(m, m, |i, j| -dense[i * m + j]).determinant()
+            }
+        };
         if !(det.is_finite() && det != 0.0) {
             return Ok(true);
         }

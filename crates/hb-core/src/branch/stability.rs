@@ -50,6 +50,10 @@ pub struct Stability {
     /// then the monodromy's; `None` when no check was made (more than
     /// [`CHECKED_STATES`] states, or an unsupported system).
     pub trusted: Option<bool>,
+    /// The steps per period of the monodromy integration this verdict came from (the finer
+    /// of its pair, [`crate::time::orbit_monodromy`]); `None` from Hill's method. A resumed
+    /// continuation starts its next integration from it, as the uninterrupted one does.
+    pub steps: Option<usize>,
 }
 
 /// Tolerance on `|mu| - 1` for calling a multiplier unstable.
@@ -240,6 +244,7 @@ pub(crate) fn verdict(
         trivial,
         unstable,
         trusted,
+        steps: None,
     }
 }
 

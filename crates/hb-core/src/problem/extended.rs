@@ -68,6 +68,12 @@ impl<'a> ExtendedBalance<'a> {
         self.core.coefficients()
     }
 
+    /// Whether the coefficients' block of the Jacobian is the first-order [`crate::Balance`]'s
+    /// own (not a structure's second-order form).
+    pub fn first_order(&self) -> bool {
+        !self.core.balance().is_second_order()
+    }
+
     /// Whether `omega` is an unknown.
     pub fn autonomous(&self) -> bool {
         self.core.autonomous()

@@ -6,7 +6,7 @@
 //! # Method
 //! Gauss-Legendre collocation with four stages (order 8, A-stable) on a uniform step grid:
 //! each step solves the `4n x 4n` linear stage system `K_i - h sum_j a_ij J(t_i) K_j =
-//! J(t_i) Phi` by LU with partial pivoting. The period is integrated with `m` and `2m` steps;
+//! J(t_i) Phi` by LU with partial pivoting ([`crate::solver::small_lu`]). The period is integrated with `m` and `2m` steps;
 //! their difference over `2^8 - 1` estimates the error of the finer one, which is then
 //! extrapolated (Richardson). `m` doubles until the estimate is below
 //! [`MONODROMY_TOLERANCE`] relative to `max(1, |Phi|)`; it starts at 8 and then at what the
@@ -20,6 +20,7 @@
 
 use crate::error::{HbError, Stage};
 use crate::model::dynamics::Dynamics;
+use crate::solver::small_lu::{lu_in_place, lu_solve};
 use crate::spectral::orbit::Orbit;
 
 /// The estimated error (relative to `max(1, max |Phi_ij|)`) of the finer of the two
@@ -36,12 +37,17 @@ const FIRST_STEPS: usize = 8;
 /// Stages of the Gauss-Legendre rule.
 const S: usize = 4;
 
+/// Steps between fresh evaluations of the nodes' cosines and sines (rotated in between).
+const RESYNC: usize = 64;
+
 /// What the integration of one period needs, made once per system and reused for every orbit.
 pub struct OrbitMonodromy {
     /// States of the system (the first-order view's for a structure).
     n: usize,
-    /// `(row, col)` of each value the system's Jacobian writes.
-    pattern: Vec<(usize, usize)>,
+    /// The row-major offset `row * n + col` of each value the system's Jacobian writes, and
+    /// whether an offset repeats (values then add up).
+    offsets: Vec<usize>,
+    repeated: bool,
     /// The Gauss-Legendre nodes, weights and matrix (row-major `S x S`).
     c: [f64; S],
     b: [f64; S],
@@ -51,8 +57,8 @@ pub struct OrbitMonodromy {
     x: Vec<f64>,
     values: Vec<f64>,
     jac: Vec<f64>,
-    /// The stage matrix (`Sn x Sn`, row-major), its pivots and the stage right-hand sides
-    /// (`Sn x n`, row-major).
+    /// The stage matrix (`Sn x Sn`) and the stage right-hand sides (`Sn x n`), both
+    /// column-major, and the pivots.
     stage: Vec<f64>,
     pivots: Vec<usize>,
     k: Vec<f64>,
@@ -66,22 +72,28 @@ pub struct OrbitMonodromy {
     next: Vec<f64>,
     /// The coarse step count the next orbit starts from.
     first: usize,
+    /// The accepted estimated error ([`MONODROMY_TOLERANCE`] unless set).
+    tolerance: f64,
 }
 
 impl OrbitMonodromy {
     /// The set-up for orbits of `system`.
     pub fn new(system: &dyn Dynamics) -> Self {
         let n = system.info().dim();
-        let pattern: Vec<(usize, usize)> = system
+        let offsets: Vec<usize> = system
             .jacobian_pattern()
             .iter()
-            .map(|e| (e.row, e.col))
+            .map(|e| e.row * n + e.col)
             .collect();
+        let mut sorted = offsets.clone();
+        sorted.sort_unstable();
+        let repeated = sorted.windows(2).any(|w| w[0] == w[1]);
         let (c, b, a) = gauss_legendre();
         Self {
             n,
-            values: vec![0.0; pattern.len()],
-            pattern,
+            values: vec![0.0; offsets.len()],
+            offsets,
+            repeated,
             c,
             b,
             a,
@@ -95,7 +107,26 @@ impl OrbitMonodromy {
             fine: vec![0.0; n * n],
             next: vec![0.0; n * n],
             first: FIRST_STEPS,
+            tolerance: MONODROMY_TOLERANCE,
         }
+    }
+
+    /// The coarse step count the next orbit's integration starts from (carried from orbit to
+    /// orbit).
+    pub fn start(&self) -> usize {
+        self.first
+    }
+
+    /// Sets the coarse step count the next orbit's integration starts from (at least the
+    /// fewest, 8).
+    pub fn set_start(&mut self, coarse: usize) {
+        self.first = coarse.clamp(FIRST_STEPS, MAX_STEPS / 2);
+    }
+
+    /// Sets the accepted estimated error of the finer integration, relative to
+    /// `max(1, max |Phi_ij|)` (default [`MONODROMY_TOLERANCE`]).
+    pub fn set_tolerance(&mut self, tolerance: f64) {
+        self.tolerance = tolerance;
     }
 
     /// Makes the trigonometric tables long enough for orbits with `harmonics` harmonics (the
@@ -126,11 +157,11 @@ impl OrbitMonodromy {
         }
         self.reserve(orbit.basis().harmonics());
         let period = orbit.period();
-        let mut m = self.first;
-        self.propagate(system, orbit, p, period, m)?;
-        std::mem::swap(&mut self.coarse, &mut self.fine);
         let factor = ((1usize << (2 * S)) - 1) as f64;
+        let mut m = self.first;
         loop {
+            self.propagate(system, orbit, p, period, m)?;
+            std::mem::swap(&mut self.coarse, &mut self.fine);
             self.propagate(system, orbit, p, period, 2 * m)?;
             let scale = self.fine.iter().fold(1.0_f64, |s, v| s.max(v.abs()));
             let mut err = 0.0_f64;
@@ -140,26 +171,29 @@ impl OrbitMonodromy {
             if !(scale.is_finite() && err.is_finite()) {
                 return Err(fail("the variational equations overflowed over one period"));
             }
-            if err / factor <= MONODROMY_TOLERANCE * scale {
-                // The coarse integration's own error is about `err`: when even that passes,
-                // the next orbit starts from half the steps.
-                self.first = if err <= MONODROMY_TOLERANCE * scale {
-                    (m / 2).max(FIRST_STEPS)
-                } else {
-                    m
-                };
+            // The finer integration's error, and the coarse count that would bring it to
+            // half the tolerance (the error goes as the step to the eighth power).
+            let estimate = err / factor;
+            let wanted = m as f64 * (estimate / (0.5 * self.tolerance * scale)).powf(0.125);
+            let passed = estimate <= self.tolerance * scale;
+            if passed {
+                // The next orbit of a branch is alike: it starts from the count this one
+                // needed, never below the fewest.
+                self.first = (wanted.ceil() as usize).clamp(FIRST_STEPS, m.max(FIRST_STEPS));
                 for (f, c) in self.fine.iter_mut().zip(&self.coarse) {
                     *f += (*f - *c) / factor;
                 }
                 return Ok((&self.fine, 2 * m));
             }
-            m *= 2;
-            if 2 * m > MAX_STEPS {
+            if 2 * m >= MAX_STEPS {
                 return Err(fail(
                     "the variational equations did not converge within 65536 steps per period",
                 ));
             }
-            std::mem::swap(&mut self.coarse, &mut self.fine);
+            // At least a quarter more steps, at most four times as many.
+            m = (wanted.ceil() as usize)
+                .clamp(m + m.div_ceil(4), 4 * m)
+                .min(MAX_STEPS / 2);
         }
     }
 
@@ -200,52 +234,69 @@ impl OrbitMonodromy {
         for i in 0..n {
             self.fine[i * n + i] = 1.0;
         }
+        // The nodes' angles advance by `omega h` from step to step: their cosines and sines
+        // are rotated, and computed afresh every `RESYNC` steps against the rotations' drift.
+        let omega = orbit.omega();
+        let (advance_sin, advance_cos) = (omega * h).sin_cos();
+        let mut first = [0.0; 2 * S];
         for step in 0..m {
             let t0 = step as f64 * h;
-            self.tables(orbit.omega(), t0, h);
+            if step % RESYNC == 0 {
+                for i in 0..S {
+                    let (s, c) = (omega * (t0 + self.c[i] * h)).sin_cos();
+                    first[i] = c;
+                    first[S + i] = s;
+                }
+            } else {
+                for i in 0..S {
+                    let (c, s) = (first[i], first[S + i]);
+                    first[i] = c * advance_cos - s * advance_sin;
+                    first[S + i] = s * advance_cos + c * advance_sin;
+                }
+            }
+            self.tables(&first);
             for i in 0..S {
                 let t = t0 + self.c[i] * h;
                 self.state_at(orbit, i);
                 system.jacobian(t, &self.x, p, &mut self.values);
                 let block = &mut self.jac[i * n * n..(i + 1) * n * n];
-                block.iter_mut().for_each(|v| *v = 0.0);
-                for (&(r, c), &v) in self.pattern.iter().zip(&self.values) {
-                    block[r * n + c] += v;
+                if self.repeated {
+                    block.iter_mut().for_each(|v| *v = 0.0);
+                    for (&o, &v) in self.offsets.iter().zip(&self.values) {
+                        block[o] += v;
+                    }
+                } else {
+                    // Entries outside the pattern stay at the zero they were made with.
+                    for (&o, &v) in self.offsets.iter().zip(&self.values) {
+                        block[o] = v;
+                    }
                 }
             }
-            // The stage matrix I - h (a_ij J_i) and the right-hand sides J_i Phi.
+            // The stage matrix I - h (a_ij J_i) and the right-hand sides J_i Phi, both
+            // column-major: entry (i n + r, j n + c) at (j n + c) sn + i n + r, and column q
+            // of the right-hand sides at q sn.
             let nn = n * n;
-            for (i, (jac, rows)) in self
-                .jac
-                .chunks_exact(nn)
-                .zip(self.stage.chunks_exact_mut(n * sn))
-                .enumerate()
-            {
-                for (r, (jrow, row)) in jac
-                    .chunks_exact(n)
-                    .zip(rows.chunks_exact_mut(sn))
-                    .enumerate()
-                {
-                    for (aij, block) in self.a[i * S..(i + 1) * S]
-                        .iter()
-                        .zip(row.chunks_exact_mut(n))
-                    {
-                        let f = -h * aij;
-                        for (out, &v) in block.iter_mut().zip(jrow) {
-                            *out = f * v;
-                        }
-                    }
-                    row[i * n + r] += 1.0;
-                    let krow = &mut self.k[(i * n + r) * n..(i * n + r + 1) * n];
-                    krow.iter_mut().for_each(|v| *v = 0.0);
-                    for (&v, phi_row) in jrow.iter().zip(self.fine.chunks_exact(n)) {
-                        for (kq, &f) in krow.iter_mut().zip(phi_row) {
-                            *kq += v * f;
+            for (i, jac) in self.jac.chunks_exact(nn).enumerate() {
+                for (j, &aij) in self.a[i * S..(i + 1) * S].iter().enumerate() {
+                    let f = -h * aij;
+                    for c in 0..n {
+                        let column = &mut self.stage[(j * n + c) * sn + i * n..][..n];
+                        for (r, out) in column.iter_mut().enumerate() {
+                            *out = f * jac[r * n + c];
                         }
                     }
                 }
+                for r in 0..n {
+                    self.stage[(i * n + r) * sn + i * n + r] += 1.0;
+                }
+                for q in 0..n {
+                    let column = &mut self.k[q * sn + i * n..][..n];
+                    for (r, kq) in column.iter_mut().enumerate() {
+                        *kq = (0..n).map(|c| jac[r * n + c] * self.fine[c * n + q]).sum();
+                    }
+                }
             }
-            if !lu_in_place(&mut self.stage, &mut self.pivots, sn) {
+            if lu_in_place(&mut self.stage, &mut self.pivots, sn).is_none() {
                 return Err(HbError::numerical(
                     Stage::new("the monodromy of the orbit"),
                     "a singular collocation step (the Jacobian is too large for the step)",
@@ -253,10 +304,13 @@ impl OrbitMonodromy {
             }
             lu_solve(&self.stage, &self.pivots, sn, &mut self.k, n);
             self.next.copy_from_slice(&self.fine);
-            for (bi, ki) in self.b.iter().zip(self.k.chunks_exact(nn)) {
+            for (i, bi) in self.b.iter().enumerate() {
                 let f = h * bi;
-                for (out, &v) in self.next.iter_mut().zip(ki) {
-                    *out += f * v;
+                for q in 0..n {
+                    let column = &self.k[q * sn + i * n..][..n];
+                    for (r, &v) in column.iter().enumerate() {
+                        self.next[r * n + q] += f * v;
+                    }
                 }
             }
             std::mem::swap(&mut self.fine, &mut self.next);
@@ -264,14 +318,9 @@ impl OrbitMonodromy {
         Ok(())
     }
 
-    /// The trigonometric tables of the step from `t0` of length `h` at base frequency `omega`.
-    fn tables(&mut self, omega: f64, t0: f64, h: f64) {
-        let mut first = [0.0; 2 * S];
-        for i in 0..S {
-            let (s, c) = (omega * (t0 + self.c[i] * h)).sin_cos();
-            first[i] = c;
-            first[S + i] = s;
-        }
+    /// The trigonometric tables of a step whose nodes' `cos` and `sin` (of the base frequency
+    /// times the node's time) are `first`.
+    fn tables(&mut self, first: &[f64; 2 * S]) {
         let mut row = [0.0; 2 * S];
         row[..S].fill(1.0);
         for entry in self.trig.iter_mut() {
@@ -290,18 +339,25 @@ impl OrbitMonodromy {
     #[inline(always)]
     fn state_at(&mut self, orbit: &Orbit, node: usize) {
         let dofs = orbit.dim();
-        let velocities = 2 * dofs == self.n && dofs != self.n;
         let omega = orbit.omega();
-        for i in 0..dofs {
-            let (mut x, mut v) = (orbit.mean(i), 0.0);
-            for (k, a, b) in orbit.harmonics(i) {
-                let (c, s) = (self.trig[k][node], self.trig[k][S + node]);
-                x += a * c + b * s;
-                v += k as f64 * (b * c - a * s);
-            }
-            self.x[i] = x;
-            if velocities {
+        if 2 * dofs == self.n && dofs != self.n {
+            for i in 0..dofs {
+                let (mut x, mut v) = (orbit.mean(i), 0.0);
+                for (k, a, b) in orbit.harmonics(i) {
+                    let (c, s) = (self.trig[k][node], self.trig[k][S + node]);
+                    x += a * c + b * s;
+                    v += k as f64 * (b * c - a * s);
+                }
+                self.x[i] = x;
                 self.x[dofs + i] = omega * v;
+            }
+        } else {
+            for i in 0..dofs {
+                let mut x = orbit.mean(i);
+                for (k, a, b) in orbit.harmonics(i) {
+                    x += a * self.trig[k][node] + b * self.trig[k][S + node];
+                }
+                self.x[i] = x;
             }
         }
     }
@@ -357,78 +413,6 @@ fn gauss_legendre() -> ([f64; S], [f64; S], [f64; S * S]) {
     (c, b, a)
 }
 
-/// LU with partial pivoting of the row-major `n x n` matrix `a` in place; `false` when a
-/// pivot is zero or not finite.
-#[inline(always)]
-fn lu_in_place(a: &mut [f64], pivots: &mut [usize], n: usize) -> bool {
-    for col in 0..n {
-        let mut best = col;
-        for r in col + 1..n {
-            if a[r * n + col].abs() > a[best * n + col].abs() {
-                best = r;
-            }
-        }
-        pivots[col] = best;
-        if best != col {
-            let (upper, lower) = a.split_at_mut(best * n);
-            upper[col * n..(col + 1) * n].swap_with_slice(&mut lower[..n]);
-        }
-        let (upper, lower) = a.split_at_mut((col + 1) * n);
-        let pivot_row = &upper[col * n..];
-        let pivot = pivot_row[col];
-        if pivot == 0.0 || !pivot.is_finite() {
-            return false;
-        }
-        let inverse = 1.0 / pivot;
-        for row in lower.chunks_exact_mut(n) {
-            let f = row[col] * inverse;
-            row[col] = f;
-            if f != 0.0 {
-                for (x, &u) in row[col + 1..].iter_mut().zip(&pivot_row[col + 1..]) {
-                    *x -= f * u;
-                }
-            }
-        }
-    }
-    true
-}
-
-/// Solves `A X = B` in place for the `n x cols` row-major `b`, with `a` and `pivots` from
-/// [`lu_in_place`].
-#[inline(always)]
-fn lu_solve(a: &[f64], pivots: &[usize], n: usize, b: &mut [f64], cols: usize) {
-    for (col, &p) in pivots.iter().enumerate().take(n) {
-        if p != col {
-            let (upper, lower) = b.split_at_mut(p * cols);
-            upper[col * cols..(col + 1) * cols].swap_with_slice(&mut lower[..cols]);
-        }
-    }
-    for r in 1..n {
-        let (done, rest) = b.split_at_mut(r * cols);
-        let target = &mut rest[..cols];
-        for (c, &f) in a[r * n..r * n + r].iter().enumerate() {
-            if f != 0.0 {
-                for (x, &y) in target.iter_mut().zip(&done[c * cols..(c + 1) * cols]) {
-                    *x -= f * y;
-                }
-            }
-        }
-    }
-    for r in (0..n).rev() {
-        let (head, solved) = b.split_at_mut((r + 1) * cols);
-        let target = &mut head[r * cols..];
-        for (c, &f) in a[r * n + r + 1..(r + 1) * n].iter().enumerate() {
-            if f != 0.0 {
-                for (x, &y) in target.iter_mut().zip(&solved[c * cols..(c + 1) * cols]) {
-                    *x -= f * y;
-                }
-            }
-        }
-        let inverse = 1.0 / a[r * n + r];
-        target.iter_mut().for_each(|x| *x *= inverse);
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -446,21 +430,6 @@ mod tests {
                 let s: f64 = (0..S).map(|j| a[i * S + j] * c[j].powi(d)).sum();
                 assert!((s - c[i].powi(d + 1) / (d as f64 + 1.0)).abs() < 1e-15);
             }
-        }
-    }
-
-    #[test]
-    fn the_small_lu_solves_a_system_that_needs_pivoting() {
-        let mut a = vec![0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 2.0, 0.0, 3.0];
-        let x = [1.0, -2.0, 0.5];
-        let mut b: Vec<f64> = (0..3)
-            .map(|r| (0..3).map(|c| a[r * 3 + c] * x[c]).sum())
-            .collect();
-        let mut piv = vec![0; 3];
-        assert!(lu_in_place(&mut a, &mut piv, 3));
-        lu_solve(&a, &piv, 3, &mut b, 1);
-        for (u, v) in b.iter().zip(x) {
-            assert!((u - v).abs() < 1e-15);
         }
     }
 }

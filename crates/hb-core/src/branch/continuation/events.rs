@@ -1,7 +1,8 @@
 //! Events between two branch points: detection and location.
 //!
-//! A fold is where the tangent's `lambda` component changes sign, located by bisection on the
-//! arclength between the two points (every trial point corrected) to `1e-10` in arclength. A
+//! A fold is where the tangent's `lambda` component changes sign, located as the zero of that
+//! component on the arclength between the two points (every trial point corrected) by the
+//! secant method, to round-off. A
 //! stability change is where the number of multipliers outside the unit circle changes: the
 //! count brackets it, and the continuous test function `|mu| - 1` of the crossing multiplier
 //! locates it on the circle by the secant method (see `Tracer::locate_crossing`). Each is
@@ -78,8 +79,18 @@ pub(super) fn secant_root<T>(
     sigma_b: f64,
     g: &dyn Fn(&mut T, f64) -> Option<f64>,
 ) -> Option<(f64, f64)> {
-    let (mut s0, mut s1) = (a, b);
-    let (mut g0, mut g1) = (g(state, s0)?, g(state, s1)?);
+    let (ga, gb) = (g(state, a)?, g(state, b)?);
+    secant_root_from(state, (a, ga), (b, gb), sigma_b, g)
+}
+
+/// [`secant_root`] from two points `(sigma, g)` whose values are known.
+fn secant_root_from<T>(
+    state: &mut T,
+    (mut s0, mut g0): (f64, f64),
+    (mut s1, mut g1): (f64, f64),
+    sigma_b: f64,
+    g: &dyn Fn(&mut T, f64) -> Option<f64>,
+) -> Option<(f64, f64)> {
     let scale = 1.0 + sigma_b.abs();
     for _ in 0..30 {
         if g1 == 0.0 || g0 == g1 {
@@ -192,6 +203,35 @@ impl<'p, 'a> Tracer<'p, 'a> {
         )
     }
 
+    /// The fold between `(y0, t0)` (tangent `lambda` component `ga`) and the point at arclength
+    /// `sigma_b` (component `gb`, of the other sign): the zero of the tangent's `lambda`
+    /// component `g(sigma)`, a smooth test function with a simple zero at a fold, by the
+    /// secant method ([`secant_root`], a handful of corrected trials where bisection to
+    /// `1e-10` in arclength took about 30); bisection on its sign when a trial fails.
+    fn locate_fold(
+        &mut self,
+        y0: &[f64],
+        t0: &[f64],
+        sigma_b: f64,
+        (ga, gb): (f64, f64),
+    ) -> Option<(Vec<f64>, Vec<f64>)> {
+        let last: std::cell::RefCell<Option<(Vec<f64>, Vec<f64>)>> = std::cell::RefCell::new(None);
+        let g = |tr: &mut Self, sigma: f64| -> Option<f64> {
+            let (yy, tt) = tr.point_at(y0, t0, sigma)?;
+            let component = tr.lambda(&tt);
+            *last.borrow_mut() = Some((yy, tt));
+            Some(component)
+        };
+        if secant_root_from(self, (0.0, ga), (sigma_b, gb), sigma_b, &g).is_some() {
+            if let Some(found) = last.into_inner() {
+                return Some(found);
+            }
+        }
+        self.locate(y0, t0, sigma_b, ga > 0.0, &|tr, _, tt| {
+            Some(tr.lambda(tt) > 0.0)
+        })
+    }
+
     /// A change of the unstable count from `count_a` within `[0, sigma_b]` along `(y0, t0)`,
     /// located where it happens: on the unit circle, not at the counting threshold.
     ///
@@ -262,16 +302,16 @@ impl<'p, 'a> Tracer<'p, 'a> {
 
     /// The events between the branch point `prev` (index `k`, at `y` with tangent `t`) and
     /// the next one, `point` at `y_new`: a fold where the tangent's `lambda` component
-    /// changes sign, a stability event where the unstable count changes, each located by
-    /// bisection on the arclength.
+    /// changes sign, a stability event where the unstable count changes, each located on the
+    /// arclength. `signs` are the branch-point test function ([`Tracer::bordered_sign`]) at
+    /// the two points when already known.
     pub(super) fn events_between(
         &mut self,
         prev: &BranchPoint,
         k: usize,
-        y: &[f64],
-        t: &[f64],
-        y_new: &[f64],
-        point: &BranchPoint,
+        (y, t): (&[f64], &[f64]),
+        (y_new, point): (&[f64], &BranchPoint),
+        signs: (Option<f64>, Option<f64>),
     ) -> Result<Vec<Event>, HbError> {
         let mut events = Vec::new();
         let step: Vec<f64> = y_new.iter().zip(y).map(|(a, b)| a - b).collect();
@@ -281,10 +321,8 @@ impl<'p, 'a> Tracer<'p, 'a> {
         // change of the unstable count in this step.
         let mut at_fold: Option<Stability> = None;
         if prev.tangent_parameter * point.tangent_parameter < 0.0 {
-            let side_a = prev.tangent_parameter > 0.0;
-            if let Some((yf, _)) = self.locate(y, t, sigma_b, side_a, &|tr, _, tt| {
-                Some(tr.lambda(tt) > 0.0)
-            }) {
+            let ends = (prev.tangent_parameter, point.tangent_parameter);
+            if let Some((yf, _)) = self.locate_fold(y, t, sigma_b, ends) {
                 // The multiplier nearest the unit circle there, computed (not assumed) when
                 // stability is on: +1 up to the location's accuracy.
                 at_fold = self.stability_at(&yf).ok().flatten();
@@ -331,8 +369,10 @@ impl<'p, 'a> Tracer<'p, 'a> {
                     // orbit that is not yet resolved cross +1 beside the discretised fold.
                     let confirmed = kind != EventKind::BranchPoint
                         || match (
-                            self.bordered_sign(y, t),
-                            self.bordered_sign(y_new, &point.tangent),
+                            signs.0.or_else(|| self.bordered_sign(y, t)),
+                            signs
+                                .1
+                                .or_else(|| self.bordered_sign(y_new, &point.tangent)),
                         ) {
                             (Some(a), Some(b)) => a != b,
                             _ => true,
@@ -423,6 +463,7 @@ mod tests {
             trivial: Some(0),
             unstable: 1,
             trusted: None,
+            steps: None,
         };
         assert_eq!(critical(&st), Some(Complex64::new(-1.02, 0.0)));
         assert!(is_real(Complex64::new(-1.02, 1e-9)));

@@ -352,6 +352,7 @@ pub fn resume_continuation(
     }
     let y = tr.unknowns(last);
     tr.set_phase_reference(&y)?;
+    tr.resume_stability(last)?;
     tr.follow(options, steps, history, on_point)
 }
 

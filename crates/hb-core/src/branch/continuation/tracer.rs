@@ -46,6 +46,10 @@ pub(super) struct Tracer<'p, 'a> {
     hill: Option<Floquet<'a>>,
     /// The free parameter's index, in the system's order.
     parameter: usize,
+    /// The sign of `det [dF/dy; t^T]` at the point of the last [`Tracer::tangent`], read from
+    /// its factorisation (the same sign whichever nearby tangent borders it), when the linear
+    /// solver gives it.
+    tangent_sign: Option<f64>,
 }
 
 impl<'p, 'a> Tracer<'p, 'a> {
@@ -86,6 +90,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
             values,
             hill,
             parameter: options.parameter,
+            tangent_sign: None,
         })
     }
 
@@ -113,25 +118,64 @@ impl<'p, 'a> Tracer<'p, 'a> {
         self.parameter
     }
 
-    /// The stability of `orbit` at parameters `p`, when computed.
-    pub fn stability_of(&mut self, orbit: &Orbit, p: &[f64]) -> Result<Option<Stability>, HbError> {
+    /// The stability of `orbit` at parameters `p`, when computed; `parity` is the sign of
+    /// `det(-dR/dX)` there when known ([`Floquet::stability_with_parity`]).
+    pub fn stability_of(
+        &mut self,
+        orbit: &Orbit,
+        p: &[f64],
+        parity: Option<f64>,
+    ) -> Result<Option<Stability>, HbError> {
         match &mut self.hill {
-            Some(hill) => hill.stability(orbit, p).map(Some),
+            Some(hill) => hill.stability_with_parity(orbit, p, parity).map(Some),
             None => Ok(None),
         }
     }
 
-    /// The stability at `y`, when computed.
-    pub fn stability_at(&mut self, y: &[f64]) -> Result<Option<Stability>, HbError> {
-        if self.hill.is_none() {
-            return Ok(None);
+    /// The sign of `det(-dR/dX)` at the point of the last [`Tracer::tangent`], `t` its
+    /// tangent, for a forced system in first-order form: with `M` coefficients and
+    /// `det [dF/dy; t^T] = det(dR/dX) / t_lambda` (the Schur complement of the bordered matrix
+    /// with `dR/dX t_X = -dR/dlambda t_lambda` and `|t| = 1`), it is
+    /// `(-1)^M sign(det [dF/dy; t^T]) sign(t_lambda)`. `None` when unknown.
+    fn jacobian_parity(&self, t: &[f64]) -> Option<f64> {
+        if self.layout.autonomous() || !self.sys.first_order() {
+            return None;
         }
-        let orbit = self.orbit(y);
-        let p = self.sys.parameters_at(y);
-        self.stability_of(&orbit, &p)
+        let bordered = self.tangent_sign?;
+        let t_lambda = self.lambda(t);
+        if t_lambda == 0.0 {
+            return None;
+        }
+        let flips = if self.sys.coefficients() % 2 == 0 {
+            1.0
+        } else {
+            -1.0
+        };
+        Some(flips * bordered * t_lambda.signum())
     }
 
-    /// The branch point at the corrected `y` with unit tangent `t`.
+    /// The stability at the trial point `y` (between branch points), when computed: a
+    /// [`Floquet::probe`], which leaves the branch points' integrations as they were.
+    pub fn stability_at(&mut self, y: &[f64]) -> Result<Option<Stability>, HbError> {
+        let orbit = self.orbit(y);
+        let p = self.sys.parameters_at(y);
+        match &mut self.hill {
+            Some(hill) => hill.probe(&orbit, &p).map(Some),
+            None => Ok(None),
+        }
+    }
+
+    /// Restores the stability set-up to its state right after branch point `point` (the last
+    /// of an interrupted branch; [`Floquet::resume`]).
+    pub fn resume_stability(&mut self, point: &BranchPoint) -> Result<(), HbError> {
+        match (&mut self.hill, &point.stability) {
+            (Some(hill), Some(done)) => hill.resume(&point.orbit, &point.parameters, done),
+            _ => Ok(()),
+        }
+    }
+
+    /// The branch point at the corrected `y` with unit tangent `t`, which the last
+    /// [`Tracer::tangent`] computed (its factorisation's determinant sign is used).
     pub fn point(
         &mut self,
         y: &[f64],
@@ -141,7 +185,8 @@ impl<'p, 'a> Tracer<'p, 'a> {
     ) -> Result<BranchPoint, HbError> {
         let orbit = self.orbit(y);
         let parameters = self.sys.parameters_at(y);
-        let stability = self.stability_of(&orbit, &parameters)?;
+        let parity = self.jacobian_parity(&t);
+        let stability = self.stability_of(&orbit, &parameters, parity)?;
         Ok(BranchPoint {
             parameter: self.lambda(y),
             orbit,
@@ -179,9 +224,11 @@ impl<'p, 'a> Tracer<'p, 'a> {
 
     /// The unit tangent at `y`, oriented along `previous`.
     pub fn tangent(&mut self, y: &[f64], previous: &[f64]) -> Result<Vec<f64>, HbError> {
+        self.tangent_sign = None;
         self.bordered_jacobian(y, previous)?;
         let mut z = self.layout.parameter_direction(0, 1.0);
         self.newton.solve_linear(&self.values, &mut z)?;
+        self.tangent_sign = self.newton.determinant_sign();
         normalise(&mut z);
         if dot(&z, previous) < 0.0 {
             z.iter_mut().for_each(|v| *v = -*v);
@@ -191,7 +238,8 @@ impl<'p, 'a> Tracer<'p, 'a> {
 
     /// The sign of the determinant of the corrector's Jacobian `[dF/dy; t^T]` at `y` with
     /// tangent `t`: the test function of branch points, which changes sign where two branches
-    /// cross and not at folds. `None` when it cannot be told (a system of more than
+    /// cross and not at folds. (Along the branch it is read from each point's tangent solve;
+    /// this evaluates it afresh.) `None` when it cannot be told (a system of more than
     /// [`BORDERED_SIGN_LIMIT`] unknowns, a Jacobian that fails, a determinant that is zero or
     /// not finite).
     pub fn bordered_sign(&mut self, y: &[f64], t: &[f64]) -> Option<f64> {
@@ -265,6 +313,8 @@ impl<'p, 'a> Tracer<'p, 'a> {
             (options.to, options.from)
         };
         let margin = 1e-9 * (1.0 + span.abs());
+        // The branch-point test function at the last point (unknown at the start).
+        let mut sign = None;
         while branch.points.len() < options.max_points {
             // Predict and correct, shrinking the step on failure.
             let (y_new, it) = loop {
@@ -301,6 +351,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
                 }
             }
             let t_new = self.tangent(&y_new, &t)?;
+            let sign_new = self.tangent_sign;
             self.set_found_phase_reference(&y_new, "the corrected branch point")?;
             ds = steps.after(ds, it);
             let point = self.point(&y_new, t_new.clone(), it, ds)?;
@@ -316,7 +367,10 @@ impl<'p, 'a> Tracer<'p, 'a> {
                 branch.events.push(hopf);
                 return Ok(branch);
             }
-            let found = self.events_between(&branch.points[k], k, &y, &t, &y_new, &point)?;
+            let signs = (sign, sign_new);
+            let found =
+                self.events_between(&branch.points[k], k, (&y, &t), (&y_new, &point), signs)?;
+            sign = sign_new;
             let keep_going = on_point(&point, &found);
             branch.events.extend(found);
             branch.points.push(point);
@@ -338,5 +392,59 @@ impl<'p, 'a> Tracer<'p, 'a> {
         }
         branch.end = BranchEnd::PointBudget;
         Ok(branch)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::balance::residual::Balance;
+    use crate::model::test_models::SaddleNode;
+
+    #[test]
+    fn the_parity_read_from_the_tangent_is_the_determinant_of_minus_dr_dx() {
+        // x' = lambda - x^2 through its fold at lambda = 0: det(-dR/dX) changes sign there
+        // (the upper branch is stable, the lower one a saddle), and the sign read from each
+        // tangent's bordered factorisation must follow the direct determinant on both sides.
+        let problem = HbProblem::new(&SaddleNode, 2).unwrap();
+        let lambda = problem.parameter_index("lambda").unwrap();
+        let mut options = ContinuationOptions::new(lambda, 1.0, -1.0);
+        options.stability = false;
+        let mut guess = vec![0.0; problem.basis().len()];
+        guess[0] = 0.9;
+        let branch = crate::branch::continuation::continuation(
+            &problem,
+            &options,
+            Some(&guess),
+            &mut |_, _| true,
+        )
+        .unwrap();
+        let mut tracer = Tracer::new(&problem, &options).unwrap();
+        let mut balance = Balance::new(&SaddleNode, problem.basis().clone()).unwrap();
+        let mut values = vec![0.0; balance.pattern().nnz()];
+        let (mut positive, mut negative) = (0, 0);
+        for p in &branch.points {
+            let y = tracer.unknowns(p);
+            let t = tracer.tangent(&y, &p.tangent).unwrap();
+            let read = tracer.jacobian_parity(&t).unwrap();
+            balance
+                .jacobian(
+                    p.orbit.coefficients(),
+                    p.orbit.omega(),
+                    &p.parameters,
+                    &mut values,
+                )
+                .unwrap();
+            let m = balance.len();
+            let dense = balance.pattern().to_dense(&values);
+            let det = faer::Mat::<f64>::from_fn(m, m, |i, j| -dense[i * m + j]).determinant();
+            assert_eq!(read, det.signum(), "lambda = {}", p.parameter);
+            if det > 0.0 {
+                positive += 1;
+            } else {
+                negative += 1;
+            }
+        }
+        assert!(positive > 0 && negative > 0, "{positive} / {negative}");
     }
 }
