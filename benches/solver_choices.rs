@@ -18,6 +18,8 @@
 //! 6. one `hb::hill_stability` of the Duffing orbit at H = 7 (what continuation adds per
 //!    point with stability on).
 //! 7. the sleigh's `v_net` output (`Sleigh::v_net`, evaluated by every solve) at H = 10 and 64.
+//! 8. hb-core's small dense LU (`hb::solver::small_lu`) against faer's in-place LU with
+//!    `Par::Seq` on random matrices of 8 to 96 unknowns (where `SMALL_LU_LIMIT` sits).
 //!
 //! Run: `cargo bench --bench solver_choices`.
 
@@ -306,6 +308,55 @@ fn v_net_cost() {
     }
 }
 
+fn small_lu_vs_faer() {
+    println!("8. small dense LU against faer's (best of 5 batches, per factorisation)");
+    let mut state = 7_u64;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for n in [8usize, 16, 24, 32, 40, 48, 64, 96] {
+        let a: Vec<f64> = (0..n * n).map(|_| next()).collect();
+        let reps = (2_000_000 / (n * n * n / 8 + 1)).max(20);
+        let (mut f, mut pivots) = (a.clone(), vec![0; n]);
+        let small = best(5, || {
+            for _ in 0..reps {
+                f.copy_from_slice(&a);
+                black_box(hb::solver::small_lu::lu_in_place(&mut f, &mut pivots, n));
+            }
+        }) / reps as f64;
+        let mut m = Mat::<f64>::zeros(n, n);
+        let (mut perm, mut perm_inv) = (vec![0usize; n], vec![0usize; n]);
+        let req =
+            dense_factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default());
+        let mut buf = MemBuffer::new(req);
+        let faer = best(5, || {
+            for _ in 0..reps {
+                for c in 0..n {
+                    for r in 0..n {
+                        m[(r, c)] = a[c * n + r];
+                    }
+                }
+                dense_factor::lu_in_place(
+                    m.as_mut(),
+                    &mut perm,
+                    &mut perm_inv,
+                    Par::Seq,
+                    MemStack::new(&mut buf),
+                    Default::default(),
+                );
+            }
+        }) / reps as f64;
+        println!(
+            "   n = {n:3}: small {:7.2} µs, faer {:7.2} µs",
+            1e6 * small,
+            1e6 * faer
+        );
+    }
+}
+
 fn main() {
     if std::env::args().any(|a| a == "--list") {
         return; // `cargo bench -- --list` and friends
@@ -317,4 +368,5 @@ fn main() {
     rhs_share();
     stability_cost();
     v_net_cost();
+    small_lu_vs_faer();
 }

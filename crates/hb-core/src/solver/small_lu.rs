@@ -3,14 +3,16 @@
 //! collocation steps.
 //!
 //! A right-looking elimination whose inner loop is an update of one contiguous column segment
-//! (which the compiler vectorises), with no blocking, recursion or dispatch: below about a
-//! hundred unknowns this is what a factorisation costs, where faer's blocked, recursive LU
-//! (built for large matrices) spends most of its instructions on its own machinery
-//! (`cargo bench --bench solver_choices`, docs/performance.md "Small dense LU"). It also
-//! gives the sign of the determinant, which the continuation's test functions read, for free.
+//! (which the compiler vectorises), with no blocking, recursion or dispatch. For small
+//! matrices faer's blocked, recursive LU spends most of its time on its own machinery: this
+//! one is 2.5x faster at 8 unknowns, 1.5x at 16 and 1.2x at 32, even at 40, and slower
+//! above, where faer's wider vector kernels win (`cargo bench --bench solver_choices`, item 8;
+//! docs/performance.md "Small dense LU"). It also gives the sign of the determinant, which the
+//! continuation's test functions read, for free.
 
-/// The most unknowns the dense linear solver factors with [`lu_in_place`]; faer's LU above.
-pub const SMALL_LU_LIMIT: usize = 96;
+/// The most unknowns the dense linear solver factors with [`lu_in_place`]; faer's LU above
+/// (the crossover measured in `solver_choices` item 8).
+pub const SMALL_LU_LIMIT: usize = 40;
 
 /// Factors the column-major `n x n` matrix `a` (`a[col * n + row]`) in place into `P A = L U`
 /// (unit lower `L` below the diagonal, `U` on and above it), with `pivots[k]` the row swapped

@@ -6,12 +6,15 @@
 //! # Method
 //! Gauss-Legendre collocation with four stages (order 8, A-stable) on a uniform step grid:
 //! each step solves the `4n x 4n` linear stage system `K_i - h sum_j a_ij J(t_i) K_j =
-//! J(t_i) Phi` by LU with partial pivoting ([`crate::solver::small_lu`]). The period is integrated with `m` and `2m` steps;
-//! their difference over `2^8 - 1` estimates the error of the finer one, which is then
-//! extrapolated (Richardson). `m` doubles until the estimate is below
-//! [`MONODROMY_TOLERANCE`] relative to `max(1, |Phi|)`; it starts at 8 and then at what the
-//! previous orbit needed (the points of a branch are alike), halved when that orbit would
-//! have passed with half as many steps. This is the infinite-truncation limit
+//! J(t_i) Phi` by LU with partial pivoting ([`crate::solver::small_lu`]). The period is
+//! integrated with `m` and `2m` steps; their difference over `2^8 - 1` estimates the error of
+//! the finer one, which is then extrapolated (Richardson). The estimate must be below
+//! [`MONODROMY_TOLERANCE`] relative to `max(1, |Phi|)`; when it is not, `m` grows to the count
+//! that the estimate's eighth-order law says brings it to half the tolerance (at least a
+//! quarter more, at most four times). The next orbit starts from the count this one needed
+//! by that law (the points of a branch are alike), never below 8. The nodes' cosines and
+//! sines are rotated from step to step (computed afresh every 64 steps). This is the
+//! infinite-truncation limit
 //! of Hill's method on the same orbit, without the sorting of a truncated spectrum, and its
 //! cost does not grow with `H` beyond the evaluation of the orbit.
 //!

@@ -19,9 +19,10 @@
 //!
 //! # Events
 //! A fold is where the tangent's `lambda` component changes sign; a stability change is
-//! where the number of multipliers outside the unit circle changes. Each is located by
-//! bisection on the arclength between the two points (every trial point corrected), to
-//! `1e-10` in arclength, and classified by the multiplier nearest the unit circle at the
+//! where the number of multipliers outside the unit circle changes. Each is located on the
+//! arclength between the two points (every trial point corrected): a fold as the zero of the
+//! tangent's `lambda` component by the secant method, a stability change by bisection on the
+//! count and then the secant method on `|mu| - 1` (see [`events`]); each is classified by the multiplier nearest the unit circle at the
 //! located point: real positive at a fold (reported as the fold) or elsewhere (branch point),
 //! real negative (period doubling), complex (Neimark-Sacker).
 
