@@ -10,7 +10,8 @@
 //!   only. `N = 1000` is 22 000 unknowns: a dense matrix of 3.9 GB and about `2/3 n^3 = 7e12`
 //!   flops per factorisation, so it is skipped.
 //! - `residual/N`, `jacobian/N`: the two AFT evaluations alone.
-//! - `analysis_sparse/N`: `LinearSolver::new` (the once-per-solve symbolic analysis).
+//! - `analysis_sparse/N`: `LinearSolver::new` with nothing to reuse (the symbolic analysis,
+//!   run once per pattern: a later set-up on the same pattern reuses it, `benches/chain.rs`).
 //!
 //! Memory, printed to stderr before the timings (`N` ascending, so the high-water mark
 //! `VmHWM` of `/proc/self/status` grows with the largest problem so far): unknowns, `nnz` of
@@ -26,11 +27,11 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use hb::solver::linear::LinearSolver;
+use hb::solver::linear::{release_cached_analysis, LinearSolver};
 use hb::systems::DuffingChain;
-use hb::{Balance, HbProblem, LinearSolverKind, NewtonOptions, NewtonSystem};
+use hb::{Balance, LinearSolverKind, NewtonSystem};
 
-use common::{defaults, status_kb, NewtonIteration};
+use common::{defaults, sparse_problem, status_kb, NewtonIteration};
 
 const SIZES: [usize; 4] = [10, 100, 1000, 10000];
 const H: usize = 5;
@@ -39,12 +40,7 @@ fn scaling(c: &mut Criterion) {
     let mut group = c.benchmark_group("scaling");
     for &n in &SIZES {
         let chain = DuffingChain::new(n);
-        let problem = HbProblem::new(&chain, H)
-            .expect("problem")
-            .with_newton(NewtonOptions {
-                linear_solver: LinearSolverKind::Sparse,
-                ..NewtonOptions::default()
-            });
+        let problem = sparse_problem(&chain, H);
         let t0 = std::time::Instant::now();
         let sol = problem.solve(None).expect("solve");
         let solve_time = t0.elapsed();
@@ -100,7 +96,11 @@ fn scaling(c: &mut Criterion) {
             })
         });
         group.bench_with_input(BenchmarkId::new("analysis_sparse", n), &n, |b, _| {
-            b.iter(|| LinearSolver::new(bal.pattern(), LinearSolverKind::Sparse).expect("a"))
+            b.iter(|| {
+                // Nothing kept from the last analysis: time a new one.
+                release_cached_analysis();
+                LinearSolver::new(bal.pattern(), LinearSolverKind::Sparse).expect("a")
+            })
         });
 
         if n <= 100 {

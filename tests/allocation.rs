@@ -234,6 +234,23 @@ fn whole_newton_solves_allocate_nothing_after_set_up() {
     let (n, converged) = whole_solve(&mut sys, &start);
     assert!(converged);
     assert_eq!(n, 0, "allocations in an extended solve");
+
+    // The same for a chain of 20 masses (441 unknowns): a sparse solve, condensed onto the
+    // border (lambda and its closing equation).
+    let chain = hb::systems::DuffingChain::new(20);
+    let problem = HbProblem::new(&chain, 5).unwrap();
+    let omega = problem.parameter_index("Omega").unwrap();
+    let at = problem.solve(None).unwrap();
+    let mut sys = ExtendedBalance::new(&problem, omega).unwrap();
+    sys.closure = Closure::Fixed(1.01);
+    let mut start = at.orbit.coefficients().to_vec();
+    start.push(1.0);
+    let mut newton = hb::Newton::for_system(&sys, hb::NewtonOptions::default()).unwrap();
+    let report = newton.solve(&mut sys, &mut start.clone()).unwrap();
+    assert!(report.condensed && report.linear_solver == LinearSolverKind::Sparse);
+    let (n, converged) = whole_solve(&mut sys, &start);
+    assert!(converged);
+    assert_eq!(n, 0, "allocations in a condensed extended solve");
 }
 
 #[test]

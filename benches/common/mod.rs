@@ -22,6 +22,16 @@ pub fn quick() -> Criterion {
         .without_plots()
 }
 
+/// `system` at `h` harmonics with Newton on the sparse LU (the chain's benches).
+pub fn sparse_problem(system: &dyn Dynamics, h: usize) -> HbProblem<'_> {
+    HbProblem::new(system, h)
+        .expect("problem")
+        .with_newton(NewtonOptions {
+            linear_solver: LinearSolverKind::Sparse,
+            ..NewtonOptions::default()
+        })
+}
+
 /// The default parameter values of `system`.
 pub fn defaults(system: &dyn Dynamics) -> Vec<f64> {
     system

@@ -102,6 +102,16 @@ impl NewtonSystem for ExtendedBalance<'_> {
         self.core.balance().eliminable()
     }
 
+    /// `lambda` with its closing equation for a forced system (`dR/dX` is regular away from
+    /// folds); none for an autonomous one, whose `dR/dX` is singular along the phase shift.
+    fn border(&self) -> usize {
+        if self.autonomous() {
+            0
+        } else {
+            1
+        }
+    }
+
     fn residual(&mut self, y: &[f64], r: &mut [f64]) -> Result<(), HbError> {
         self.core.equations(y, r)?;
         let layout = self.core.layout();

@@ -4,15 +4,20 @@
 //! Both paths analyse once and refactor numerically each time into buffers made at set-up:
 //! the dense path runs faer's in-place partial-pivoting LU (sequential, which is faster than
 //! faer's parallel default below a few hundred unknowns), the sparse path keeps faer's symbolic
-//! LU (fill-reducing ordering and supernodal analysis) and refactors with the new values.
+//! LU (fill-reducing ordering and supernodal analysis, shared with every solver of an equal
+//! pattern on the thread: [`crate::solver::analysis`]) and refactors with the new values.
 //! Knows nothing of harmonics.
+
+use std::sync::Arc;
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::lu::partial_pivoting::{factor as dense_factor, solve as dense_solve};
-use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuRef, NumericLu, SymbolicLu};
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::sparse::linalg::lu::{LuRef, NumericLu};
+use faer::sparse::SparseColMatRef;
 use faer::{Conj, Mat, MatMut, Par};
 
+use crate::solver::analysis::SparseAnalysis;
+pub use crate::solver::analysis::{release_cached_analysis, symbolic_analyses};
 use crate::solver::condensed::CondensedSolver;
 use crate::solver::pattern::SparsityPattern;
 
@@ -68,52 +73,47 @@ pub enum LinearError {
 #[allow(clippy::large_enum_variant)] // one per solver, made once
 enum Backend {
     Dense {
+        pattern: SparsityPattern,
         mat: Mat<f64>,
         perm: Vec<usize>,
         perm_inv: Vec<usize>,
         buf: MemBuffer,
     },
     Sparse {
-        symbolic: SymbolicSparseColMat<usize>,
-        lu: SymbolicLu<usize>,
+        analysis: Arc<SparseAnalysis>,
         numeric: NumericLu<usize, f64>,
         buf: MemBuffer,
     },
-    Condensed(Box<CondensedSolver>),
+    Condensed {
+        pattern: SparsityPattern,
+        solver: Box<CondensedSolver>,
+    },
 }
 
 /// A reusable factor-and-solve for matrices with one fixed pattern.
 pub struct LinearSolver {
-    pattern: SparsityPattern,
     kind: LinearSolverKind,
     backend: Backend,
     factored: bool,
 }
 
 impl LinearSolver {
-    /// Sets up the solver for `pattern`: allocates the dense matrix or runs the sparse symbolic
-    /// analysis, and sizes all scratch.
+    /// Sets up the solver for `pattern`: allocates the dense matrix or takes the sparse
+    /// symbolic analysis ([`SparseAnalysis::of`]: the one this thread made last for an equal
+    /// pattern, or a new one), and sizes all scratch.
     pub fn new(pattern: &SparsityPattern, kind: LinearSolverKind) -> Result<Self, LinearError> {
         let n = pattern.dim();
         let kind = kind.resolve(pattern);
         let backend = match kind {
             LinearSolverKind::Sparse => {
-                let symbolic = SymbolicSparseColMat::<usize>::new_checked(
-                    n,
-                    n,
-                    pattern.col_ptr().to_vec(),
-                    None,
-                    pattern.row_idx().to_vec(),
-                );
-                let lu = factorize_symbolic_lu(symbolic.as_ref(), Default::default())
-                    .map_err(|e| LinearError::Analysis(format!("{e:?}")))?;
+                let analysis = SparseAnalysis::of(pattern)?;
+                let lu = analysis.lu();
                 let req = StackReq::any_of(&[
                     lu.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default()),
                     lu.solve_in_place_scratch::<f64>(1, Par::Seq),
                 ]);
                 Backend::Sparse {
-                    symbolic,
-                    lu,
+                    analysis,
                     numeric: NumericLu::new(),
                     buf: MemBuffer::new(req),
                 }
@@ -129,6 +129,7 @@ impl LinearSolver {
                     dense_solve::solve_in_place_scratch::<usize, f64>(n, 1, Par::Seq),
                 ]);
                 Backend::Dense {
+                    pattern: pattern.clone(),
                     mat: Mat::zeros(n, n),
                     perm: vec![0; n],
                     perm_inv: vec![0; n],
@@ -137,7 +138,6 @@ impl LinearSolver {
             }
         };
         Ok(Self {
-            pattern: pattern.clone(),
             kind,
             backend,
             factored: false,
@@ -150,9 +150,11 @@ impl LinearSolver {
     /// [`LinearSolver::is_condensed`].
     pub fn condensed(pattern: &SparsityPattern, eliminate: &[usize]) -> Result<Self, LinearError> {
         Ok(Self {
-            pattern: pattern.clone(),
             kind: LinearSolverKind::Sparse,
-            backend: Backend::Condensed(Box::new(CondensedSolver::new(pattern, eliminate)?)),
+            backend: Backend::Condensed {
+                pattern: pattern.clone(),
+                solver: Box::new(CondensedSolver::new(pattern, eliminate)?),
+            },
             factored: false,
         })
     }
@@ -164,12 +166,15 @@ impl LinearSolver {
 
     /// Whether the solves condense (a Schur complement, [`LinearSolver::condensed`]).
     pub fn is_condensed(&self) -> bool {
-        matches!(self.backend, Backend::Condensed(_))
+        matches!(self.backend, Backend::Condensed { .. })
     }
 
     /// The pattern this solver was built for.
     pub fn pattern(&self) -> &SparsityPattern {
-        &self.pattern
+        match &self.backend {
+            Backend::Dense { pattern, .. } | Backend::Condensed { pattern, .. } => pattern,
+            Backend::Sparse { analysis, .. } => analysis.pattern(),
+        }
     }
 
     /// Factors the matrix whose values, in pattern order, are `values`.
@@ -180,13 +185,14 @@ impl LinearSolver {
         }
         match &mut self.backend {
             Backend::Dense {
+                pattern,
                 mat,
                 perm,
                 perm_inv,
                 buf,
             } => {
                 mat.fill(0.0);
-                for ((r, c), v) in self.pattern.positions().zip(values) {
+                for ((r, c), v) in pattern.positions().zip(values) {
                     mat[(r, c)] = *v;
                 }
                 dense_factor::lu_in_place(
@@ -212,22 +218,23 @@ impl LinearSolver {
                 }
             }
             Backend::Sparse {
-                symbolic,
-                lu,
+                analysis,
                 numeric,
                 buf,
             } => {
-                let a = SparseColMatRef::new(symbolic.as_ref(), values);
-                lu.factorize_numeric_lu(
-                    numeric,
-                    a,
-                    Par::Seq,
-                    MemStack::new(buf),
-                    Default::default(),
-                )
-                .map_err(|_| LinearError::Singular)?;
+                let a = SparseColMatRef::new(analysis.matrix(), values);
+                analysis
+                    .lu()
+                    .factorize_numeric_lu(
+                        numeric,
+                        a,
+                        Par::Seq,
+                        MemStack::new(buf),
+                        Default::default(),
+                    )
+                    .map_err(|_| LinearError::Singular)?;
             }
-            Backend::Condensed(c) => c.factor(values)?,
+            Backend::Condensed { solver, .. } => solver.factor(values)?,
         }
         self.factored = true;
         Ok(())
@@ -239,8 +246,8 @@ impl LinearSolver {
             return Err(LinearError::Singular);
         }
         let n = rhs.len();
-        if let Backend::Condensed(c) = &mut self.backend {
-            c.solve_in_place(rhs)?;
+        if let Backend::Condensed { solver, .. } = &mut self.backend {
+            solver.solve_in_place(rhs)?;
             return if rhs.iter().all(|v| v.is_finite()) {
                 Ok(())
             } else {
@@ -254,6 +261,7 @@ impl LinearSolver {
                 perm,
                 perm_inv,
                 buf,
+                ..
             } => {
                 // Safety of the permutation: `perm`/`perm_inv` come from `lu_in_place`.
                 let p = unsafe { faer::perm::PermRef::new_unchecked(perm, perm_inv, n) };
@@ -267,16 +275,18 @@ impl LinearSolver {
                 );
             }
             Backend::Sparse {
-                lu, numeric, buf, ..
+                analysis,
+                numeric,
+                buf,
             } => {
-                LuRef::new_unchecked(lu, numeric).solve_in_place_with_conj(
+                LuRef::new_unchecked(analysis.lu(), numeric).solve_in_place_with_conj(
                     Conj::No,
                     rhs_mat,
                     Par::Seq,
                     MemStack::new(buf),
                 );
             }
-            Backend::Condensed(_) => {}
+            Backend::Condensed { .. } => {}
         }
         if rhs.iter().all(|v| v.is_finite()) {
             Ok(())

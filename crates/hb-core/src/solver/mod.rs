@@ -1,8 +1,9 @@
 //! Layer 1, the numerical solvers: a fixed sparsity pattern ([`pattern`]), dense or sparse LU on
-//! it ([`linear`]), condensation by a Schur complement ([`condensed`]), damped Newton on any square system ([`newton`])
+//! it ([`linear`]) with the sparse analysis shared while the pattern is unchanged ([`analysis`]), condensation by a Schur complement ([`condensed`]), damped Newton on any square system ([`newton`])
 //! and null vectors by inverse iteration ([`null_vector`]). Knows nothing of
 //! harmonics.
 
+pub mod analysis;
 pub mod condensed;
 pub mod linear;
 pub mod newton;

@@ -37,6 +37,17 @@ pub trait NewtonSystem {
     fn eliminable(&self) -> &[usize] {
         &[]
     }
+
+    /// How many trailing unknowns border the system: their equations are dense rows (an
+    /// arclength condition) and their columns dense, around a block that is nonsingular where
+    /// the solution is regular (the Jacobian of a forced HB system). faer's sparse LU bounds
+    /// its fill by the structure of `A^T A`, which one dense row makes full (22 000 unknowns:
+    /// 3.9 GB of factors), so a sparse solve condenses onto the border instead
+    /// ([`NewtonOptions::condense`] permitting): sparse LU of the block, the border by a Schur
+    /// complement. Default 0.
+    fn border(&self) -> usize {
+        0
+    }
 }
 
 /// Options of Newton's method. Every default is documented on its field.
@@ -181,14 +192,24 @@ impl Newton {
     }
 
     /// Sets up for `system`: as [`Newton::new`] on its pattern, condensing the unknowns it
-    /// marks eliminable when [`NewtonOptions::condense`] says so for its sizes.
+    /// marks eliminable when [`NewtonOptions::condense`] says so for its sizes, or else, when
+    /// the solve is sparse, every unknown but its border ([`NewtonSystem::border`]).
     pub fn for_system(system: &dyn NewtonSystem, options: NewtonOptions) -> Result<Self, HbError> {
         let pattern = system.pattern();
+        let n = pattern.dim();
         let eliminable = system.eliminable();
-        let eliminate = if options.condense.applies(pattern.dim(), eliminable.len()) {
+        let border = system.border().min(n);
+        let inner: Vec<usize>;
+        let eliminate = if options.condense.applies(n, eliminable.len()) {
             eliminable
+        } else if border > 0
+            && options.linear_solver.resolve(pattern) == LinearSolverKind::Sparse
+            && options.condense.applies(n, n - border)
+        {
+            inner = (0..n - border).collect();
+            &inner
         } else {
-            &[]
+            &[][..]
         };
         Self::with_elimination(pattern, options, eliminate)
     }
