@@ -64,7 +64,8 @@ pub struct NewtonOptions {
     /// The linear solver. Default [`LinearSolverKind::Auto`].
     pub linear_solver: LinearSolverKind,
     /// Whether to condense the unknowns the system marks eliminable (a Schur complement onto
-    /// the others, [`crate::solver::condensed`]); applies only through [`Newton::for_system`].
+    /// the others, [`crate::solver::condensed`]), or for a sparse solve all but the system's
+    /// border ([`NewtonSystem::border`]); applies only through [`Newton::for_system`].
     /// Default [`Condense::Auto`].
     pub condense: Condense,
 }
