@@ -1,9 +1,11 @@
 //! Layer 1, the numerical solvers: a fixed sparsity pattern ([`pattern`]), dense or sparse LU on
-//! it ([`linear`]), condensation by a Schur complement ([`condensed`]), damped Newton on any square system ([`newton`])
-//! and null vectors by inverse iteration ([`null_vector`]), and the LU of small dense matrices
-//! ([`small_lu`]). Knows nothing of
+//! it ([`linear`]) with the sparse analysis shared while the pattern is unchanged
+//! ([`analysis`]), condensation by a Schur complement ([`condensed`]), damped Newton on any
+//! square system ([`newton`]), null vectors by inverse iteration ([`null_vector`]), and the LU
+//! of small dense matrices ([`small_lu`]). Knows nothing of
 //! harmonics.
 
+pub mod analysis;
 pub mod condensed;
 pub mod linear;
 pub mod newton;
