@@ -16,36 +16,16 @@ mod common;
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use hb::systems::equations::EquationSystem;
 use hb::systems::Duffing;
-use hb::{Balance, Dynamics, FrequencyKind, HbProblem};
+use hb::{Balance, Dynamics, HbProblem};
 
 use common::defaults;
+use common::user_duffing::user_duffing;
 
 const H: usize = 7;
 
-fn user_duffing() -> EquationSystem {
-    let params = Duffing
-        .info()
-        .parameters()
-        .iter()
-        .map(|p| (p.name.clone(), p.default))
-        .collect();
-    EquationSystem::new(
-        "duffing_user",
-        vec!["x".into(), "v".into()],
-        [
-            ("x", "v"),
-            ("v", "-2*zeta*v - alpha*x - gamma*x^3 + F*cos(Omega*t)"),
-        ],
-        params,
-        FrequencyKind::Parameter(3),
-    )
-    .expect("user system")
-}
-
 fn user_defined(c: &mut Criterion) {
-    let user = user_duffing();
+    let user = user_duffing().expect("user system");
     assert_eq!(user.jacobian_pattern(), Duffing.jacobian_pattern());
     let mut group = c.benchmark_group("user_defined");
     for (name, system) in [("builtin", &Duffing as &dyn Dynamics), ("user", &user)] {

@@ -86,9 +86,26 @@ fn check(system: &dyn Dynamics, h: usize, kind: LinearSolverKind) {
 
 #[test]
 fn hot_path_does_not_allocate() {
+    // An equation system with many names and terms (exmex's own evaluation, no longer used,
+    // allocated above 32 nodes per expression).
+    let term = "sin(a*x + b*v)*x^3 - exp(-a*t)*v^2 + c1*x + c2*v + ";
+    let big = term.repeat(6) + "F*cos(Omega*t)";
+    let mut equations = hb::systems::equations::EquationSystem::builder("big")
+        .state("x", "v")
+        .state("v", big);
+    for (name, value) in [("a", 0.1), ("b", 0.2), ("c1", -1.0), ("c2", -0.1)] {
+        equations = equations.parameter(name, value);
+    }
+    let equations = equations
+        .parameter("F", 0.5)
+        .parameter("Omega", 1.0)
+        .forced_by("Omega")
+        .build()
+        .unwrap();
     for kind in [LinearSolverKind::Dense, LinearSolverKind::Sparse] {
         check(&Sleigh, 8, kind);
         check(&Duffing, 16, kind);
+        check(&equations, 16, kind);
     }
 }
 

@@ -2,6 +2,8 @@
 //! of a residual, and the process's memory from `/proc/self/status`.
 #![allow(dead_code)] // each bench uses a subset
 
+pub mod user_duffing;
+
 use std::sync::Arc;
 use std::time::Duration;
 

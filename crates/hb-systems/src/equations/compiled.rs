@@ -1,12 +1,11 @@
 //! [`Compiled`]: an exmex expression with its variables resolved to states, parameters and
-//! `t`, evaluated without allocating.
+//! `t`, and its tree ([`Node`]) for [`super::program::Program`].
 
-use exmex::{Differentiate, ExError, Express, MissingOpMode};
+use exmex::{Differentiate, ExError, Express, MatchLiteral, MissingOpMode};
 
-use super::dialect::{self, Expr};
-
-/// The most distinct variables one expression may use (the size of the stack buffer).
-pub(super) const MAX_VARIABLES: usize = 64;
+use super::dialect::{self, Expr, Literals, PrintedLiterals};
+use super::program::{Operand, Program};
+use super::trace::{self, Node};
 
 /// Where the value of one expression variable comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -19,29 +18,62 @@ pub(super) enum Slot {
     Time,
 }
 
-/// An expression and, for each of its variables in exmex's (alphabetical) order, its slot.
+impl From<Slot> for Operand {
+    fn from(s: Slot) -> Self {
+        match s {
+            Slot::State(i) => Operand::State(i),
+            Slot::Parameter(k) => Operand::Parameter(k),
+            Slot::Time => Operand::Time,
+        }
+    }
+}
+
+/// Where the text of an expression comes from, which decides how its literals are read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Origin {
+    /// An equation as parsed (its text is the equation's).
+    Parsed,
+    /// Made by exmex (a derivative; its text is exmex's printout).
+    Derived,
+}
+
+/// An expression, for each of its variables in exmex's (alphabetical) order its slot, and its
+/// tree.
 #[derive(Clone, Debug)]
 pub(super) struct Compiled {
     expr: Expr,
     slots: Vec<Slot>,
+    node: Node,
 }
 
 impl Compiled {
-    /// Resolves the variables of `expr` with `resolve`. Errors name an unresolved variable or
-    /// say that there are too many.
-    pub(super) fn new(expr: Expr, resolve: impl Fn(&str) -> Option<Slot>) -> Result<Self, String> {
-        let names = expr.var_names();
-        if names.len() > MAX_VARIABLES {
-            return Err(format!(
-                "it uses {} distinct names, at most {MAX_VARIABLES} are supported",
-                names.len()
-            ));
-        }
-        let slots = names
+    /// Resolves the variables of `expr` with `resolve` and records its tree. Errors name an
+    /// unresolved variable, say why exmex could not read its text again, or that its
+    /// evaluation would need too large a stack.
+    pub(super) fn new(
+        expr: Expr,
+        origin: Origin,
+        resolve: impl Fn(&str) -> Option<Slot>,
+    ) -> Result<Self, String> {
+        let slots = expr
+            .var_names()
             .iter()
             .map(|n| resolve(n).ok_or_else(|| format!("unknown name `{n}`")))
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(Self { expr, slots })
+        fn tree<L: MatchLiteral>(
+            expr: &Expr,
+            resolve: impl Fn(&str) -> Option<Slot>,
+        ) -> Result<Node, String> {
+            trace::trace::<L>(expr.unparse(), |n| resolve(n).map(Operand::from))
+        }
+        let node = match origin {
+            Origin::Parsed => tree::<Literals>(&expr, resolve)?,
+            Origin::Derived => tree::<PrintedLiterals>(&expr, resolve)?,
+        };
+        // Checked here, where the error can name the equation; a program of several trees
+        // needs the stack of its largest.
+        Program::new(std::slice::from_ref(&node))?;
+        Ok(Self { expr, slots, node })
     }
 
     /// The expression.
@@ -54,29 +86,9 @@ impl Compiled {
         &self.slots
     }
 
-    /// Evaluates at `(t, x, p)`. NaN if exmex reports an error (which the construction rules
-    /// out: the buffer always has exactly one value per variable).
-    #[inline]
-    pub(super) fn eval(&self, t: f64, x: &[f64], p: &[f64]) -> f64 {
-        // Two stack buffer sizes, so that the common small expression does not clear 512 bytes.
-        if self.slots.len() <= 8 {
-            self.eval_with::<8>(t, x, p)
-        } else {
-            self.eval_with::<MAX_VARIABLES>(t, x, p)
-        }
-    }
-
-    #[inline]
-    fn eval_with<const N: usize>(&self, t: f64, x: &[f64], p: &[f64]) -> f64 {
-        let mut buf = [0.0; N];
-        for (b, s) in buf.iter_mut().zip(&self.slots) {
-            *b = match *s {
-                Slot::State(i) => x[i],
-                Slot::Parameter(k) => p[k],
-                Slot::Time => t,
-            };
-        }
-        self.expr.eval(&buf[..self.slots.len()]).unwrap_or(f64::NAN)
+    /// The tree.
+    pub(super) fn node(&self) -> &Node {
+        &self.node
     }
 }
 
@@ -94,23 +106,14 @@ pub(super) fn derivative(expr: &Expr, var: &str) -> Result<Option<Expr>, ExError
     Ok((!dialect::is_zero(&d)).then_some(d))
 }
 
-/// Whether `c` depends on a state or on `t`: whether one of them occurs in the expression as
-/// exmex simplified it.
+/// Whether `c` depends on a state or on `t`: whether one of them occurs in its tree.
 ///
-/// exmex gives a derivative the variables of the expression it came from, so `var_names()`
-/// over-reports; the simplified text is parsed again to see which variables remain. (Asking
-/// whether the derivative by each of them vanishes would be wrong for the sign operator of
-/// `abs`, whose symbolic derivative is zero, and costly: it differentiates every entry again.)
-/// If the text does not parse again, every variable counts (the safe answer).
+/// The tree is exmex's simplified expression as printed and read again, not the variables
+/// exmex gives a derivative (those of the expression it came from, so `var_names()`
+/// over-reports). (Asking whether the derivative by each of them vanishes would be wrong for
+/// the sign operator of `abs`, whose symbolic derivative is zero, and costly: it
+/// differentiates every entry again.)
 pub(super) fn depends_on_state_or_time(c: &Compiled) -> bool {
-    let reparsed = Expr::parse(c.expr().unparse());
-    let used = |name: &str| match &reparsed {
-        Ok(e) => e.var_names().iter().any(|n| n == name),
-        Err(_) => true,
-    };
-    c.expr()
-        .var_names()
-        .iter()
-        .zip(c.slots())
-        .any(|(name, s)| matches!(s, Slot::State(_) | Slot::Time) && used(name))
+    c.node()
+        .any_leaf(&|o| matches!(o, Operand::State(_) | Operand::Time))
 }

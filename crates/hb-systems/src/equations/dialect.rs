@@ -9,6 +9,8 @@
 
 use exmex::{BinOp, FlatEx, MakeOperators, MatchLiteral, Operator};
 
+use super::op::{Bin, Fun, Value};
+
 /// The name of the time variable.
 pub(super) const TIME: &str = "t";
 
@@ -35,57 +37,49 @@ pub(super) const FUNCTIONS: &[&str] = &[
 /// symmetric (central-difference) value `0` at `u = 0`.
 pub(super) const SIGN_OP: &str = "@";
 
-fn sign_times(a: f64, b: f64) -> f64 {
-    if a > 0.0 {
-        b
-    } else if a < 0.0 {
-        -b
-    } else if a == 0.0 {
-        0.0
-    } else {
-        f64::NAN
-    }
-}
-
-/// The operators of user equations (an exmex operator factory).
+/// The operators of user equations (an exmex operator factory), over `f64` for exmex's own
+/// evaluation and over [`super::trace::Node`] for compiling; what each computes is
+/// [`Bin::apply`] and [`Fun::apply`].
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct Ops;
 
-impl MakeOperators<f64> for Ops {
-    fn make<'a>() -> Vec<Operator<'a, f64>> {
+impl<T: Value> MakeOperators<T> for Ops {
+    fn make<'a>() -> Vec<Operator<'a, T>> {
         // Priorities as in exmex's FloatOpsFactory; "-" above "+" and "/" above "*" give the
         // same values as left-to-right evaluation.
-        let bin = |prio, is_commutative, apply: fn(f64, f64) -> f64| BinOp {
+        let bin = |prio, is_commutative, apply: fn(T, T) -> T| BinOp {
             apply,
             prio,
             is_commutative,
         };
         vec![
-            Operator::make_bin("^", bin(4, false, f64::powf)),
-            Operator::make_bin("*", bin(2, true, |a, b| a * b)),
-            Operator::make_bin("/", bin(3, false, |a, b| a / b)),
-            Operator::make_bin_unary("+", bin(0, true, |a, b| a + b), |a| a),
-            Operator::make_bin_unary("-", bin(1, false, |a, b| a - b), |a| -a),
-            Operator::make_bin(SIGN_OP, bin(5, false, sign_times)),
-            Operator::make_unary("sin", f64::sin),
-            Operator::make_unary("cos", f64::cos),
-            Operator::make_unary("tan", f64::tan),
-            Operator::make_unary("asin", f64::asin),
-            Operator::make_unary("acos", f64::acos),
-            Operator::make_unary("atan", f64::atan),
-            Operator::make_unary("sinh", f64::sinh),
-            Operator::make_unary("cosh", f64::cosh),
-            Operator::make_unary("tanh", f64::tanh),
-            Operator::make_unary("asinh", f64::asinh),
-            Operator::make_unary("acosh", f64::acosh),
-            Operator::make_unary("atanh", f64::atanh),
-            Operator::make_unary("exp", f64::exp),
-            Operator::make_unary("sqrt", f64::sqrt),
-            Operator::make_unary("ln", f64::ln),
-            Operator::make_unary("log", f64::ln),
-            Operator::make_unary("log2", f64::log2),
-            Operator::make_unary("log10", f64::log10),
-            Operator::make_constant(PI_NAME, std::f64::consts::PI),
+            Operator::make_bin("^", bin(4, false, |a, b| T::bin(Bin::Pow, a, b))),
+            Operator::make_bin("*", bin(2, true, |a, b| T::bin(Bin::Mul, a, b))),
+            Operator::make_bin("/", bin(3, false, |a, b| T::bin(Bin::Div, a, b))),
+            Operator::make_bin_unary("+", bin(0, true, |a, b| T::bin(Bin::Add, a, b)), |a| a),
+            Operator::make_bin_unary("-", bin(1, false, |a, b| T::bin(Bin::Sub, a, b)), |a| {
+                T::fun(Fun::Neg, a)
+            }),
+            Operator::make_bin(SIGN_OP, bin(5, false, |a, b| T::bin(Bin::SignTimes, a, b))),
+            Operator::make_unary("sin", |a| T::fun(Fun::Sin, a)),
+            Operator::make_unary("cos", |a| T::fun(Fun::Cos, a)),
+            Operator::make_unary("tan", |a| T::fun(Fun::Tan, a)),
+            Operator::make_unary("asin", |a| T::fun(Fun::Asin, a)),
+            Operator::make_unary("acos", |a| T::fun(Fun::Acos, a)),
+            Operator::make_unary("atan", |a| T::fun(Fun::Atan, a)),
+            Operator::make_unary("sinh", |a| T::fun(Fun::Sinh, a)),
+            Operator::make_unary("cosh", |a| T::fun(Fun::Cosh, a)),
+            Operator::make_unary("tanh", |a| T::fun(Fun::Tanh, a)),
+            Operator::make_unary("asinh", |a| T::fun(Fun::Asinh, a)),
+            Operator::make_unary("acosh", |a| T::fun(Fun::Acosh, a)),
+            Operator::make_unary("atanh", |a| T::fun(Fun::Atanh, a)),
+            Operator::make_unary("exp", |a| T::fun(Fun::Exp, a)),
+            Operator::make_unary("sqrt", |a| T::fun(Fun::Sqrt, a)),
+            Operator::make_unary("ln", |a| T::fun(Fun::Ln, a)),
+            Operator::make_unary("log", |a| T::fun(Fun::Ln, a)),
+            Operator::make_unary("log2", |a| T::fun(Fun::Log2, a)),
+            Operator::make_unary("log10", |a| T::fun(Fun::Log10, a)),
+            Operator::make_constant(PI_NAME, T::number(std::f64::consts::PI)),
         ]
     }
 }
@@ -97,6 +91,24 @@ pub(super) struct Literals;
 impl MatchLiteral for Literals {
     fn is_literal(text: &str) -> Option<&str> {
         number_prefix(text)
+    }
+}
+
+/// The numeric literals of the text exmex prints for an expression it made (a derivative):
+/// those of [`Literals`] and the non-finite `inf` and `NaN` (Rust's `{:?}` of `f64`, which
+/// exmex uses for numbers, e.g. a constant folded from `1/0`). Only for printed text, where
+/// every variable is in braces (`{inf}`), so a state named `inf` is not a literal there.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct PrintedLiterals;
+
+impl MatchLiteral for PrintedLiterals {
+    fn is_literal(text: &str) -> Option<&str> {
+        number_prefix(text).or_else(|| {
+            ["inf", "NaN"]
+                .into_iter()
+                .find(|w| text.starts_with(w))
+                .map(|w| &text[..w.len()])
+        })
     }
 }
 

@@ -141,7 +141,7 @@ pub enum EquationError {
         /// The byte offset of `symbol` in `equation`.
         offset: usize,
     },
-    /// An equation over one of the size limits (length, nesting, distinct names).
+    /// An equation over one of the size limits (length, nesting).
     #[error("the equation of `{state}` is too complex: {reason}")]
     TooComplex {
         /// The state whose equation it is.

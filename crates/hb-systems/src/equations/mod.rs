@@ -67,15 +67,16 @@
 //!
 //! # Evaluation without allocation
 //!
-//! exmex's `eval(&[f64])` takes one value per variable of the expression, in the
-//! alphabetical order of `var_names()`. At construction each expression's variables are mapped
-//! once to a state index, a parameter index or `t` (`compiled::Slot`); an evaluation fills a
-//! stack array (at most 64 distinct names per expression) and calls
-//! `eval`. No `RefCell` (the trait needs `Sync`), no lock, no thread-local.
-//!
-//! exmex's `eval` itself keeps its operand stack in a `SmallVec` with 32 inline slots: it does
-//! not allocate for expressions of at most 32 numbers and variable occurrences (the user
-//! Duffing's largest has 10), and allocates one small vector per call above that.
+//! exmex parses and differentiates; it does not evaluate. At construction each equation and
+//! each derivative is read back into a tree exactly as exmex reads it (`trace`: exmex
+//! evaluates the text once over trees instead of numbers, with the same operator factory),
+//! each variable resolved once to a state index, a parameter index or `t`. The trees of the
+//! right-hand side, and those of the Jacobian, are compiled into one flat instruction list each
+//! (`program`), which an evaluation runs over `x`, `p` and `t` directly with a small stack
+//! array: no allocation and no copy of the inputs, however many names and terms an equation
+//! has, and the same values as exmex's own `eval`, bit for bit (tested on random equations
+//! against it). No `RefCell` (the trait needs `Sync`), no lock, no thread-local. The module
+//! `program` says why exmex's `eval` is not used (it copies every node per call; measured).
 //!
 //! # Sparsity, constants and degree
 //!
@@ -86,14 +87,19 @@
 
 #![warn(missing_docs)]
 
+#[cfg(test)]
+mod against_exmex;
 mod builder;
 mod compiled;
 mod degree;
 mod dialect;
 mod error;
+mod op;
+mod program;
 mod syntax;
 #[cfg(test)]
 mod tests;
+mod trace;
 
 pub use builder::EquationSystemBuilder;
 pub use error::{EquationError, Location};
@@ -103,8 +109,9 @@ use std::collections::HashMap;
 use exmex::Express;
 use hb_core::{Dynamics, FrequencyKind, JacobianEntry, Parameter, SystemInfo};
 
-use compiled::{Compiled, Slot};
+use compiled::{Compiled, Origin, Slot};
 use dialect::{Expr, FUNCTIONS, PI_NAME, TIME};
+use program::Program;
 use syntax::{Role, SyntaxError};
 
 /// A system `x' = f(x, t, p)` given by one expression string per state.
@@ -118,8 +125,12 @@ pub struct EquationSystem {
     info: SystemInfo,
     /// The equations as the user wrote them, in state order.
     equations: Vec<String>,
-    rhs: Vec<Compiled>,
-    jacobian: Vec<Compiled>,
+    /// The right-hand sides, `f_i` written into `out[i]`.
+    rhs: Program,
+    /// The pattern's derivatives, in pattern order.
+    jacobian: Program,
+    /// The derivatives as exmex prints them, in pattern order.
+    jacobian_text: Vec<String>,
     pattern: Vec<JacobianEntry>,
 }
 
@@ -221,12 +232,23 @@ impl EquationSystem {
             .iter()
             .map(|(n, v)| Parameter::new(n, *v, "user-defined"))
             .collect();
+        let program = |of: &[Compiled]| {
+            let trees: Vec<_> = of.iter().map(|c| c.node().clone()).collect();
+            // Each tree was checked alone (`Compiled::new`), and a program needs no more
+            // stack than its largest tree.
+            Program::new(&trees).map_err(|message| EquationError::Internal { message })
+        };
+        let (rhs_program, jacobian_program) = (program(&rhs)?, program(&jacobian)?);
         Ok(Self {
             info: SystemInfo::new(name, states, parameters, frequency)
                 .with_polynomial_degree(degree),
             equations,
-            rhs,
-            jacobian,
+            rhs: rhs_program,
+            jacobian: jacobian_program,
+            jacobian_text: jacobian
+                .iter()
+                .map(|d| d.expr().unparse().to_string())
+                .collect(),
             pattern,
         })
     }
@@ -241,8 +263,8 @@ impl EquationSystem {
     pub fn jacobian_expressions(&self) -> Vec<(JacobianEntry, String)> {
         self.pattern
             .iter()
-            .zip(&self.jacobian)
-            .map(|(e, d)| (*e, d.expr().unparse().to_string()))
+            .zip(&self.jacobian_text)
+            .map(|(e, d)| (*e, d.clone()))
             .collect()
     }
 }
@@ -253,15 +275,11 @@ impl Dynamics for EquationSystem {
     }
 
     fn rhs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
-        for (o, e) in out.iter_mut().zip(&self.rhs) {
-            *o = e.eval(t, x, p);
-        }
+        self.rhs.eval(t, x, p, out);
     }
 
     fn jacobian(&self, t: f64, x: &[f64], p: &[f64], values: &mut [f64]) {
-        for (v, e) in values.iter_mut().zip(&self.jacobian) {
-            *v = e.eval(t, x, p);
-        }
+        self.jacobian.eval(t, x, p, values);
     }
 
     fn jacobian_pattern(&self) -> Vec<JacobianEntry> {
@@ -484,12 +502,13 @@ impl<'s> Equation<'s> {
         })?;
         let expr =
             Expr::parse(&prepared.text).map_err(|e| parse(format!("exmex: {}", e.msg()), None))?;
-        let compiled = Compiled::new(expr, |n| symbols.slot(n)).map_err(|reason| {
-            EquationError::TooComplex {
-                state: state.to_string(),
-                reason,
-            }
-        })?;
+        let compiled =
+            Compiled::new(expr, Origin::Parsed, |n| symbols.slot(n)).map_err(|reason| {
+                EquationError::TooComplex {
+                    state: state.to_string(),
+                    reason,
+                }
+            })?;
         Ok(Self {
             state,
             compiled,
@@ -527,12 +546,12 @@ impl<'s> Equation<'s> {
                 }
             })?;
             if let Some(d) = d {
-                let c = Compiled::new(d, |n| self.symbols.slot(n)).map_err(|reason| {
-                    EquationError::TooComplex {
+                let c = Compiled::new(d, Origin::Derived, |n| self.symbols.slot(n)).map_err(
+                    |reason| EquationError::TooComplex {
                         state: self.state.to_string(),
                         reason: format!("its derivative by `{var}`: {reason}"),
-                    }
-                })?;
+                    },
+                )?;
                 out.push((col, c));
             }
         }

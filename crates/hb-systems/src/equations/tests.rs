@@ -521,19 +521,26 @@ fn every_error_variant() {
         message: "m".into(),
     };
     assert!(sample.to_string().contains("differentiate"));
+}
+
+#[test]
+fn an_equation_may_use_any_number_of_names() {
+    // Once limited to 64 distinct names (a stack buffer of exmex's variables); the compiled
+    // evaluator reads them where they are.
     let many: Vec<String> = (0..70).map(|i| format!("p{i}")).collect();
     let params: Vec<(String, f64)> = many.iter().map(|n| (n.clone(), 1.0)).collect();
-    let e = err(EquationSystem::new(
+    let sys = EquationSystem::new(
         "s",
         vec!["x".into()],
-        [("x", many.join("+"))],
+        [("x", many.join("+") + "+x")],
         params,
-        auto,
-    ));
-    assert!(
-        matches!(e, E::TooComplex { ref reason, .. } if reason.contains("70")),
-        "{e:?}"
-    );
+        FrequencyKind::Autonomous,
+    )
+    .unwrap();
+    let p: Vec<f64> = (0..70).map(|k| k as f64).collect();
+    let mut f = [0.0];
+    sys.rhs(0.0, &[0.5], &p, &mut f);
+    assert_eq!(f[0], 69.0 * 70.0 / 2.0 + 0.5);
 }
 
 #[test]
@@ -946,4 +953,17 @@ fn evaluation_does_not_allocate() {
         sys.jacobian(t, &[0.3, -0.2], &p, &mut jac);
     }
     assert_eq!(counting::count() - before, 0, "rhs/jacobian allocated");
+
+    // However many names and nodes (exmex's own evaluation allocated above 32 nodes).
+    let big = "sin(a*x + b*v)*x^3 - exp(-a*t)*v^2 + ".repeat(8) + "sqrt(abs(x*v) + 1)";
+    let sys = system(&["x", "v"], &[("x", &big), ("v", &big)]).unwrap();
+    let mut jac = vec![0.0; sys.jacobian_pattern().len()];
+    assert_eq!(jac.len(), 4);
+    let before = counting::count();
+    for k in 0..100 {
+        let t = k as f64 * 0.01;
+        sys.rhs(t, &[0.3, -0.2], &[0.7, -1.3], &mut out);
+        sys.jacobian(t, &[0.3, -0.2], &[0.7, -1.3], &mut jac);
+    }
+    assert_eq!(counting::count() - before, 0, "a large equation allocated");
 }
