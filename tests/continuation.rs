@@ -563,8 +563,11 @@ fn branch_points_are_symmetry_breaking_pitchforks_as_shooting_shows() {
         .filter(|e| e.kind == EventKind::BranchPoint)
         .collect();
     assert_eq!(bps.len(), 2, "{:?}", branch.events);
+    // 1e-11, not 1e-12: the shooting Newton of this system stalls at round-off, about 6e-12
+    // with the compiled equation evaluator, whose Jacobian entries with `^2` differ from
+    // exmex's former evaluation in the last bit (it passed 1e-12 by luck of the rounding).
     let options = ShootingOptions {
-        tolerance: 1e-12,
+        tolerance: 1e-11,
         ..ShootingOptions::default()
     };
     for bp in bps {
