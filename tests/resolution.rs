@@ -70,9 +70,18 @@ fn a_brusselator_that_converges_at_h_60_is_not_resolved_and_auto_resolves_it() {
     .unwrap();
     let max_ref = orbit_max(&system, &p, &shot.x0, shot.period);
 
-    // At H = 60 Newton converges to round-off, but the orbit's maximum is 1e-5 off, and the
-    // tail says so.
-    let fixed = HbProblem::new(&system, 60).unwrap().solve(None).unwrap();
+    // At H = 60 Newton converges to round-off (asked for: from the warm start one iteration
+    // already meets the default tolerance 1e-10), but the orbit's maximum is 1e-5 off, and
+    // the tail says so.
+    let to_round_off = hb::NewtonOptions {
+        tolerance: 1e-13,
+        ..hb::NewtonOptions::default()
+    };
+    let fixed = HbProblem::new(&system, 60)
+        .unwrap()
+        .with_newton(to_round_off)
+        .solve(None)
+        .unwrap();
     assert!(fixed.converged() && fixed.report.residual_norm < 1e-12);
     let off = (fixed.orbit.extremes(0).1 - max_ref).abs();
     assert!(off > 1e-6, "H = 60 is {off:.1e} off");

@@ -7,6 +7,7 @@
 mod integrator_error;
 pub mod measure;
 pub mod orbit_monodromy;
+pub mod period;
 pub mod shooting;
 pub mod simulate;
 pub mod switched;

@@ -241,7 +241,7 @@ pub fn run_simulation(
             let dt_fine = (span / 200_000.0).min(0.01);
             let z0 = vec![0.0; n_aux];
             let rough = simulate(system, p, &x0, &z0, 0.0, span, dt_fine, &setup.integrator)?;
-            let period = crate::time::warmstart::estimate_period(&rough).ok_or_else(|| {
+            let period = crate::time::period::estimate_period(&rough).ok_or_else(|| {
                 HbError::integration(
                     Stage::new("the validation's period estimate"),
                     "no periodic motion found in the span: lengthen it",

@@ -13,58 +13,53 @@ use crate::model::dynamics::Dynamics;
 use crate::model::simulation;
 use crate::spectral::basis::SpectralBasis;
 use crate::spectral::collocation::Collocation;
-use crate::time::simulate::{simulate, SimulationOptions, Trajectory};
+use crate::time::period::settled_period;
+use crate::time::simulate::{simulate, SimulationOptions};
 use crate::time::validation::{run_simulation, SimulationSetup};
 
-/// The step budget of each time integration of [`guess_from_simulation`].
+/// The relative variation below which the warm start's motion counts as at rest: at rest,
+/// its dense output at [`WARM_START_TOLERANCE`] still wanders by ten to a hundred times the
+/// tolerance (`1.6e-4` for a Brusselator below its Hopf point, states near 1.5), so the bound
+/// is 300 times it.
+const REST_SPREAD: f64 = 300.0 * WARM_START_TOLERANCE;
+
+/// The step budget of each time integration of [`guess_from_steady_state`], and of every
+/// eight chunks of [`guess_from_simulation`].
 pub const WARM_START_MAX_STEPS: u32 = 5_000_000;
+
+/// The integration tolerance (relative and absolute) of [`guess_from_simulation`]: the
+/// guess only has to bring Newton into its quadratic range, and the period test asks for
+/// `1e-4`.
+pub const WARM_START_TOLERANCE: f64 = 1e-6;
 
 /// The stage of a failed warm start.
 const WARM_START: &str = "the warm start by time integration";
 
-/// Upward crossings of component 0 through `level` in `samples`, as interpolated times.
-fn crossings(times: &[f64], values: &[Vec<f64>], level: f64) -> Vec<f64> {
-    let mut out = Vec::new();
-    for k in 1..values.len() {
-        let (a, b) = (values[k - 1][0] - level, values[k][0] - level);
-        if a < 0.0 && b >= 0.0 {
-            let s = a / (a - b);
-            out.push(times[k - 1] + s * (times[k] - times[k - 1]));
-        }
-    }
-    out
-}
+/// Output samples per unit of [`guess_from_simulation`] (the period hint, or `40 / 12` time
+/// units without one).
+const SAMPLES_PER_UNIT: usize = 200;
 
-/// The period of the motion in the second half of `traj`, from the last three intervals
-/// between upward crossings of state 0 through its mean there, if they agree to `1e-4`.
-pub fn estimate_period(traj: &Trajectory) -> Option<f64> {
-    let half = traj.values.len() / 2;
-    let tail = &traj.values[half..];
-    if tail.is_empty() {
-        return None;
-    }
-    let mean = tail.iter().map(|v| v[0]).sum::<f64>() / tail.len() as f64;
-    let cross = crossings(&traj.times[half..], tail, mean);
-    let k = cross.len();
-    if k < 4 {
-        return None;
-    }
-    let periods = [
-        cross[k - 1] - cross[k - 2],
-        cross[k - 2] - cross[k - 3],
-        cross[k - 3] - cross[k - 4],
-    ];
-    let t = periods[0];
-    let spread = periods.iter().map(|q| (q - t).abs()).fold(0.0, f64::max);
-    (t > 0.0 && spread <= 1e-4 * t).then_some(t)
-}
+/// The reach of [`guess_from_simulation`] in units: what its former eight doubling attempts
+/// from 12 units covered.
+const REACH_UNITS: usize = 12 * 255;
 
-/// Integrates `system` from `x0` until three successive periods of state 0 agree to `1e-4`
-/// relative (doubling the span up to a cap), then returns the coefficients of one period
-/// projected on `basis` and the angular frequency `2 pi / T`.
+/// The span a period test looks at, at least, in units (later the second half of what has
+/// been integrated, so that a period far longer than the hint is still found).
+const WINDOW_UNITS: usize = 12;
+
+pub use crate::time::period::estimate_period;
+
+/// Integrates `system` from `x0` until its motion has settled on a cycle (three successive
+/// periods of state 0 and the states at their ends agree to `1e-4`,
+/// [`settled_period`]), then returns the coefficients of one period projected on `basis` and
+/// the angular frequency `2 pi / T`.
 ///
-/// `period_hint` sets the initial span (12 periods); without it, 40 time units. Each further
-/// attempt continues from the last one's end over twice the span, eight attempts at most.
+/// The integration goes in chunks of one unit (`period_hint`, or `40 / 12` time units
+/// without it), 200 samples each, later an eighth of the time integrated so far, and the test
+/// runs after each chunk on the last 12 units or the second half, whichever is longer: a
+/// motion that settles within a few periods stops within a period of settling, not after a
+/// fixed span. The reach is 3060 units (what 12 units doubled seven times covered before);
+/// then the error says whether the motion came to rest.
 pub fn guess_from_simulation(
     system: &dyn Dynamics,
     p: &[f64],
@@ -74,66 +69,59 @@ pub fn guess_from_simulation(
 ) -> Result<(Vec<f64>, f64), HbError> {
     let n = system.info().dim();
     let n_aux = simulation::auxiliary_names(system).len();
-    // A step budget per integration: the longest attempt spans 5120 time units, so 5e6
-    // steps allow steps down to 1e-3 on average, far below what a non-stiff self-excited
-    // system needs; a stiffer one fails with a typed error in seconds, not after the
-    // default 5e7 steps of each of the five attempts.
-    // Tolerances of 1e-8: the guess only has to bring Newton into its quadratic range, and
-    // the period test asks for 1e-4.
+    // Each chunk may take an eighth of the former per-attempt budget: about as many steps in
+    // all as the eight attempts could take (the chunks grow geometrically, some sixty over
+    // the reach), so a stiff system fails with a typed error in seconds, not after the
+    // default 5e7 steps of each chunk.
     let opts = SimulationOptions {
-        rtol: 1e-8,
-        atol: 1e-8,
-        max_steps: WARM_START_MAX_STEPS,
+        rtol: WARM_START_TOLERANCE,
+        atol: WARM_START_TOLERANCE,
+        max_steps: WARM_START_MAX_STEPS / 8,
     };
-    // Short spans first, each continuing from the last one's end and doubling, so that a
-    // transient that dies fast costs little: 12 periods of the hint (or 40 time units), up to
-    // 256 times that in all.
-    let mut span = period_hint.map_or(40.0, |t| 12.0 * t);
-    let mut start = x0.to_vec();
-    let mut settled_at: Option<(f64, f64)> = None;
-    for _attempt in 0..8 {
-        let dt = period_hint.map_or(0.02, |t| t / 200.0).min(span / 2000.0);
-        let traj = simulate(system, p, &start, &vec![0.0; n_aux], 0.0, span, dt, &opts)?;
-        if let Some(t) = estimate_period(&traj) {
-            // One more period from the final state, sampled on the basis' grid.
-            let last = traj
-                .last()
-                .ok_or_else(|| HbError::integration(Stage::new(WARM_START), "empty trajectory"))?;
-            let ns = basis.samples();
-            let one = simulate(
-                system,
-                p,
-                &last[..n],
-                &vec![0.0; n_aux],
-                0.0,
-                t,
-                t / ns as f64,
-                &opts,
-            )?;
-            if one.values.len() < ns {
-                return Err(HbError::integration(
-                    Stage::new(WARM_START),
-                    "too few samples over one period",
-                ));
-            }
-            return Ok((project(basis, &one.values[..ns]), 2.0 * PI / t));
+    let unit = period_hint.unwrap_or(40.0 / 12.0);
+    let dt = unit / SAMPLES_PER_UNIT as f64;
+    let aux = vec![0.0; n_aux];
+    // The record of states, its front dropped once no window can reach it.
+    let mut times = vec![0.0];
+    let mut values = vec![x0.to_vec()];
+    let mut total = 1usize;
+    let window = |total: usize| (WINDOW_UNITS * SAMPLES_PER_UNIT).max(total / 2);
+    while total < REACH_UNITS * SAMPLES_PER_UNIT {
+        let chunk = SAMPLES_PER_UNIT.max(total / 8);
+        let (t0, start) = match (times.last(), values.last()) {
+            (Some(&t), Some(v)) => (t, v.clone()),
+            _ => return Err(HbError::integration(Stage::new(WARM_START), "empty record")),
+        };
+        let traj = simulate(
+            system,
+            p,
+            &start,
+            &aux,
+            t0,
+            t0 + chunk as f64 * dt,
+            dt,
+            &opts,
+        )?;
+        times.extend_from_slice(&traj.times[1..]);
+        values.extend(traj.values[1..].iter().map(|v| v[..n].to_vec()));
+        total += traj.values.len().saturating_sub(1);
+        let from = values.len().saturating_sub(window(total));
+        if let Some(t) = settled_period(&times[from..], &values[from..], n) {
+            return last_period(system, p, values.last().map_or(x0, |v| v), basis, t, &opts);
         }
-        settled_at = equilibrium_spread(&traj, n)
-            .map(|spread| (spread, traj.times.last().copied().unwrap_or(span)));
-        if let Some(last) = traj.last() {
-            start = last[..n].to_vec();
-        }
-        span *= 2.0;
+        times.drain(..from);
+        values.drain(..from);
     }
     let advice = if period_hint.is_some() {
         "give [solve] guess, a starting orbit near the cycle"
     } else {
         "give [frequency] guess (and [solve] guess, a starting orbit near the cycle)"
     };
-    let message = match settled_at {
-        Some((spread, t)) => format!(
+    let t_end = times.last().copied().unwrap_or(0.0);
+    let message = match equilibrium_spread(&values, n) {
+        Some(spread) => format!(
             "the time integration settled on an equilibrium (every state varies by at most \
-             {spread:.1e} over the second half of {t:.0} time units): no limit cycle attracts this \
+             {spread:.1e} over the second half of {t_end:.0} time units): no limit cycle attracts this \
              start, and there may be none at these parameters; if one exists, {advice}"
         ),
         None => format!("the time integration did not settle on a periodic motion: {advice}"),
@@ -141,12 +129,33 @@ pub fn guess_from_simulation(
     Err(HbError::integration(Stage::new(WARM_START), message))
 }
 
-/// The largest variation of any state over the second half of `traj` when it is within
-/// `1e-5` of the states' size, else `None`. Only asked when no period was found: the motion
-/// has come to rest. (At rest, the warm start's dense output at tolerance `1e-8` still
-/// wanders by some `1e-7` to `1e-6`, so the bound sits above that.)
-fn equilibrium_spread(traj: &Trajectory, n: usize) -> Option<f64> {
-    let tail = &traj.values[traj.values.len() / 2..];
+/// One period `t` from the states `x`, sampled on the basis' grid and projected on `basis`,
+/// with the angular frequency `2 pi / t`.
+fn last_period(
+    system: &dyn Dynamics,
+    p: &[f64],
+    x: &[f64],
+    basis: &SpectralBasis,
+    t: f64,
+    opts: &SimulationOptions,
+) -> Result<(Vec<f64>, f64), HbError> {
+    let ns = basis.samples();
+    let aux = vec![0.0; simulation::auxiliary_names(system).len()];
+    let one = simulate(system, p, x, &aux, 0.0, t, t / ns as f64, opts)?;
+    if one.values.len() < ns {
+        return Err(HbError::integration(
+            Stage::new(WARM_START),
+            "too few samples over one period",
+        ));
+    }
+    Ok((project(basis, &one.values[..ns]), 2.0 * PI / t))
+}
+
+/// The largest variation of any state over `values` (states first; the warm start keeps the
+/// second half of its integration) when it is within [`REST_SPREAD`] of the states' size,
+/// else `None`. Only asked when no period was found: the motion has come to rest.
+fn equilibrium_spread(values: &[Vec<f64>], n: usize) -> Option<f64> {
+    let tail = values;
     let mut spread: f64 = 0.0;
     let mut size: f64 = 0.0;
     for i in 0..n {
@@ -159,7 +168,7 @@ fn equilibrium_spread(traj: &Trajectory, n: usize) -> Option<f64> {
         spread = spread.max(hi - lo);
         size = size.max(lo.abs()).max(hi.abs());
     }
-    (!tail.is_empty() && spread <= 1e-5 * (1.0 + size)).then_some(spread)
+    (!tail.is_empty() && spread <= REST_SPREAD * (1.0 + size)).then_some(spread)
 }
 
 /// The coefficients on `basis` of one period sampled at the basis' grid: `values[j]` holds
