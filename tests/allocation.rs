@@ -1,5 +1,7 @@
 //! The hot path allocates nothing after set-up: residual, Jacobian assembly and the numeric
-//! refactorisation (dense, sparse and condensed), counted by a global allocator per thread
+//! refactorisation (dense, sparse and condensed), and whole Newton solves of the forced,
+//! autonomous, continuation (fixed and pseudo-arclength closures) and inverse-problem
+//! systems, counted by a global allocator per thread
 //! (the tests of this file run in parallel: a shared counter would count the other test's
 //! allocations).
 
@@ -234,6 +236,54 @@ fn whole_newton_solves_allocate_nothing_after_set_up() {
     let (n, converged) = whole_solve(&mut sys, &start);
     assert!(converged);
     assert_eq!(n, 0, "allocations in an extended solve");
+
+    // The same corrector closed by the pseudo-arclength equation (continuation's steps):
+    // along a tangent tilted towards Omega from a point predicted past the solution.
+    let m = start.len();
+    let mut tangent = vec![0.0; m];
+    tangent[0] = 0.6;
+    tangent[m - 1] = 0.8;
+    let mut predicted = start.clone();
+    predicted[m - 1] = 1.02;
+    sys.closure = Closure::Arclength { tangent, predicted };
+    let (n, converged) = whole_solve(&mut sys, &start);
+    assert!(converged);
+    assert_eq!(n, 0, "allocations in a pseudo-arclength solve");
+}
+
+#[test]
+fn inverse_problems_allocate_nothing_after_set_up() {
+    use hb::branch::target::TargetBalance;
+    use hb::systems::VanDerPol;
+    use hb::Output;
+
+    // Forced: the sleigh's torque A for a net speed v_net = 0.2 (a system output), and
+    // autonomous: Van der Pol's mu for a first-harmonic amplitude of x of 2.05 (omega and the
+    // phase condition bordered as well).
+    let sleigh = HbProblem::new(&Sleigh, 6)
+        .unwrap()
+        .with_parameter("A", -1.0)
+        .unwrap();
+    let v_net = Output::named(&Sleigh, "v_net").unwrap();
+    let vdp = HbProblem::new(&VanDerPol, 15).unwrap();
+    let cases = [
+        (&sleigh, "A", v_net, 0.2),
+        (&vdp, "mu", Output::Amplitude(0), 2.05),
+    ];
+    for (problem, free, output, value) in cases {
+        let first = problem.solve(None).unwrap();
+        let free = [problem.parameter_index(free).unwrap()];
+        let goals = [(output, value)];
+        let (mut sys, start) = TargetBalance::new(problem, &free, &goals, &first).unwrap();
+        let (n, converged) = whole_solve(&mut sys, &start);
+        assert!(converged);
+        assert_eq!(
+            n,
+            0,
+            "{}: allocations in an inverse problem's solve",
+            problem.system().info().name()
+        );
+    }
 }
 
 #[test]

@@ -85,12 +85,19 @@ impl Sleigh {
         let mut m = 2 * next_fast_size((4 * (harmonics + 1)).max(32));
         loop {
             let (full, half) = KINEMATICS.with(|cell| {
-                let mut grid = cell.borrow_mut();
-                if grid.as_ref().is_none_or(|g| g.col.samples() != m) {
-                    *grid = Some(Kinematics::new(m));
-                }
-                grid.as_mut()
-                    .map_or(([f64::NAN; 2], [f64::NAN; 2]), |g| g.displacement(orbit, p))
+                let mut grids = cell.borrow_mut();
+                let at = match grids.iter().position(|g| g.col.samples() == m) {
+                    Some(at) => at,
+                    None => {
+                        // A few sizes serve one basis; older ones (another H) make room.
+                        if grids.len() == KINEMATICS_KEPT {
+                            grids.remove(0);
+                        }
+                        grids.push(Kinematics::new(m));
+                        grids.len() - 1
+                    }
+                };
+                grids[at].displacement(orbit, p)
             });
             let (dx, dy) = (full[0] - half[0], full[1] - half[1]);
             let size = full[0].hypot(full[1]);
@@ -166,9 +173,14 @@ impl Kinematics {
     }
 }
 
+/// The most grids [`KINEMATICS`] keeps.
+const KINEMATICS_KEPT: usize = 8;
+
 thread_local! {
-    /// [`Sleigh::v_net`]'s grid for the last size used on this thread.
-    static KINEMATICS: RefCell<Option<Kinematics>> = const { RefCell::new(None) };
+    /// [`Sleigh::v_net`]'s grids on this thread, one per size used (the sizes double from
+    /// the first to a cap, so there are a few): a call that doubles its grid until the sums
+    /// agree reuses every grid it needs, and a solve's evaluations allocate nothing.
+    static KINEMATICS: RefCell<Vec<Kinematics>> = const { RefCell::new(Vec::new()) };
 }
 
 static INFO: LazyLock<SystemInfo> = LazyLock::new(|| {

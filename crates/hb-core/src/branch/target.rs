@@ -8,8 +8,6 @@
 //! central differences of the residual and outputs (exact up to rounding for parameters that
 //! enter linearly, like the sleigh's torque `A`).
 
-use std::sync::Arc;
-
 use crate::error::{HbError, Stage};
 use crate::model::output::Output;
 use crate::problem::bordered::{Bordered, DifferenceColumns};
@@ -17,17 +15,20 @@ use crate::problem::solution::HbSolution;
 use crate::problem::HbProblem;
 use crate::solver::newton::{Newton, NewtonReport, NewtonSystem};
 use crate::solver::pattern::SparsityPattern;
-use crate::spectral::basis::SpectralBasis;
 use crate::spectral::orbit::Orbit;
 
 /// The stage named by the numerical failures of the joint system.
 const TARGET: &str = "the inverse problem's joint system";
 
-/// The joint system of an inverse problem.
-struct TargetBalance<'a> {
+/// The joint system of an inverse problem ([`HbProblem::solve_target`]): the HB equations
+/// (with the phase condition for an autonomous system) bordered by one goal row per output
+/// and one column per free parameter. After [`TargetBalance::new`] its residual and Jacobian
+/// allocate nothing for outputs that read coefficients (means, harmonics, amplitudes, rms,
+/// and system outputs that do the same, such as the sleigh's `v_net`).
+pub struct TargetBalance<'a> {
     core: Bordered<'a>,
-    /// The problem's basis, shared by the orbits evaluated.
-    basis: Arc<SpectralBasis>,
+    /// The orbit the outputs read, overwritten in place at each evaluation.
+    orbit: Orbit,
     outputs: Vec<Output>,
     values: Vec<f64>,
     /// Rows of the goals, per output: the slots of its entries against X.
@@ -38,13 +39,78 @@ struct TargetBalance<'a> {
     fd: DifferenceColumns,
 }
 
-impl TargetBalance<'_> {
-    fn orbit(&self, y: &[f64]) -> Orbit {
-        Orbit::new(
-            self.basis.clone(),
-            self.core.layout().coefficients(y).to_vec(),
-            self.core.omega_at(y),
-        )
+impl<'a> TargetBalance<'a> {
+    /// The joint system of `problem` with the parameters `free` (indices in the system's
+    /// order) freed and the outputs of `goals` demanded, about the converged forward
+    /// solution `first` at the problem's parameters; with the start of Newton's unknowns
+    /// `(X, [omega], p_free)` from `first`.
+    pub fn new(
+        problem: &HbProblem<'a>,
+        free: &[usize],
+        goals: &[(Output, f64)],
+        first: &HbSolution,
+    ) -> Result<(Self, Vec<f64>), HbError> {
+        let mut core = Bordered::new(problem, free)?;
+        let layout = core.layout();
+        let m = layout.coefficient_count();
+        if layout.autonomous() {
+            // The forward solution was accepted: one that does not oscillate is a numerical
+            // failure of that solve (it fell onto an equilibrium), not bad input.
+            core.set_phase_reference(first.orbit.coefficients())
+                .map_err(|e| match e {
+                    HbError::InvalidInput(detail) => HbError::numerical(
+                        Stage::newton(
+                            "the HB equations at the starting parameters",
+                            first.report.iterations,
+                        ),
+                        detail,
+                    ),
+                    other => other,
+                })?;
+        }
+        let n = core.pattern().dim();
+        let goal_rows = (0..free.len())
+            .map(|j| {
+                (0..m)
+                    .map(|i| core.slot(layout.parameter_index(j), i))
+                    .collect()
+            })
+            .collect();
+        // omega's column is exact in the balance rows (D X) and the phase row (0).
+        let omega = layout.omega_index();
+        let columns = (omega.unwrap_or(layout.free_start())..n)
+            .map(|c| {
+                let rows = (0..n)
+                    .map(|r| {
+                        if omega.is_some_and(|w| c == w && r <= w) {
+                            usize::MAX
+                        } else {
+                            core.slot(r, c)
+                        }
+                    })
+                    .collect();
+                (c, rows)
+            })
+            .collect();
+        let start_free: Vec<f64> = free.iter().map(|&i| problem.parameters()[i]).collect();
+        let y = layout.pack(first.orbit.coefficients(), first.orbit.omega(), &start_free);
+        let sys = TargetBalance {
+            core,
+            orbit: first.orbit.clone(),
+            outputs: goals.iter().map(|g| g.0.clone()).collect(),
+            values: goals.iter().map(|g| g.1).collect(),
+            goal_rows,
+            columns,
+            grad: vec![0.0; m],
+            fd: DifferenceColumns::default(),
+        };
+        Ok((sys, y))
+    }
+
+    /// Overwrites the orbit the outputs read with the coefficients and frequency in `y`.
+    fn set_orbit(&mut self, y: &[f64]) {
+        let omega = self.core.omega_at(y);
+        self.orbit.assign(self.core.layout().coefficients(y), omega);
     }
 }
 
@@ -63,11 +129,11 @@ impl NewtonSystem for TargetBalance<'_> {
 
     fn residual(&mut self, y: &[f64], r: &mut [f64]) -> Result<(), HbError> {
         self.core.equations(y, r)?;
-        let orbit = self.orbit(y);
+        self.set_orbit(y);
         let s = self.core.free_start();
         let system = self.core.balance().system();
         for (j, out) in self.outputs.iter().enumerate() {
-            r[s + j] = out.eval(system, &orbit, self.core.parameters()) - self.values[j];
+            r[s + j] = out.eval(system, &self.orbit, self.core.parameters()) - self.values[j];
         }
         if r.iter().any(|v| !v.is_finite()) {
             return Err(HbError::numerical(
@@ -80,10 +146,15 @@ impl NewtonSystem for TargetBalance<'_> {
 
     fn jacobian(&mut self, y: &[f64], values: &mut [f64]) -> Result<(), HbError> {
         self.core.jacobian_block(y, values)?;
-        let orbit = self.orbit(y);
+        self.set_orbit(y);
         let system = self.core.balance().system();
         for (out, row) in self.outputs.iter().zip(&self.goal_rows) {
-            out.gradient(system, &orbit, self.core.parameters(), &mut self.grad);
+            out.gradient_in_place(
+                system,
+                &mut self.orbit,
+                self.core.parameters(),
+                &mut self.grad,
+            );
             for (&slot, &g) in row.iter().zip(&self.grad) {
                 values[slot] = g;
             }
@@ -145,7 +216,6 @@ impl HbProblem<'_> {
                 )));
             }
         }
-        let outputs: Vec<Output> = goals.iter().map(|(g, _)| g.clone()).collect();
         let first = self.solve(start)?;
         if !first.converged() {
             return Err(HbError::no_convergence(
@@ -159,61 +229,8 @@ impl HbProblem<'_> {
                 ),
             ));
         }
-        let mut core = Bordered::new(self, free)?;
-        let layout = core.layout();
-        let m = layout.coefficient_count();
-        let autonomous = layout.autonomous();
-        if autonomous {
-            // The forward solution was accepted: one that does not oscillate is a numerical
-            // failure of that solve (it fell onto an equilibrium), not bad input.
-            core.set_phase_reference(first.orbit.coefficients())
-                .map_err(|e| match e {
-                    HbError::InvalidInput(detail) => HbError::numerical(
-                        Stage::newton(
-                            "the HB equations at the starting parameters",
-                            first.report.iterations,
-                        ),
-                        detail,
-                    ),
-                    other => other,
-                })?;
-        }
-        let n = core.pattern().dim();
-        let goal_rows = (0..free.len())
-            .map(|j| {
-                (0..m)
-                    .map(|i| core.slot(layout.parameter_index(j), i))
-                    .collect()
-            })
-            .collect();
-        // omega's column is exact in the balance rows (D X) and the phase row (0).
-        let omega = layout.omega_index();
-        let columns = (omega.unwrap_or(layout.free_start())..n)
-            .map(|c| {
-                let rows = (0..n)
-                    .map(|r| {
-                        if omega.is_some_and(|w| c == w && r <= w) {
-                            usize::MAX
-                        } else {
-                            core.slot(r, c)
-                        }
-                    })
-                    .collect();
-                (c, rows)
-            })
-            .collect();
-        let mut sys = TargetBalance {
-            core,
-            basis: self.shared_basis().clone(),
-            outputs,
-            values: goals.iter().map(|g| g.1).collect(),
-            goal_rows,
-            columns,
-            grad: vec![0.0; m],
-            fd: DifferenceColumns::default(),
-        };
-        let start_free: Vec<f64> = free.iter().map(|&i| self.parameters()[i]).collect();
-        let mut y = layout.pack(first.orbit.coefficients(), first.orbit.omega(), &start_free);
+        let (mut sys, mut y) = TargetBalance::new(self, free, goals, &first)?;
+        let layout = sys.core.layout();
         let mut newton = Newton::for_system(&sys, self.newton.clone())?;
         let report: NewtonReport = newton.solve(&mut sys, &mut y)?;
         let omega = sys.core.omega_at(&y);

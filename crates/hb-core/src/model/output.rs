@@ -250,26 +250,37 @@ impl Output {
                     };
                 }
             }
-            Output::System(_) => {
-                let mut xx = x.to_vec();
-                for j in 0..xx.len() {
-                    let h = 1e-7 * (1.0 + x[j].abs());
-                    xx[j] = x[j] + h;
-                    let fp = self.eval(
-                        system,
-                        &Orbit::new(basis.clone(), xx.clone(), orbit.omega()),
-                        p,
-                    );
-                    xx[j] = x[j] - h;
-                    let fm = self.eval(
-                        system,
-                        &Orbit::new(basis.clone(), xx.clone(), orbit.omega()),
-                        p,
-                    );
-                    xx[j] = x[j];
-                    grad[j] = (fp - fm) / (2.0 * h);
-                }
-            }
+            Output::System(_) => self.differences(system, &mut orbit.clone(), p, grad),
+        }
+    }
+
+    /// [`Output::gradient`], perturbing `orbit` in place (and restoring it exactly) where the
+    /// gradient is taken by differences: a system's own outputs then cost no allocation.
+    pub fn gradient_in_place(
+        &self,
+        system: &dyn Dynamics,
+        orbit: &mut Orbit,
+        p: &[f64],
+        grad: &mut [f64],
+    ) {
+        match self {
+            Output::System(_) => self.differences(system, orbit, p, grad),
+            _ => self.gradient(system, orbit, p, grad),
+        }
+    }
+
+    /// The gradient by central differences in each coefficient of `orbit`, which is
+    /// perturbed and restored.
+    fn differences(&self, system: &dyn Dynamics, orbit: &mut Orbit, p: &[f64], grad: &mut [f64]) {
+        for (j, g) in grad.iter_mut().enumerate().take(orbit.coefficients().len()) {
+            let x = orbit.coefficients()[j];
+            let h = 1e-7 * (1.0 + x.abs());
+            orbit.coefficients_mut()[j] = x + h;
+            let fp = self.eval(system, orbit, p);
+            orbit.coefficients_mut()[j] = x - h;
+            let fm = self.eval(system, orbit, p);
+            orbit.coefficients_mut()[j] = x;
+            *g = (fp - fm) / (2.0 * h);
         }
     }
 }

@@ -29,6 +29,19 @@ impl Orbit {
         }
     }
 
+    /// Overwrites the coefficients (as many as the basis has) and the frequency in place: an
+    /// orbit reused across the evaluations of a solve allocates nothing.
+    pub(crate) fn assign(&mut self, coefficients: &[f64], omega: f64) {
+        self.coefficients.clear();
+        self.coefficients.extend_from_slice(coefficients);
+        self.omega = omega;
+    }
+
+    /// The coefficients, to be changed in place (their count is the basis').
+    pub(crate) fn coefficients_mut(&mut self) -> &mut [f64] {
+        &mut self.coefficients
+    }
+
     /// The spectral basis.
     pub fn basis(&self) -> &SpectralBasis {
         &self.basis
