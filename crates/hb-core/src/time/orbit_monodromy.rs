@@ -73,6 +73,12 @@ pub struct OrbitMonodromy {
     coarse: Vec<f64>,
     fine: Vec<f64>,
     next: Vec<f64>,
+    /// The orbit's harmonics `(k, a_k, b_k)` of every state, each state's span of them and
+    /// its mean (gathered once per orbit), and the states at a step's nodes.
+    terms: Vec<(usize, f64, f64)>,
+    spans: Vec<(usize, usize)>,
+    means: Vec<f64>,
+    nodes: Vec<[f64; S]>,
     /// The coarse step count the next orbit starts from.
     first: usize,
     /// The accepted estimated error ([`MONODROMY_TOLERANCE`] unless set).
@@ -109,6 +115,10 @@ impl OrbitMonodromy {
             coarse: vec![0.0; n * n],
             fine: vec![0.0; n * n],
             next: vec![0.0; n * n],
+            terms: Vec::new(),
+            spans: Vec::with_capacity(n),
+            means: Vec::with_capacity(n),
+            nodes: vec![[0.0; S]; n],
             first: FIRST_STEPS,
             tolerance: MONODROMY_TOLERANCE,
         }
@@ -138,6 +148,10 @@ impl OrbitMonodromy {
         if self.trig.len() < harmonics + 1 {
             self.trig.resize(harmonics + 1, [0.0; 2 * S]);
         }
+        let terms = self.n * harmonics;
+        if self.terms.capacity() < terms {
+            self.terms.reserve(terms - self.terms.len());
+        }
     }
 
     /// The monodromy matrix over one period of `orbit` (row-major `n x n`, in the returned
@@ -159,6 +173,15 @@ impl OrbitMonodromy {
             )));
         }
         self.reserve(orbit.basis().harmonics());
+        self.terms.clear();
+        self.spans.clear();
+        self.means.clear();
+        for i in 0..orbit.dim() {
+            let start = self.terms.len();
+            self.terms.extend(orbit.harmonics(i));
+            self.spans.push((start, self.terms.len()));
+            self.means.push(orbit.mean(i));
+        }
         let period = orbit.period();
         let factor = ((1usize << (2 * S)) - 1) as f64;
         let mut m = self.first;
@@ -258,9 +281,12 @@ impl OrbitMonodromy {
                 }
             }
             self.tables(&first);
+            self.node_states(orbit.dim(), omega);
             for i in 0..S {
                 let t = t0 + self.c[i] * h;
-                self.state_at(orbit, i);
+                for (x, node) in self.x.iter_mut().zip(&self.nodes) {
+                    *x = node[i];
+                }
                 system.jacobian(t, &self.x, p, &mut self.values);
                 let block = &mut self.jac[i * n * n..(i + 1) * n * n];
                 if self.repeated {
@@ -337,30 +363,29 @@ impl OrbitMonodromy {
         }
     }
 
-    /// The system's state on `orbit` at node `node` of the step whose [`Self::tables`] are
-    /// made, into `self.x` (with the velocities of a structure's first-order view).
+    /// The orbit's states (and, for a structure's first-order view, velocities) at the `S`
+    /// nodes of the step whose [`Self::tables`] are made, into `self.nodes` (row `i` for state
+    /// `i`, `dofs + i` for its velocity), from the terms [`Self::monodromy`] gathered.
     #[inline(always)]
-    fn state_at(&mut self, orbit: &Orbit, node: usize) {
-        let dofs = orbit.dim();
-        let omega = orbit.omega();
-        if 2 * dofs == self.n && dofs != self.n {
-            for i in 0..dofs {
-                let (mut x, mut v) = (orbit.mean(i), 0.0);
-                for (k, a, b) in orbit.harmonics(i) {
-                    let (c, s) = (self.trig[k][node], self.trig[k][S + node]);
-                    x += a * c + b * s;
-                    v += k as f64 * (b * c - a * s);
+    fn node_states(&mut self, dofs: usize, omega: f64) {
+        let velocities = 2 * dofs == self.n && dofs != self.n;
+        for i in 0..dofs {
+            let (start, end) = self.spans[i];
+            let mut x = [self.means[i]; S];
+            let mut v = [0.0; S];
+            for &(k, a, b) in &self.terms[start..end] {
+                let row = &self.trig[k];
+                for j in 0..S {
+                    let (c, s) = (row[j], row[S + j]);
+                    x[j] += a * c + b * s;
+                    if velocities {
+                        v[j] += k as f64 * (b * c - a * s);
+                    }
                 }
-                self.x[i] = x;
-                self.x[dofs + i] = omega * v;
             }
-        } else {
-            for i in 0..dofs {
-                let mut x = orbit.mean(i);
-                for (k, a, b) in orbit.harmonics(i) {
-                    x += a * self.trig[k][node] + b * self.trig[k][S + node];
-                }
-                self.x[i] = x;
+            self.nodes[i] = x;
+            if velocities {
+                self.nodes[dofs + i] = v.map(|d| omega * d);
             }
         }
     }
