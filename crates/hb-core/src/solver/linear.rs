@@ -425,13 +425,7 @@ mod tests {
     #[test]
     fn both_dense_paths_sign_the_determinant_as_faer_computes_it() {
         // Matrices of 5 and 120 unknowns (the small LU and faer's), from a fixed sequence.
-        let mut state = 7_u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut next = crate::solver::small_lu::tests::sequence(7);
         for n in [5, 120] {
             for _ in 0..4 {
                 let p = SparsityPattern::dense(n);

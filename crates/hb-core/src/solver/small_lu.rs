@@ -94,8 +94,20 @@ pub fn lu_solve(a: &[f64], pivots: &[usize], n: usize, b: &mut [f64], cols: usiz
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+
+    /// Uniform numbers in `[-0.5, 0.5)` from a fixed linear congruential sequence started at
+    /// `seed`: test matrices independent of any crate's randomness.
+    pub(crate) fn sequence(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }
+    }
 
     /// The column-major product `A x` of an `n x n` matrix.
     fn times(a: &[f64], x: &[f64], n: usize) -> Vec<f64> {
@@ -122,14 +134,7 @@ mod tests {
 
     #[test]
     fn matches_faer_on_random_systems_with_several_right_hand_sides() {
-        // A fixed linear congruential sequence: independent of any crate's randomness.
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut next = sequence(0x2545_f491_4f6c_dd1d);
         for n in [1, 2, 5, 17, 40] {
             let a: Vec<f64> = (0..n * n).map(|_| next()).collect();
             let cols = 3;

@@ -157,6 +157,9 @@ impl<'p, 'a> Tracer<'p, 'a> {
     /// The stability at the trial point `y` (between branch points), when computed: a
     /// [`Floquet::probe`], which leaves the branch points' integrations as they were.
     pub fn stability_at(&mut self, y: &[f64]) -> Result<Option<Stability>, HbError> {
+        if self.hill.is_none() {
+            return Ok(None);
+        }
         let orbit = self.orbit(y);
         let p = self.sys.parameters_at(y);
         match &mut self.hill {
