@@ -6,11 +6,29 @@
 //! residual norm decreases sufficiently (Armijo: `|R(x + l dx)| <= (1 - 1e-4 l) |R(x)|`).
 //! At the smallest damping factor any decrease is accepted; no decrease at all stops the
 //! iteration with [`StopReason::LineSearchFailed`].
+//!
+//! # Chord steps
+//! Near a root a full step contracts the residual by much more than it needs to, and the
+//! factorisation it used is still good: after a full step that cut the residual norm by at
+//! least [`CHORD_CONTRACTION`], the next iteration first tries the step `-J_old^-1 R(x)` with
+//! the factorisation it already has (a chord step: one solve and one residual, no Jacobian,
+//! no LU). It is kept when it cuts the residual norm by at least half, and the one after
+//! is a chord step again while each cuts it by [`CHORD_CONTRACTION`]; otherwise the iteration
+//! factors a fresh Jacobian at the same point. Chord steps count as iterations
+//! ([`NewtonReport::iterations`]); [`NewtonReport::factorisations`] counts the Jacobians.
+//! The contraction of a chord step is about that of the full step before it (both go as the
+//! distance between the points the Jacobian and the residual are taken at), so the rule
+//! takes one only where it nearly matches Newton's own rate. [`NewtonOptions::chord`] turns
+//! them off.
 
 use crate::error::HbError;
 use crate::solver::condensed::Condense;
 use crate::solver::linear::{LinearSolver, LinearSolverKind};
 use crate::solver::pattern::SparsityPattern;
+
+/// The residual reduction of a full Newton step (or of a chord step) after which the next
+/// iteration reuses its factorisation: `|R(x_new)| <= CHORD_CONTRACTION |R(x)|`.
+pub const CHORD_CONTRACTION: f64 = 1e-2;
 
 /// A square nonlinear system `R(x) = 0` for Newton's method.
 pub trait NewtonSystem {
@@ -68,6 +86,9 @@ pub struct NewtonOptions {
     /// border ([`NewtonSystem::border`]); applies only through [`Newton::for_system`].
     /// Default [`Condense::Auto`].
     pub condense: Condense,
+    /// Whether an iteration after a strongly contracting one first tries a chord step with
+    /// the factorisation it has (see the module docs). Default `true`.
+    pub chord: bool,
 }
 
 impl Default for NewtonOptions {
@@ -79,6 +100,7 @@ impl Default for NewtonOptions {
             min_damping: 1.0 / 4096.0,
             linear_solver: LinearSolverKind::Auto,
             condense: Condense::Auto,
+            chord: true,
         }
     }
 }
@@ -124,8 +146,10 @@ impl StopReason {
 pub struct NewtonReport {
     /// Whether it converged.
     pub converged: bool,
-    /// Newton iterations taken (Jacobian factorisations).
+    /// Iterations taken: full Newton steps and chord steps (see the module docs).
     pub iterations: usize,
+    /// The Jacobians evaluated and factored (the full Newton steps among the iterations).
+    pub factorisations: usize,
     /// The residual 2-norm at the returned iterate.
     pub residual_norm: f64,
     /// The 2-norm of the last step taken.
@@ -275,9 +299,10 @@ impl Newton {
 
     /// Solves `R(x) = 0` from the guess in `x`, leaving the last iterate in `x`.
     ///
-    /// A loop over [`Newton::step`]: the residual at the guess, then steps until the residual
-    /// norm is at most `tolerance`, a full step is at most `step_tolerance (1 + |x|)`, a step
-    /// fails or `max_iterations` is reached.
+    /// A loop over [`Newton::step`] and chord steps (module docs; with
+    /// [`NewtonOptions::chord`] off, over [`Newton::step`] alone): the residual at the guess,
+    /// then steps until the residual norm is at most `tolerance`, a full step is at most
+    /// `step_tolerance (1 + |x|)`, a step fails or `max_iterations` is reached.
     ///
     /// A non-finite residual at the starting point is an error; elsewhere it makes the line
     /// search shorten the step. Not converging is not an error: see the report. A
@@ -315,6 +340,7 @@ impl Newton {
         let mut report = NewtonReport {
             converged: false,
             iterations: 0,
+            factorisations: 0,
             residual_norm: norm(r),
             step_norm: 0.0,
             reason: StopReason::MaxIterations,
@@ -326,23 +352,37 @@ impl Newton {
             report.reason = StopReason::ResidualTolerance;
             return Ok(report);
         }
+        // Whether the last factorisation may serve a chord step.
+        let mut chord = false;
         while report.iterations < self.options.max_iterations {
             report.iterations += 1;
             let xnorm = norm(x);
-            let step = self
-                .step(system, x, r)
-                .map_err(|e| e.in_newton_iteration(report.iterations))?;
-            match step.outcome {
-                StepOutcome::Accepted => {}
-                StepOutcome::SingularJacobian => {
-                    report.reason = StopReason::SingularJacobian;
-                    return Ok(report);
+            let chord_step = if chord {
+                self.chord_step(system, x, r)
+            } else {
+                None
+            };
+            let step = match chord_step {
+                Some(step) => step,
+                None => {
+                    report.factorisations += 1;
+                    let step = self
+                        .step(system, x, r)
+                        .map_err(|e| e.in_newton_iteration(report.iterations))?;
+                    match step.outcome {
+                        StepOutcome::Accepted => {}
+                        StepOutcome::SingularJacobian => {
+                            report.reason = StopReason::SingularJacobian;
+                            return Ok(report);
+                        }
+                        StepOutcome::LineSearchFailed => {
+                            report.reason = StopReason::LineSearchFailed;
+                            return Ok(report);
+                        }
+                    }
+                    step
                 }
-                StepOutcome::LineSearchFailed => {
-                    report.reason = StopReason::LineSearchFailed;
-                    return Ok(report);
-                }
-            }
+            };
             report.residual_norm = step.residual_after;
             report.step_norm = step.step_norm;
             if step.residual_after <= tolerance {
@@ -355,8 +395,45 @@ impl Newton {
                 report.reason = StopReason::StepTolerance;
                 return Ok(report);
             }
+            chord = self.options.chord
+                && step.damping == 1.0
+                && step.residual_after <= CHORD_CONTRACTION * step.residual_before;
         }
         Ok(report)
+    }
+
+    /// A chord step from `x` with the factorisation of the last full step: `dx = -J_old^-1 R`,
+    /// kept when `|R(x + dx)| <= |R(x)| / 2`. On `Some`, `x` and `r` hold the new iterate and
+    /// its residual; on `None` (not kept, or the solve or the residual failed) both are
+    /// unchanged.
+    fn chord_step(
+        &mut self,
+        system: &mut dyn NewtonSystem,
+        x: &mut [f64],
+        r: &mut [f64],
+    ) -> Option<StepReport> {
+        self.dx.copy_from_slice(r);
+        self.solver.solve_in_place(&mut self.dx).ok()?;
+        self.dx.iter_mut().for_each(|d| *d = -*d);
+        for ((t, xi), d) in self.trial.iter_mut().zip(x.iter()).zip(&self.dx) {
+            *t = xi + d;
+        }
+        system.residual(&self.trial, &mut self.r_trial).ok()?;
+        let (before, after) = (norm(r), norm(&self.r_trial));
+        if !(after.is_finite() && after <= 0.5 * before) {
+            return None;
+        }
+        let dnorm = norm(&self.dx);
+        x.copy_from_slice(&self.trial);
+        r.copy_from_slice(&self.r_trial);
+        Some(StepReport {
+            outcome: StepOutcome::Accepted,
+            residual_before: before,
+            residual_after: after,
+            full_step_norm: dnorm,
+            damping: 1.0,
+            step_norm: dnorm,
+        })
     }
 
     /// One damped Newton iteration from `x`, whose residual `R(x)` the caller passes in `r`
@@ -369,7 +446,7 @@ impl Newton {
     /// On [`StepOutcome::Accepted`], `x` holds the new iterate and `r` its residual; on any
     /// other outcome both are unchanged. A singular Jacobian or a failed line search is an
     /// outcome, not an error; an error of the system's Jacobian is returned as it is.
-    /// [`Newton::solve`] is a loop over this; a caller may drive the iteration itself
+    /// [`Newton::solve`] is a loop over this and chord steps; a caller may drive the iteration itself
     /// (benches time one step; a continuation may look at each iterate).
     ///
     /// ```
@@ -511,6 +588,7 @@ mod tests {
         let mut sys = Sqrt2 { pattern };
         let opts = NewtonOptions {
             tolerance: 1e-14,
+            chord: false,
             ..NewtonOptions::default()
         };
         let mut newton = Newton::new(sys.pattern(), opts).unwrap();
@@ -542,11 +620,43 @@ mod tests {
     }
 
     #[test]
+    fn chord_steps_reach_the_same_root_with_fewer_factorisations() {
+        // Near the root a full step contracts the residual by far more than 1e-2, so chord
+        // steps take over; they must converge to sqrt(2) as tightly, with fewer Jacobians.
+        let pattern = SparsityPattern::from_positions(2, vec![(0, 0), (1, 0), (1, 1)]);
+        let mut sys = Sqrt2 { pattern };
+        let mut reports = Vec::new();
+        for chord in [false, true] {
+            let opts = NewtonOptions {
+                tolerance: 1e-14,
+                chord,
+                ..NewtonOptions::default()
+            };
+            let mut newton = Newton::new(sys.pattern(), opts).unwrap();
+            let mut x = [1.0, 0.0];
+            let rep = newton.solve(&mut sys, &mut x).unwrap();
+            assert!(rep.converged);
+            assert_relative_eq!(x[0], 2f64.sqrt(), epsilon = 1e-14);
+            assert_relative_eq!(x[1], 2f64.sqrt(), epsilon = 1e-14);
+            reports.push(rep);
+        }
+        let (newton, chord) = (&reports[0], &reports[1]);
+        assert_eq!(newton.factorisations, newton.iterations);
+        assert!(chord.factorisations < chord.iterations, "{chord:?}");
+        assert!(
+            chord.factorisations < newton.factorisations,
+            "{chord:?} {newton:?}"
+        );
+    }
+
+    #[test]
     fn steps_driven_by_hand_reach_the_iterates_of_solve_bit_for_bit() {
+        // Without chord steps, `solve` is a loop over `step`.
         let pattern = SparsityPattern::from_positions(2, vec![(0, 0), (1, 0), (1, 1)]);
         let mut sys = Sqrt2 { pattern };
         let opts = NewtonOptions {
             tolerance: 1e-14,
+            chord: false,
             ..NewtonOptions::default()
         };
         let mut newton = Newton::new(sys.pattern(), opts.clone()).unwrap();
