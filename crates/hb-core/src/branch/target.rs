@@ -161,7 +161,7 @@ impl NewtonSystem for TargetBalance<'_> {
         }
         let mut fd = std::mem::take(&mut self.fd);
         let cols = std::mem::take(&mut self.columns);
-        let res = fd.fill(self, y, &cols, values);
+        let res = fd.fill(self, y, None, &cols, values);
         self.fd = fd;
         self.columns = cols;
         res

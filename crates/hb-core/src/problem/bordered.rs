@@ -228,7 +228,7 @@ impl<'a> Bordered<'a> {
     }
 }
 
-/// Buffers for central-difference columns of a bordered system.
+/// Buffers for difference columns of a bordered system.
 #[derive(Default)]
 pub struct DifferenceColumns {
     y: Vec<f64>,
@@ -237,14 +237,17 @@ pub struct DifferenceColumns {
 }
 
 impl DifferenceColumns {
-    /// Writes central differences `(R(y + h e_c) - R(y - h e_c)) / 2h`, `h = 1e-7 (1 + |y_c|)`,
-    /// of `system`'s residual into `values`: for each `(c, slots)` of `columns`, row `r` goes to
-    /// `values[slots[r]]` unless that is `usize::MAX`. The system's parameters are left as
-    /// perturbed: every evaluation of a bordered system starts by taking them from its `y`.
+    /// Writes difference columns of `system`'s residual into `values`: for each `(c, slots)` of
+    /// `columns`, row `r` of `dR/dy_c` goes to `values[slots[r]]` unless that is `usize::MAX`.
+    /// With the residual at `y` itself (`at_y`) the difference is forward, `(R(y + h e_c) -
+    /// R(y)) / h`, one residual per column; without it central, `(R(y + h e_c) - R(y - h e_c))
+    /// / 2h`, two; `h = 1e-7 (1 + |y_c|)`. The system's parameters are left as perturbed: every
+    /// evaluation of a bordered system starts by taking them from its `y`.
     pub fn fill<S: NewtonSystem + ?Sized>(
         &mut self,
         system: &mut S,
         y: &[f64],
+        at_y: Option<&[f64]>,
         columns: &[(usize, Vec<usize>)],
         values: &mut [f64],
     ) -> Result<(), HbError> {
@@ -258,15 +261,63 @@ impl DifferenceColumns {
             let h = 1e-7 * (1.0 + y[c].abs());
             self.y[c] = y[c] + h;
             system.residual(&self.y, &mut self.rp)?;
-            self.y[c] = y[c] - h;
-            system.residual(&self.y, &mut self.rm)?;
+            let (base, width) = match at_y {
+                Some(r) => (r, h),
+                None => {
+                    self.y[c] = y[c] - h;
+                    system.residual(&self.y, &mut self.rm)?;
+                    (&self.rm[..], 2.0 * h)
+                }
+            };
             self.y[c] = y[c];
             for (r, &s) in slots.iter().enumerate() {
                 if s != usize::MAX {
-                    values[s] = (self.rp[r] - self.rm[r]) / (2.0 * h);
+                    values[s] = (self.rp[r] - base[r]) / width;
                 }
             }
         }
         Ok(())
+    }
+}
+
+/// The last residual a system evaluated and where: a Jacobian at the same point takes its
+/// difference columns forward from it ([`DifferenceColumns::fill`]). Newton asks for the
+/// Jacobian where it last evaluated the residual, and a continuation's tangent where Newton
+/// stopped.
+#[derive(Default)]
+pub struct LastResidual {
+    y: Vec<f64>,
+    r: Vec<f64>,
+    valid: bool,
+}
+
+impl LastResidual {
+    /// A record for systems of `n` unknowns.
+    pub fn new(n: usize) -> Self {
+        Self {
+            y: vec![0.0; n],
+            r: vec![0.0; n],
+            valid: false,
+        }
+    }
+
+    /// Records `r = R(y)`; does nothing on a record of another size (the empty one a system
+    /// leaves in place while it differences its own residual).
+    pub fn store(&mut self, y: &[f64], r: &[f64]) {
+        if self.y.len() == y.len() && self.r.len() == r.len() {
+            self.y.copy_from_slice(y);
+            self.r.copy_from_slice(r);
+            self.valid = true;
+        }
+    }
+
+    /// Forgets the record (the residual's definition changed, e.g. a new phase reference).
+    pub fn forget(&mut self) {
+        self.valid = false;
+    }
+
+    /// The recorded residual if it was evaluated at exactly `y`.
+    pub fn at(&self, y: &[f64]) -> Option<&[f64]> {
+        (self.valid && self.y == y).then_some(&self.r[..])
     }
 }

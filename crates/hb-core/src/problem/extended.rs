@@ -3,12 +3,14 @@
 //!
 //! Unknowns `y = (X, [omega], lambda)` (`omega` only for autonomous systems, with the phase
 //! condition of [`crate::problem::autonomous`]); the last equation is either the arclength condition
-//! `t . (y - y_pred) = 0` or `lambda - value = 0`. The column `dR/dlambda` is a central
-//! difference of the residual (`h = 1e-7 (1 + |lambda|)`); when `lambda` is the forcing
-//! frequency, `omega` moves with it. Every other entry is exact.
+//! `t . (y - y_pred) = 0` or `lambda - value = 0`. The column `dR/dlambda` is a difference of
+//! the residual (`h = 1e-7 (1 + |lambda|)`): forward from the residual the system evaluated
+//! last when that was at the same point (Newton asks for the Jacobian where it evaluated the
+//! residual, a continuation for its tangent where Newton stopped), else central. When
+//! `lambda` is the forcing frequency, `omega` moves with it. Every other entry is exact.
 
 use crate::error::HbError;
-use crate::problem::bordered::{Bordered, DifferenceColumns};
+use crate::problem::bordered::{Bordered, DifferenceColumns, LastResidual};
 use crate::problem::packed::PackedLayout;
 use crate::problem::HbProblem;
 use crate::solver::newton::NewtonSystem;
@@ -34,6 +36,7 @@ pub struct ExtendedBalance<'a> {
     lambda_col: Vec<(usize, Vec<usize>)>,
     last_row: Vec<usize>,
     fd: DifferenceColumns,
+    last: LastResidual,
     /// The closing equation.
     pub closure: Closure,
 }
@@ -53,6 +56,7 @@ impl<'a> ExtendedBalance<'a> {
             lambda_col: vec![(l, col)],
             last_row,
             fd: DifferenceColumns::default(),
+            last: LastResidual::new(n),
             closure: Closure::Fixed(problem.parameters()[lambda]),
             core,
         })
@@ -91,6 +95,7 @@ impl<'a> ExtendedBalance<'a> {
 
     /// Moves the phase condition's reference to the coefficients `x` (autonomous only).
     pub fn set_phase_reference(&mut self, x: &[f64]) -> Result<(), HbError> {
+        self.last.forget();
         self.core.set_phase_reference(x)
     }
 }
@@ -129,6 +134,7 @@ impl NewtonSystem for ExtendedBalance<'_> {
                 .sum(),
             Closure::Fixed(v) => layout.parameter(y, 0) - v,
         };
+        self.last.store(y, r);
         Ok(())
     }
 
@@ -144,9 +150,11 @@ impl NewtonSystem for ExtendedBalance<'_> {
         }
         let mut fd = std::mem::take(&mut self.fd);
         let cols = std::mem::take(&mut self.lambda_col);
-        let res = fd.fill(self, y, &cols, values);
+        let last = std::mem::take(&mut self.last);
+        let res = fd.fill(self, y, last.at(y), &cols, values);
         self.fd = fd;
         self.lambda_col = cols;
+        self.last = last;
         res
     }
 }
