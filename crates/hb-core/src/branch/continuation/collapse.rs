@@ -30,23 +30,27 @@ pub(super) fn cycle_amplitude(orbit: &Orbit) -> f64 {
 const SMALL_AMPLITUDE: f64 = 0.25;
 
 impl Tracer<'_, '_> {
-    /// The Hopf event between `prev` (index `k`) and `point` when the branch turns back at a
-    /// small amplitude there (`largest`: the largest amplitude seen on the branch), located
-    /// on the equilibrium; `None` otherwise.
+    /// The Hopf event between the last of `points` (the branch so far) and the new `point`
+    /// when the branch turns back at a small amplitude there (against the largest amplitude
+    /// of `points`, computed only at such a turn), located on the equilibrium; `None`
+    /// otherwise.
     pub(super) fn hopf_between(
         &self,
-        prev: &BranchPoint,
-        k: usize,
+        points: &[BranchPoint],
         point: &BranchPoint,
-        largest: f64,
     ) -> Option<Event> {
         let problem = self.problem();
+        let (k, prev) = (points.len().checked_sub(1)?, points.last()?);
         if !problem.is_autonomous()
             || problem.system().info().dim() > MAX_HOPF_STATES
             || prev.tangent_parameter * point.tangent_parameter >= 0.0
         {
             return None;
         }
+        let largest = points
+            .iter()
+            .map(|q| cycle_amplitude(&q.orbit))
+            .fold(0.0, f64::max);
         let (a_prev, a_new) = (cycle_amplitude(&prev.orbit), cycle_amplitude(&point.orbit));
         let small = if a_prev <= a_new { prev } else { point };
         let amplitude = a_prev.min(a_new);

@@ -12,7 +12,7 @@
 
 use num_complex::Complex64;
 
-use crate::branch::continuation::tracer::{dot, Tracer};
+use crate::branch::continuation::tracer::{Segment, Tracer};
 use crate::branch::continuation::{BranchPoint, Event, EventKind};
 use crate::branch::stability::{Stability, UNIT_CIRCLE_TOLERANCE};
 use crate::error::HbError;
@@ -185,11 +185,10 @@ impl<'p, 'a> Tracer<'p, 'a> {
         }
     }
 
-    /// Bisection on the arclength in `[0, sigma_b]` from `(y0, t0)` for a change of `test`.
+    /// Bisection on the arclength in `[0, sigma_b]` along `segment` for a change of `test`.
     fn locate(
         &mut self,
-        y0: &[f64],
-        t0: &[f64],
+        segment: Segment<'_>,
         sigma_b: f64,
         side_a: bool,
         test: SideTest<'_, 'p, 'a>,
@@ -198,26 +197,25 @@ impl<'p, 'a> Tracer<'p, 'a> {
             self,
             sigma_b,
             side_a,
-            &|tr: &mut Self, sigma| tr.point_at(y0, t0, sigma),
+            &|tr: &mut Self, sigma| tr.point_at(segment, sigma),
             &|tr: &mut Self, (y, t): &(Vec<f64>, Vec<f64>)| test(tr, y, t),
         )
     }
 
-    /// The fold between `(y0, t0)` (tangent `lambda` component `ga`) and the point at arclength
-    /// `sigma_b` (component `gb`, of the other sign): the zero of the tangent's `lambda`
+    /// The fold on `segment` between its start (tangent `lambda` component `ga`) and its end
+    /// at arclength `sigma_b` (component `gb`, of the other sign): the zero of the tangent's `lambda`
     /// component `g(sigma)`, a smooth test function with a simple zero at a fold, by the
     /// secant method ([`secant_root`], a handful of corrected trials where bisection to
     /// `1e-10` in arclength took about 30); bisection on its sign when a trial fails.
     fn locate_fold(
         &mut self,
-        y0: &[f64],
-        t0: &[f64],
+        segment: Segment<'_>,
         sigma_b: f64,
         (ga, gb): (f64, f64),
     ) -> Option<(Vec<f64>, Vec<f64>)> {
         let last: std::cell::RefCell<Option<(Vec<f64>, Vec<f64>)>> = std::cell::RefCell::new(None);
         let g = |tr: &mut Self, sigma: f64| -> Option<f64> {
-            let (yy, tt) = tr.point_at(y0, t0, sigma)?;
+            let (yy, tt) = tr.point_at(segment, sigma)?;
             let component = tr.lambda(&tt);
             *last.borrow_mut() = Some((yy, tt));
             Some(component)
@@ -227,12 +225,12 @@ impl<'p, 'a> Tracer<'p, 'a> {
                 return Some(found);
             }
         }
-        self.locate(y0, t0, sigma_b, ga > 0.0, &|tr, _, tt| {
+        self.locate(segment, sigma_b, ga > 0.0, &|tr, _, tt| {
             Some(tr.lambda(tt) > 0.0)
         })
     }
 
-    /// A change of the unstable count from `count_a` within `[0, sigma_b]` along `(y0, t0)`,
+    /// A change of the unstable count from `count_a` within `[0, sigma_b]` along `segment`,
     /// located where it happens: on the unit circle, not at the counting threshold.
     ///
     /// The unstable count (multipliers with `|mu| > 1 + 1e-6`) is a step function; bisection
@@ -245,8 +243,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
     /// multiplier, or the bracket's point when the refinement fails.
     fn locate_crossing(
         &mut self,
-        y0: &[f64],
-        t0: &[f64],
+        segment: Segment<'_>,
         sigma_b: f64,
         count_a: usize,
     ) -> Option<(Vec<f64>, Option<Complex64>)> {
@@ -255,7 +252,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
             sigma_b,
             true,
             1e-4,
-            &|tr: &mut Self, sigma| tr.point_at(y0, t0, sigma),
+            &|tr: &mut Self, sigma| tr.point_at(segment, sigma),
             &|tr: &mut Self, (yy, _): &(Vec<f64>, Vec<f64>)| {
                 tr.stability_at(yy)
                     .ok()
@@ -277,7 +274,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
         let followed = std::cell::Cell::new(reference);
         let last: std::cell::RefCell<Option<Vec<f64>>> = std::cell::RefCell::new(None);
         let g = |tr: &mut Self, sigma: f64| -> Option<f64> {
-            let (yy, _) = tr.point_at(y0, t0, sigma)?;
+            let (yy, _) = tr.point_at(segment, sigma)?;
             let st = tr.stability_at(&yy).ok().flatten()?;
             let prev = followed.get();
             let mu = st
@@ -314,15 +311,18 @@ impl<'p, 'a> Tracer<'p, 'a> {
         signs: (Option<f64>, Option<f64>),
     ) -> Result<Vec<Event>, HbError> {
         let mut events = Vec::new();
-        let step: Vec<f64> = y_new.iter().zip(y).map(|(a, b)| a - b).collect();
-        let sigma_b = dot(t, &step);
+        let segment = Segment {
+            start: (y, t),
+            end: (y_new, &point.tangent),
+        };
+        let sigma_b = segment.length();
         let mut fold_here = false;
         // The stability at the located fold, to tell whether the fold alone explains a
         // change of the unstable count in this step.
         let mut at_fold: Option<Stability> = None;
         if prev.tangent_parameter * point.tangent_parameter < 0.0 {
             let ends = (prev.tangent_parameter, point.tangent_parameter);
-            if let Some((yf, _)) = self.locate_fold(y, t, sigma_b, ends) {
+            if let Some((yf, _)) = self.locate_fold(segment, sigma_b, ends) {
                 // The multiplier nearest the unit circle there, computed (not assumed) when
                 // stability is on: +1 up to the location's accuracy.
                 at_fold = self.stability_at(&yf).ok().flatten();
@@ -354,7 +354,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
                 // families during the bisection, not an event.
                 let pair = outside_by_kind(sa).1 != outside_by_kind(sb).1;
                 let located = self
-                    .locate_crossing(y, t, sigma_b, count_a)
+                    .locate_crossing(segment, sigma_b, count_a)
                     .filter(|(_, mu)| mu.is_none_or(|mu| is_real(mu) != pair));
                 if let Some((ye, mu)) = located {
                     let kind = match mu {

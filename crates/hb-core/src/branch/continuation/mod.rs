@@ -7,7 +7,11 @@
 //! # Predictor and corrector
 //! From a point `y_k = (X, [omega], lambda)` with unit tangent `t_k`, the predictor is
 //! `y_k + ds t_k`; the corrector is Newton on the extended system of [`crate::problem::extended`] with
-//! the arclength condition `t_k . (y - y_pred) = 0`, whose Jacobian is the HB Jacobian
+//! the arclength condition `t_k . (y - y_pred) = 0`. Newton starts on that hyperplane from the
+//! cubic Hermite extrapolation of the last two points ([`predictor`]; from the predictor itself
+//! at a branch's first step or if that fails) and takes chord steps near the root
+//! ([`crate::solver::newton`]): the point is the same, found with about one factorisation
+//! instead of two. The corrector's Jacobian is the HB Jacobian
 //! bordered by `dR/dlambda` (and `dR/domega`, phase row) and `t_k`, factored by the same
 //! sparse/dense LU (analysed once per branch). The new tangent solves `[F_y; t_k] t = e_last`,
 //! normalised; its sign follows `t_k`, so folds are passed without trouble.
@@ -30,6 +34,7 @@ pub mod adaptive;
 mod collapse;
 pub mod events;
 pub mod options;
+pub mod predictor;
 pub mod steps;
 pub mod tracer;
 

@@ -6,8 +6,8 @@
 //! `t_k . (y - y_pred) = 0`. The new tangent solves `[F_y; t_k] t = e_lambda`, normalised, its
 //! sign following `t_k`.
 
-use crate::branch::continuation::collapse::cycle_amplitude;
 use crate::branch::continuation::options::ContinuationOptions;
+use crate::branch::continuation::predictor::{hermite_guess, interpolated_guess};
 use crate::branch::continuation::steps::Steps;
 use crate::branch::continuation::{Branch, BranchEnd, BranchPoint, OnPoint};
 use crate::branch::floquet::Floquet;
@@ -31,6 +31,27 @@ fn normalise(v: &mut [f64]) {
     let n = dot(v, v).sqrt();
     if n > 0.0 {
         v.iter_mut().for_each(|x| *x /= n);
+    }
+}
+
+/// Two consecutive branch points `(y, t)` with their unit tangents: where an event between
+/// them is located.
+#[derive(Clone, Copy)]
+pub(super) struct Segment<'s> {
+    /// The earlier point and its tangent.
+    pub start: (&'s [f64], &'s [f64]),
+    /// The later point and its tangent.
+    pub end: (&'s [f64], &'s [f64]),
+}
+
+impl Segment<'_> {
+    /// The arclength `t0 . (y1 - y0)` of the later point along the earlier one's tangent.
+    pub fn length(&self) -> f64 {
+        let ((y0, t0), (y1, _)) = (self.start, self.end);
+        t0.iter()
+            .zip(y1.iter().zip(y0))
+            .map(|(t, (a, b))| t * (a - b))
+            .sum()
     }
 }
 
@@ -256,15 +277,32 @@ impl<'p, 'a> Tracer<'p, 'a> {
         (det.is_finite() && det != 0.0).then(|| det.signum())
     }
 
-    /// The point at arclength `sigma` from `(y0, t0)`, corrected, with its tangent.
-    pub fn point_at(&mut self, y0: &[f64], t0: &[f64], sigma: f64) -> Option<(Vec<f64>, Vec<f64>)> {
+    /// The point at arclength `sigma` from the start of `segment` (on the hyperplane through
+    /// `y0 + sigma t0` normal to `t0`), corrected, with its tangent. Newton starts from the
+    /// cubic through the segment's two points ([`interpolated_guess`]) when `sigma` lies
+    /// between them, else from `y0 + sigma t0`; should the first fail, from the other.
+    pub fn point_at(&mut self, segment: Segment<'_>, sigma: f64) -> Option<(Vec<f64>, Vec<f64>)> {
+        let (y0, t0) = segment.start;
         let predicted: Vec<f64> = y0.iter().zip(t0).map(|(a, t)| a + sigma * t).collect();
+        let mut y = predicted.clone();
+        let guessed = interpolated_guess(
+            segment.start,
+            segment.end,
+            (sigma, segment.length()),
+            &predicted,
+            &mut y,
+        );
         self.sys.closure = Closure::Arclength {
             tangent: t0.to_vec(),
             predicted: predicted.clone(),
         };
-        let mut y = predicted;
-        self.correct(&mut y)?;
+        if self.correct(&mut y).is_none() {
+            if !guessed {
+                return None;
+            }
+            y.copy_from_slice(&predicted);
+            self.correct(&mut y)?;
+        }
         let t = self.tangent(&y, t0).ok()?;
         Some((y, t))
     }
@@ -318,17 +356,36 @@ impl<'p, 'a> Tracer<'p, 'a> {
         let margin = 1e-9 * (1.0 + span.abs());
         // The branch-point test function at the last point (unknown at the start).
         let mut sign = None;
+        // The point before the last, with its tangent, for the corrector's starting guess.
+        let mut before = branch.points.len().checked_sub(2).map(|k| {
+            (
+                self.unknowns(&branch.points[k]),
+                branch.points[k].tangent.clone(),
+            )
+        });
+        let mut trial = vec![0.0; y.len()];
         while branch.points.len() < options.max_points {
-            // Predict and correct, shrinking the step on failure.
+            // Predict and correct, shrinking the step on failure: from the Hermite guess on
+            // the hyperplane, then (should that fail) from the predictor itself.
             let (y_new, it) = loop {
                 let predicted: Vec<f64> = y.iter().zip(&t).map(|(a, b)| a + ds * b).collect();
+                let guessed = before.as_ref().is_some_and(|(yb, tb)| {
+                    hermite_guess((yb, tb), (&y, &t), ds, &predicted, &mut trial)
+                });
                 self.sys.closure = Closure::Arclength {
                     tangent: t.clone(),
-                    predicted: predicted.clone(),
+                    predicted,
                 };
-                let mut trial = predicted;
+                if guessed {
+                    if let Some(it) = self.correct(&mut trial) {
+                        break (Some(trial.clone()), it);
+                    }
+                }
+                if let Closure::Arclength { predicted, .. } = &self.sys.closure {
+                    trial.copy_from_slice(predicted);
+                }
                 if let Some(it) = self.correct(&mut trial) {
-                    break (Some(trial), it);
+                    break (Some(trial.clone()), it);
                 }
                 ds *= 0.5;
                 if ds < steps.min {
@@ -359,12 +416,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
             ds = steps.after(ds, it);
             let point = self.point(&y_new, t_new.clone(), it, ds)?;
             let k = branch.points.len() - 1;
-            let largest = branch
-                .points
-                .iter()
-                .map(|q| cycle_amplitude(&q.orbit))
-                .fold(0.0, f64::max);
-            if let Some(hopf) = self.hopf_between(&branch.points[k], k, &point, largest) {
+            if let Some(hopf) = self.hopf_between(&branch.points, &point) {
                 // Past the vertex the same cycles come back: the branch ends at the Hopf point.
                 branch.end = BranchEnd::Hopf(hopf.parameter);
                 branch.events.push(hopf);
@@ -377,8 +429,10 @@ impl<'p, 'a> Tracer<'p, 'a> {
             let keep_going = on_point(&point, &found);
             branch.events.extend(found);
             branch.points.push(point);
-            y = y_new;
-            t = t_new;
+            before = Some((
+                std::mem::replace(&mut y, y_new),
+                std::mem::replace(&mut t, t_new),
+            ));
             if !keep_going {
                 branch.end = BranchEnd::Stopped;
                 return Ok(branch);
