@@ -2,7 +2,9 @@
 //!
 //! [`check_dynamics`] compares the exact `df/dx` against central differences at random states
 //! and times, checks that entries outside the declared pattern vanish, that entries declared
-//! constant are constant, and that even/odd harmonic selections agree with the equations.
+//! constant are constant, that the batched methods ([`Dynamics::rhs_samples`],
+//! [`Dynamics::jacobian_samples`]) give what the per-sample ones give at each sample, and that
+//! even/odd harmonic selections agree with the equations.
 //! [`check_balance_jacobian`] compares the assembled HB Jacobian against central differences of
 //! the HB residual. tests/conformance.rs runs both over every builtin of hb-systems, over
 //! equation-defined systems and over [`crate::test_models`].
@@ -10,6 +12,7 @@
 //! The HB checks evaluate the residual at a fixed base frequency: a forced system's forcing
 //! frequency, and for an autonomous one its frequency guess or 1 ([`check_frequency`]).
 
+use crate::model::batch::{SampleBatch, SampleScratch};
 use crate::model::dynamics::Dynamics;
 use crate::model::info::FrequencyKind;
 use crate::problem::HbProblem;
@@ -122,7 +125,56 @@ pub fn check_dynamics(
             }
         }
     }
+    check_batch(system, p, scale)?;
     check_selection(system, p, scale)
+}
+
+/// The batched methods against the per-sample ones at 37 random samples (two chunks of 16 and
+/// a rest, for implementations that work in chunks), to `1e-12` relative (a batched
+/// implementation may vectorise its arithmetic); a non-finite value must be matched by the
+/// same non-finite value (any `NaN` by a `NaN`).
+fn check_batch(system: &dyn Dynamics, p: &[f64], scale: f64) -> Result<(), String> {
+    let dim = system.info().dim();
+    let entries = system.jacobian_pattern().len();
+    let n = 37;
+    let mut rng = SplitMix::new(0xba7c);
+    let times: Vec<f64> = (0..n).map(|_| rng.uniform(0.0, 10.0)).collect();
+    let states: Vec<f64> = (0..dim * n).map(|_| rng.uniform(-scale, scale)).collect();
+    let agree = |a: f64, b: f64| {
+        a == b || (a.is_nan() && b.is_nan()) || (a - b).abs() <= 1e-12 * (1.0 + b.abs())
+    };
+    for (what, count) in [("rhs", dim), ("jacobian", entries)] {
+        let mut values = vec![0.0; count * n];
+        let mut scratch = SampleScratch::new(dim, count);
+        let mut batch = SampleBatch::new(&times, &states, p, &mut values, &mut scratch)
+            .map_err(|e| e.to_string())?;
+        let (mut x, mut one) = (vec![0.0; dim], vec![0.0; count]);
+        if what == "rhs" {
+            system.rhs_samples(&mut batch);
+        } else {
+            system.jacobian_samples(&mut batch);
+        }
+        for (j, &t) in times.iter().enumerate() {
+            for (i, xi) in x.iter_mut().enumerate() {
+                *xi = states[i * n + j];
+            }
+            if what == "rhs" {
+                system.rhs(t, &x, p, &mut one);
+            } else {
+                system.jacobian(t, &x, p, &mut one);
+            }
+            for (c, &want) in one.iter().enumerate() {
+                let got = values[c * n + j];
+                if !agree(got, want) {
+                    return Err(format!(
+                        "{what}_samples gives {got} for output {c} at sample {j} but {what} \
+                         gives {want} at x = {x:?}, t = {t}"
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// For states declared even or odd, `f_i` of an orbit with the declared selections must carry

@@ -44,6 +44,7 @@ pub use branch::floquet::{floquet_stability, Floquet, StabilityMethod};
 pub use branch::stability::{hill_stability, Hill, Stability};
 pub use branch::target::TargetSolution;
 pub use error::{HbError, Stage};
+pub use model::batch::{SampleBatch, SampleScratch, Samples};
 pub use model::dynamics::{Dynamics, JacobianEntry};
 pub use model::first_order::{balanced_info, FirstOrder};
 pub use model::info::{FrequencyKind, Hints, Parameter, SystemInfo};

@@ -19,7 +19,7 @@
 use num_complex::Complex64;
 
 use crate::balance::jacobian::{entry_from_two_sided, two_sided_spectrum, JacobianLayout};
-use crate::balance::samples::{SampleLoop, Store};
+use crate::balance::samples::FiniteCheck;
 use crate::error::HbError;
 use crate::model::mechanical::{
     check_patterns, ForcePattern, Mechanical, MemoryEntry, Motion, PointScratch,
@@ -432,17 +432,17 @@ impl<'a> MechanicalBalance<'a> {
             self.system
                 .periodic_forces(motion, p, &mut self.scratch, &mut self.fs);
         }
-        let (times, system) = (&self.times, self.system);
-        let check = SampleLoop {
+        for (j, &t) in self.times.iter().enumerate() {
+            self.system.excitation(t, p, &mut self.ex_at);
+            for &i in &self.loaded {
+                self.fs[i * n + j] -= self.ex_at[i];
+            }
+        }
+        let check = FiniteCheck {
             what: "f_nl - f_ex",
-            names: system.info().state_names(),
-            store: Store::Subtract,
+            names: self.system.info().state_names(),
         };
-        let loaded = self.loaded.iter().map(|&i| (i, i));
-        check.run(n, loaded, &mut self.ex_at, &mut self.fs, |j, ex_at| {
-            system.excitation(times[j], p, ex_at);
-            times[j]
-        })?;
+        check.run(&self.times, self.loaded.iter().map(|&i| (i, i)), &self.fs)?;
         r.iter_mut().for_each(|v| *v = 0.0);
         self.project_loaded(r);
         for (t, &v) in self.terms.iter().zip(&self.term_values) {

@@ -3,12 +3,15 @@
 //!
 //! `E` maps coefficients to `N` time samples (inverse real FFT), `f` is evaluated at each sample
 //! time `t_j = tau_j / omega`, and `P` projects back onto each state's kept harmonics (forward
-//! real FFT). `D` differentiates with respect to `tau = omega t`. All buffers are made in
-//! [`Balance::new`]; [`Balance::residual`] and [`Balance::jacobian`] do not allocate.
+//! real FFT). `D` differentiates with respect to `tau = omega t`. `f` and its Jacobian are
+//! evaluated at all samples in one call ([`Dynamics::rhs_samples`],
+//! [`Dynamics::jacobian_samples`]) and checked for finiteness afterwards. All buffers are made
+//! in [`Balance::new`]; [`Balance::residual`] and [`Balance::jacobian`] do not allocate.
 
 use crate::balance::jacobian::JacobianLayout;
-use crate::balance::samples::{SampleLoop, Store};
+use crate::balance::samples::FiniteCheck;
 use crate::error::HbError;
+use crate::model::batch::{SampleBatch, SampleScratch};
 use crate::model::dynamics::{Dynamics, JacobianEntry};
 use crate::solver::pattern::SparsityPattern;
 use crate::spectral::basis::SpectralBasis;
@@ -27,9 +30,13 @@ pub struct Balance<'a> {
     fs: Vec<f64>,
     /// Jacobian-entry samples, entry-major: `js[e * N + j]`.
     js: Vec<f64>,
-    x_at: Vec<f64>,
-    f_at: Vec<f64>,
-    j_at: Vec<f64>,
+    /// The sample times `t_j = tau_j / omega` at `omega` = [`Self::times_omega`].
+    times: Vec<f64>,
+    /// The frequency `times` were computed at (NaN before the first evaluation).
+    times_omega: f64,
+    /// The per-sample scratch of the default batched methods, for `f` and for `df/dx`.
+    f_scratch: SampleScratch,
+    j_scratch: SampleScratch,
     coeff: Vec<f64>,
     two_sided: Vec<num_complex::Complex64>,
 }
@@ -65,9 +72,10 @@ impl<'a> Balance<'a> {
             xs: vec![0.0; n_states * n],
             fs: vec![0.0; n_states * n],
             js: vec![0.0; entries.len() * n],
-            x_at: vec![0.0; n_states],
-            f_at: vec![0.0; n_states],
-            j_at: vec![0.0; entries.len()],
+            times: vec![0.0; n],
+            times_omega: f64::NAN,
+            f_scratch: SampleScratch::new(n_states, n_states),
+            j_scratch: SampleScratch::new(n_states, entries.len()),
             coeff: vec![0.0; max_len],
             two_sided: vec![
                 num_complex::Complex64::new(0.0, 0.0);
@@ -109,8 +117,15 @@ impl<'a> Balance<'a> {
         self.basis.tau(j) / omega
     }
 
-    /// Samples every state from the coefficients `x` into the internal buffer.
-    fn synthesize(&mut self, x: &[f64]) {
+    /// Samples every state from the coefficients `x` into the internal buffer, and the sample
+    /// times at `omega` (kept while `omega` does not change).
+    fn synthesize(&mut self, x: &[f64], omega: f64) {
+        if omega.to_bits() != self.times_omega.to_bits() {
+            for (j, t) in self.times.iter_mut().enumerate() {
+                *t = self.basis.tau(j) / omega;
+            }
+            self.times_omega = omega;
+        }
         let n = self.basis.samples();
         for (i, sb) in self.basis.states().iter().enumerate() {
             self.col.to_time(
@@ -130,20 +145,19 @@ impl<'a> Balance<'a> {
         r: &mut [f64],
     ) -> Result<(), HbError> {
         let n = self.basis.samples();
-        self.synthesize(x);
-        let (xs, x_at, basis, system) = (&self.xs, &mut self.x_at, &self.basis, self.system);
-        let check = SampleLoop {
+        self.synthesize(x, omega);
+        let mut batch =
+            SampleBatch::new(&self.times, &self.xs, p, &mut self.fs, &mut self.f_scratch)?;
+        self.system.rhs_samples(&mut batch);
+        let check = FiniteCheck {
             what: "f",
-            names: system.info().state_names(),
-            store: Store::Set,
+            names: self.system.info().state_names(),
         };
-        let states = (0..self.f_at.len()).map(|i| (i, i));
-        check.run(n, states, &mut self.f_at, &mut self.fs, |j, f_at| {
-            gather(xs, n, j, x_at);
-            let t = basis.tau(j) / omega;
-            system.rhs(t, x_at, p, f_at);
-            t
-        })?;
+        check.run(
+            &self.times,
+            (0..self.f_scratch.dim()).map(|i| (i, i)),
+            &self.fs,
+        )?;
         for (i, sb) in self.basis.states().iter().enumerate() {
             let len = sb.len();
             self.col
@@ -171,21 +185,16 @@ impl<'a> Balance<'a> {
         p: &[f64],
         values: &mut [f64],
     ) -> Result<(), HbError> {
-        let n = self.basis.samples();
-        self.synthesize(x);
-        let (xs, x_at, basis, system) = (&self.xs, &mut self.x_at, &self.basis, self.system);
-        let check = SampleLoop {
+        self.synthesize(x, omega);
+        let mut batch =
+            SampleBatch::new(&self.times, &self.xs, p, &mut self.js, &mut self.j_scratch)?;
+        self.system.jacobian_samples(&mut batch);
+        let check = FiniteCheck {
             what: "df/dx",
-            names: system.info().state_names(),
-            store: Store::Set,
+            names: self.system.info().state_names(),
         };
         let rows = self.entries.iter().enumerate().map(|(e, en)| (e, en.row));
-        check.run(n, rows, &mut self.j_at, &mut self.js, |j, j_at| {
-            gather(xs, n, j, x_at);
-            let t = basis.tau(j) / omega;
-            system.jacobian(t, x_at, p, j_at);
-            t
-        })?;
+        check.run(&self.times, rows, &self.js)?;
         self.layout.assemble(
             &self.basis,
             omega,
@@ -195,12 +204,5 @@ impl<'a> Balance<'a> {
             values,
         );
         Ok(())
-    }
-}
-
-/// The state at sample `j` from the state-major samples `xs` (`n` per state).
-fn gather(xs: &[f64], n: usize, j: usize, x_at: &mut [f64]) {
-    for (i, xa) in x_at.iter_mut().enumerate() {
-        *xa = xs[i * n + j];
     }
 }

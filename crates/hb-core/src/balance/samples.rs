@@ -1,62 +1,109 @@
-//! The per-sample loop every AFT evaluation shares: evaluate something at each time sample,
-//! check every value it keeps for finiteness (naming the state, the sample and its time when
-//! one is not) and store it state-major, `store[c * N + j]`.
+//! The finiteness check every AFT evaluation shares: after a quantity has been sampled at
+//! all `N` times and stored quantity-major (`store[c * N + j]`), every kept value must be
+//! finite, and the first that is not (by sample, then in the order kept) is reported as an
+//! [`HbError::NonFinite`] naming the state, the sample and its time.
 //!
-//! [`Balance`](crate::balance::residual::Balance) keeps the right-hand side and its Jacobian
-//! entries this way, [`MechanicalBalance`](crate::balance::mechanical::MechanicalBalance)
-//! subtracts the excitation from the sampled forces. Does not allocate.
+//! [`Balance`](crate::balance::residual::Balance) checks the right-hand side and its Jacobian
+//! entries this way, [`MechanicalBalance`](crate::balance::mechanical::MechanicalBalance) the
+//! sampled forces less the excitation. The common case, everything finite, is one pass over
+//! each kept column that the compiler vectorises; only a failure searches. Does not allocate.
 
 use crate::error::HbError;
 
-/// How a kept value enters the store.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Store {
-    /// `store[c * N + j] = value`.
-    Set,
-    /// `store[c * N + j] -= value`.
-    Subtract,
-}
-
-/// What one sampled quantity is called in an error and how its values are kept.
-pub(crate) struct SampleLoop<'s> {
+/// What one sampled quantity is called in an error.
+pub(crate) struct FiniteCheck<'s> {
     /// The quantity's name in [`HbError::NonFinite`] (`"f"`, `"df/dx"`, ...).
     pub what: &'static str,
     /// The names of the states.
     pub names: &'s [String],
-    /// How values enter the store.
-    pub store: Store,
 }
 
-impl SampleLoop<'_> {
-    /// For each sample `j < n`: `eval(j, at)` fills `at` and returns the sample's time; then
-    /// for each `(c, state)` of `kept`, value `at[c]` enters `store[c * n + j]` and the stored
-    /// value must be finite (an error names `names[state]`).
+impl FiniteCheck<'_> {
+    /// For each `(c, state)` of `kept`, the values `store[c * n .. (c + 1) * n]` at the `n`
+    /// sample times `times` must be finite; an error names `names[state]` and the first
+    /// sample `j` (and, within it, the first of `kept`) with a non-finite value.
     pub fn run(
         &self,
-        n: usize,
+        times: &[f64],
         kept: impl Iterator<Item = (usize, usize)> + Clone,
-        at: &mut [f64],
-        store: &mut [f64],
-        mut eval: impl FnMut(usize, &mut [f64]) -> f64,
+        store: &[f64],
     ) -> Result<(), HbError> {
-        for j in 0..n {
-            let t = eval(j, at);
+        let n = times.len();
+        if kept
+            .clone()
+            .all(|(c, _)| all_finite(&store[c * n..(c + 1) * n]))
+        {
+            return Ok(());
+        }
+        for (j, &time) in times.iter().enumerate() {
             for (c, state) in kept.clone() {
-                let slot = &mut store[c * n + j];
-                match self.store {
-                    Store::Set => *slot = at[c],
-                    Store::Subtract => *slot -= at[c],
-                }
-                if !slot.is_finite() {
+                if !store[c * n + j].is_finite() {
                     return Err(HbError::NonFinite {
                         what: self.what,
                         state: self.names[state].clone(),
                         sample: j,
-                        time: t,
+                        time,
                     });
                 }
             }
         }
         Ok(())
+    }
+}
+
+/// Whether every value is finite: `v * 0` is `+-0` for a finite `v` and `NaN` otherwise, so
+/// the bits of all the products or-ed together, less the sign, are zero exactly when every
+/// value is finite (one multiplication and one `or` a value, no branch: the loop vectorises).
+fn all_finite(values: &[f64]) -> bool {
+    let bits = values.iter().fold(0u64, |m, v| m | (v * 0.0).to_bits());
+    bits & !(1 << 63) == 0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_first_non_finite_value_by_sample_is_reported() {
+        let names = ["a".to_string(), "b".to_string()];
+        let check = FiniteCheck {
+            what: "f",
+            names: &names,
+        };
+        let times = [0.0, 0.5, 1.0];
+        // Column 0 is bad at sample 2, column 1 at sample 1: sample 1 comes first.
+        let store = [1.0, 2.0, f64::NAN, 3.0, f64::INFINITY, 4.0];
+        let both = [(0, 0), (1, 1)];
+        match check.run(&times, both.iter().copied(), &store) {
+            Err(HbError::NonFinite {
+                what,
+                state,
+                sample,
+                time,
+            }) => assert_eq!((what, state.as_str(), sample, time), ("f", "b", 1, 0.5)),
+            other => panic!("expected NonFinite, got {other:?}"),
+        }
+        // Column 1 not kept: column 0's NaN, named by the state it is kept for.
+        let first = [(0, 1)];
+        match check.run(&times, first.iter().copied(), &store) {
+            Err(HbError::NonFinite { state, sample, .. }) => {
+                assert_eq!((state.as_str(), sample), ("b", 2))
+            }
+            other => panic!("expected NonFinite, got {other:?}"),
+        }
+        assert!(check.run(&times, both.iter().copied(), &[1.0; 6]).is_ok());
+    }
+
+    #[test]
+    fn all_finite_sees_every_value() {
+        let mut v = vec![1.0; 37];
+        assert!(all_finite(&v));
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for k in [0, 7, 8, 36] {
+                v[k] = bad;
+                assert!(!all_finite(&v), "{bad} at {k}");
+                v[k] = 1.0;
+            }
+        }
     }
 }

@@ -5,8 +5,13 @@
 //! right-hand side and its exact Jacobian `df/dx`. The sparsity pattern defaults to dense; the
 //! capabilities a system may add (named outputs, simulation extras) default to none.
 //!
-//! All evaluation methods write into caller-provided buffers and must not allocate.
+//! All evaluation methods write into caller-provided buffers and must not allocate. The
+//! harmonic-balance evaluator asks for all collocation samples of an orbit at once
+//! ([`Dynamics::rhs_samples`], [`Dynamics::jacobian_samples`], a [`SampleBatch`]); their defaults
+//! call the per-sample methods once per sample, and a system that can share work between
+//! samples (an interpreter's dispatch, a loop the compiler vectorises) overrides them.
 
+use crate::model::batch::SampleBatch;
 use crate::model::info::SystemInfo;
 use crate::model::mechanical::Mechanical;
 use crate::model::output::Outputs;
@@ -75,6 +80,23 @@ pub trait Dynamics: Send + Sync {
     /// order of [`Dynamics::jacobian_pattern`]. The values must be exact (analytic or
     /// symbolic), not finite differences.
     fn jacobian(&self, t: f64, x: &[f64], p: &[f64], values: &mut [f64]);
+
+    /// Writes `f` at every sample of `batch` into its output, state-major (`f_i` at sample `j`
+    /// into `values[i * N + j]`, see [`SampleBatch::parts`]): the values [`Dynamics::rhs`]
+    /// gives at each sample, which is what the default does, one sample at a time. Called by
+    /// [`Balance::residual`](crate::Balance::residual) once per residual; must not allocate.
+    /// Non-finite values are found by the caller.
+    fn rhs_samples(&self, batch: &mut SampleBatch<'_>) {
+        batch.each_sample(|t, x, p, out| self.rhs(t, x, p, out));
+    }
+
+    /// Writes the Jacobian entries at every sample of `batch` into its output, entry-major
+    /// (entry `e` of [`Dynamics::jacobian_pattern`] at sample `j` into `values[e * N + j]`):
+    /// the values [`Dynamics::jacobian`] gives at each sample, which is what the default does.
+    /// Called by [`Balance::jacobian`](crate::Balance::jacobian); must not allocate.
+    fn jacobian_samples(&self, batch: &mut SampleBatch<'_>) {
+        batch.each_sample(|t, x, p, out| self.jacobian(t, x, p, out));
+    }
 
     /// The sparsity pattern of `df/dx`, read once when a problem is set up. Default: every
     /// entry, row-major, all varying ([`JacobianEntry::dense`]).

@@ -99,6 +99,7 @@
 //! swap within each harmonic pair. So the mechanical balance is a second small residual type
 //! beside `Balance` that calls the same collocation and `JacobianLayout`, not a copy of them.
 
+pub mod batch;
 pub mod dynamics;
 pub mod first_order;
 pub mod info;

@@ -1,9 +1,12 @@
 //! The compiled evaluator ([`super::program`]) against exmex's own evaluation of the same
 //! expressions, the independent reference: random equations of the whole language and their
-//! symbolic derivatives, at random points, must give the same `f64`, bit for bit.
+//! symbolic derivatives, at random points, must give the same `f64`, bit for bit, one point
+//! at a time ([`Program::eval`]) and all samples of a batch at once ([`Program::eval_samples`],
+//! with a full-width chunk, an overlapping last chunk and a batch shorter than a chunk).
 
 use exmex::Express;
 use hb_core::check::SplitMix;
+use hb_core::{SampleBatch, SampleScratch};
 
 use super::compiled::{self, Compiled, Origin, Slot};
 use super::dialect::{Expr, FUNCTIONS};
@@ -101,6 +104,43 @@ fn check(text: &str, points: &[([f64; 2], [f64; 2], f64)]) -> Option<usize> {
                 "{got} vs exmex {want} for {} (from {text:?}) at x = {x:?}, p = {p:?}, t = {t}",
                 e.unparse()
             );
+        }
+    }
+    // Batches: sample j at the state and time of point j % points.len(), at the parameters of
+    // each point in turn; three rounds of the points (more than one chunk, the last
+    // overlapping) and one round (less than a chunk).
+    for (_, p, _) in points {
+        let want: Vec<Vec<f64>> = points
+            .iter()
+            .map(|(x, _, t)| {
+                exprs
+                    .iter()
+                    .map(|(e, _)| exmex_value(e, *t, x, p))
+                    .collect()
+            })
+            .collect();
+        for rounds in [3, 1] {
+            let n = rounds * points.len();
+            let at = |j: usize| &points[j % points.len()];
+            let times: Vec<f64> = (0..n).map(|j| at(j).2).collect();
+            let states: Vec<f64> = (0..2)
+                .flat_map(|i| (0..n).map(move |j| at(j).0[i]))
+                .collect();
+            let mut values = vec![0.0; exprs.len() * n];
+            let mut scratch = SampleScratch::new(2, exprs.len());
+            let mut batch = SampleBatch::new(&times, &states, p, &mut values, &mut scratch)
+                .expect("the lengths fit");
+            let (samples, out) = batch.parts();
+            program.eval_samples(&samples, out);
+            for (j, c) in (0..n).flat_map(|j| (0..exprs.len()).map(move |c| (j, c))) {
+                let (got, want) = (values[c * n + j], want[j % points.len()][c]);
+                assert!(
+                    same(got, want),
+                    "batched {got} vs exmex {want} for {} (from {text:?}) at sample {j} of {n}, \
+                     p = {p:?}",
+                    exprs[c].0.unparse()
+                );
+            }
         }
     }
     Some(exprs.len())

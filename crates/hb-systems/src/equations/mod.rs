@@ -90,6 +90,7 @@
 #[cfg(test)]
 mod against_exmex;
 mod builder;
+mod columns;
 mod compiled;
 mod degree;
 mod dialect;
@@ -107,7 +108,7 @@ pub use error::{EquationError, Location};
 use std::collections::HashMap;
 
 use exmex::Express;
-use hb_core::{Dynamics, FrequencyKind, JacobianEntry, Parameter, SystemInfo};
+use hb_core::{Dynamics, FrequencyKind, JacobianEntry, Parameter, SampleBatch, SystemInfo};
 
 use compiled::{Compiled, Origin, Slot};
 use dialect::{Expr, FUNCTIONS, PI_NAME, TIME};
@@ -280,6 +281,17 @@ impl Dynamics for EquationSystem {
 
     fn jacobian(&self, t: f64, x: &[f64], p: &[f64], values: &mut [f64]) {
         self.jacobian.eval(t, x, p, values);
+    }
+
+    /// Every sample at once: each instruction over a column of samples.
+    fn rhs_samples(&self, batch: &mut SampleBatch<'_>) {
+        let (at, out) = batch.parts();
+        self.rhs.eval_samples(&at, out);
+    }
+
+    fn jacobian_samples(&self, batch: &mut SampleBatch<'_>) {
+        let (at, out) = batch.parts();
+        self.jacobian.eval_samples(&at, out);
     }
 
     fn jacobian_pattern(&self) -> Vec<JacobianEntry> {

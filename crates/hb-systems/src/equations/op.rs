@@ -107,31 +107,50 @@ pub(super) enum Fun {
     Log10,
 }
 
-impl Fun {
-    /// `f(a)`.
-    #[inline(always)]
-    pub(super) fn apply(self, a: f64) -> f64 {
-        match self {
-            Fun::Neg => -a,
-            Fun::Sin => a.sin(),
-            Fun::Cos => a.cos(),
-            Fun::Tan => a.tan(),
-            Fun::Asin => a.asin(),
-            Fun::Acos => a.acos(),
-            Fun::Atan => a.atan(),
-            Fun::Sinh => a.sinh(),
-            Fun::Cosh => a.cosh(),
-            Fun::Tanh => a.tanh(),
-            Fun::Asinh => a.asinh(),
-            Fun::Acosh => a.acosh(),
-            Fun::Atanh => a.atanh(),
-            Fun::Exp => a.exp(),
-            Fun::Sqrt => a.sqrt(),
-            Fun::Ln => a.ln(),
-            Fun::Log2 => a.log2(),
-            Fun::Log10 => a.log10(),
+/// The function of each [`Fun`], in one table for the value at one point ([`Fun::apply`]) and
+/// at many ([`Fun::apply_all`]).
+macro_rules! functions {
+    ($($fun:ident => $f:expr,)*) => {
+        impl Fun {
+            /// `f(a)`.
+            #[inline(always)]
+            pub(super) fn apply(self, a: f64) -> f64 {
+                match self {
+                    $(Fun::$fun => $f(a),)*
+                }
+            }
+
+            /// `a_j = f(a_j)` for every `j`: [`Fun::apply`] with the choice of function made
+            /// once.
+            #[inline(always)]
+            pub(super) fn apply_all(self, a: &mut [f64]) {
+                match self {
+                    $(Fun::$fun => a.iter_mut().for_each(|u| *u = $f(*u)),)*
+                }
+            }
         }
-    }
+    };
+}
+
+functions! {
+    Neg => |a: f64| -a,
+    Sin => f64::sin,
+    Cos => f64::cos,
+    Tan => f64::tan,
+    Asin => f64::asin,
+    Acos => f64::acos,
+    Atan => f64::atan,
+    Sinh => f64::sinh,
+    Cosh => f64::cosh,
+    Tanh => f64::tanh,
+    Asinh => f64::asinh,
+    Acosh => f64::acosh,
+    Atanh => f64::atanh,
+    Exp => f64::exp,
+    Sqrt => f64::sqrt,
+    Ln => f64::ln,
+    Log2 => f64::log2,
+    Log10 => f64::log10,
 }
 
 /// A value exmex computes with: `f64` for exmex's own evaluation, a recorded expression tree

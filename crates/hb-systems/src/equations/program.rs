@@ -55,7 +55,7 @@ impl Operand {
 /// operand have one instruction per operand kind (one dispatch per instruction, the point of
 /// this layout); `Right` and `Left` are the general forms.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Ins {
+pub(super) enum Ins {
     /// Pushes `acc`, then `acc` = x[i].
     LoadState(usize),
     /// Pushes `acc`, then `acc` = p[k].
@@ -187,7 +187,7 @@ impl Ins {
 }
 
 /// The largest stack a program may need.
-const MAX_STACK: usize = 64;
+pub(super) const MAX_STACK: usize = 64;
 
 /// Expressions compiled to one instruction list; [`Program::eval`] writes the value of
 /// expression `i` into `out[i]`.
@@ -216,6 +216,16 @@ impl Program {
             ));
         }
         Ok(Self { code, depth })
+    }
+
+    /// The instructions.
+    pub(super) fn code(&self) -> &[Ins] {
+        &self.code
+    }
+
+    /// The most stack slots the code uses (at most [`MAX_STACK`]).
+    pub(super) fn depth(&self) -> usize {
+        self.depth
     }
 
     /// Writes expression `i` at `(t, x, p)` into `out[i]` (as far as `out` reaches).

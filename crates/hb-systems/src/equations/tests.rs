@@ -4,7 +4,7 @@
 
 use super::*;
 use hb_core::check::{check_dynamics, SplitMix};
-use hb_core::HbProblem;
+use hb_core::{HbProblem, SampleBatch, SampleScratch};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 const DUFFING_V: &str = "-2*zeta*v - x - gamma*x^3 + F*cos(Omega*t)";
@@ -966,4 +966,28 @@ fn evaluation_does_not_allocate() {
         sys.jacobian(t, &[0.3, -0.2], &[0.7, -1.3], &mut jac);
     }
     assert_eq!(counting::count() - before, 0, "a large equation allocated");
+
+    // All samples at once: no allocation however many slots, with a batch of several
+    // chunks and one shorter than a chunk.
+    for n in [48, 5] {
+        let times: Vec<f64> = (0..n).map(|j| j as f64 * 0.01).collect();
+        let states = vec![0.3; 2 * n];
+        let (mut f, mut j) = (vec![0.0; 2 * n], vec![0.0; 4 * n]);
+        let (mut f_scratch, mut j_scratch) = (SampleScratch::new(2, 2), SampleScratch::new(2, 4));
+        let before = counting::count();
+        for _ in 0..10 {
+            let p = [0.7, -1.3];
+            let mut batch =
+                SampleBatch::new(&times, &states, &p, &mut f, &mut f_scratch).expect("fits");
+            sys.rhs_samples(&mut batch);
+            let mut batch =
+                SampleBatch::new(&times, &states, &p, &mut j, &mut j_scratch).expect("fits");
+            sys.jacobian_samples(&mut batch);
+        }
+        assert_eq!(
+            counting::count() - before,
+            0,
+            "a batch of {n} samples allocated"
+        );
+    }
 }
