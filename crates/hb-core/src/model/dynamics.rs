@@ -68,7 +68,11 @@ impl JacobianEntry {
 ///
 /// Contract for the evaluation methods: `x` has `info().dim()` entries, `p` has one entry per
 /// parameter of [`SystemInfo::parameters`] in that order, and output slices have the
-/// documented lengths. They must not allocate.
+/// documented lengths. They must not allocate. The batched methods ([`Dynamics::rhs_samples`],
+/// [`Dynamics::jacobian_samples`]) get the same at every sample of a [`SampleBatch`] (whose
+/// lengths are checked when it is made) and must write, at each sample, the value the
+/// per-sample method gives there (`hb_core::check::check_dynamics` compares them to `1e-12`
+/// relative); they need only be overridden for speed.
 pub trait Dynamics: Send + Sync {
     /// The system's name, states, parameters, frequency rule and discretisation hints.
     fn info(&self) -> &SystemInfo;

@@ -7,7 +7,9 @@
 //! # The design: a small core, a description given once, capabilities found through the object
 //!
 //! [`Dynamics`](dynamics::Dynamics) has three required methods, `info`, `rhs` and `jacobian`,
-//! and one structural default, `jacobian_pattern` (dense). Everything a system *is* but does
+//! one structural default, `jacobian_pattern` (dense), and two batched defaults,
+//! `rhs_samples` and `jacobian_samples` (all collocation samples in one call, a
+//! [`SampleBatch`](batch::SampleBatch); by default one per-sample call each). Everything a system *is* but does
 //! not compute is one [`SystemInfo`](info::SystemInfo), built once and returned by reference:
 //! name, state names, parameters with defaults and descriptions, how `omega` is fixed, and the
 //! discretisation hints (harmonic selection per state, polynomial degree) that choose the
