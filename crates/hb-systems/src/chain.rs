@@ -18,7 +18,7 @@
 //! With one mass the spring term is `2 k x_0`: the chain is [`crate::Duffing`] with
 //! `alpha = 1 + 2 k`.
 
-use hb_core::{Dynamics, FrequencyKind, JacobianEntry, Parameter, SystemInfo};
+use hb_core::{Dynamics, FrequencyKind, JacobianEntry, Parameter, SampleBatch, SystemInfo};
 
 /// Parameter indices, in the order of the chain's [`SystemInfo::parameters`].
 pub mod param {
@@ -105,6 +105,30 @@ impl Dynamics for DuffingChain {
         out[1] += p[param::F] * (p[param::OMEGA] * t).cos();
     }
 
+    /// One loop over the samples per mass, the same arithmetic as [`Dynamics::rhs`].
+    fn rhs_samples(&self, batch: &mut SampleBatch<'_>) {
+        let (at, out) = batch.parts();
+        let (n, p) = (at.len(), at.parameters());
+        let (zeta, k, gamma) = (p[param::ZETA], p[param::K], p[param::GAMMA]);
+        for (i, pair) in out.chunks_exact_mut(2 * n).enumerate() {
+            let (q, v) = (at.state(2 * i), at.state(2 * i + 1));
+            let left = (i > 0).then(|| at.state(2 * i - 2));
+            let right = (i + 1 < self.n).then(|| at.state(2 * i + 2));
+            let (dq, dv) = pair.split_at_mut(n);
+            dq.copy_from_slice(v);
+            let side = |c: Option<&[f64]>, j: usize| c.map_or(0.0, |c| c[j]);
+            for (j, o) in dv.iter_mut().enumerate() {
+                let (qj, vj) = (q[j], v[j]);
+                let coupling = 2.0 * qj - side(left, j) - side(right, j);
+                *o = -2.0 * zeta * vj - k * coupling - qj - gamma * qj * qj * qj;
+            }
+        }
+        let (f, omega) = (p[param::F], p[param::OMEGA]);
+        for (o, &t) in out[n..2 * n].iter_mut().zip(at.times()) {
+            *o += f * (omega * t).cos();
+        }
+    }
+
     /// Per mass `i`, in this order: `(x_i, v_i)` constant, `(v_i, x_{i-1})` constant (if
     /// `i > 0`), `(v_i, x_i)` varying, `(v_i, v_i)` constant, `(v_i, x_{i+1})` constant (if
     /// `i < N - 1`).
@@ -144,6 +168,31 @@ impl Dynamics for DuffingChain {
             if i + 1 < n {
                 values[e] = k;
                 e += 1;
+            }
+        }
+    }
+
+    /// The constant entries filled, the varying one per mass in one loop; the pattern's
+    /// order as in [`Dynamics::jacobian`].
+    fn jacobian_samples(&self, batch: &mut SampleBatch<'_>) {
+        let (at, out) = batch.parts();
+        let (n, p) = (at.len(), at.parameters());
+        let (zeta, k, gamma) = (p[param::ZETA], p[param::K], p[param::GAMMA]);
+        let mut entries = out.chunks_exact_mut(n);
+        let fill = |c: Option<&mut [f64]>, v: f64| c.into_iter().for_each(|c| c.fill(v));
+        for i in 0..self.n {
+            fill(entries.next(), 1.0);
+            if i > 0 {
+                fill(entries.next(), k);
+            }
+            if let Some(c) = entries.next() {
+                for (o, &q) in c.iter_mut().zip(at.state(2 * i)) {
+                    *o = -2.0 * k - 1.0 - 3.0 * gamma * q * q;
+                }
+            }
+            fill(entries.next(), -2.0 * zeta);
+            if i + 1 < self.n {
+                fill(entries.next(), k);
             }
         }
     }
