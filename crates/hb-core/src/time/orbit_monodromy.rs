@@ -18,12 +18,24 @@
 //! of Hill's method on the same orbit, without the sorting of a truncated spectrum, and its
 //! cost does not grow with `H` beyond the evaluation of the orbit.
 //!
+//! # A step's arithmetic
+//! The orbit's states at a step's four nodes come from one pass over its harmonics (harmonic
+//! after harmonic, each node's cosine and sine rotated on), the four Jacobians are scattered
+//! into column-major blocks, and the stage matrix and the `n` right-hand sides `J_i Phi` are
+//! written into one column-major `Sn x (Sn + n)` array that [`eliminate`] reduces in one pass
+//! (the forward substitution rides along) before [`upper_solve`] and the update of `Phi`, kept
+//! column-major while it is integrated. The sizes are constants for `n <= 4` ([`Fixed`]: the
+//! same code instantiated per size, its loops unrolled), and the whole integration runs under
+//! `pulp`'s runtime dispatch, so that on a CPU with AVX2 it is compiled 4-wide (no fused
+//! multiply-adds: the same operations in the same order, and on the Duffing curve the same
+//! matrices to the last bit as the scalar build's).
+//!
 //! Every buffer is made by [`OrbitMonodromy::new`]; [`OrbitMonodromy::monodromy`] allocates
 //! nothing.
 
 use crate::error::{HbError, Stage};
 use crate::model::dynamics::Dynamics;
-use crate::solver::small_lu::{lu_in_place, lu_solve};
+use crate::solver::small_lu::{eliminate, upper_solve, Dim, Fixed};
 use crate::spectral::orbit::Orbit;
 
 /// The estimated error (relative to `max(1, max |Phi_ij|)`) of the finer of the two
@@ -47,7 +59,7 @@ const RESYNC: usize = 64;
 pub struct OrbitMonodromy {
     /// States of the system (the first-order view's for a structure).
     n: usize,
-    /// The row-major offset `row * n + col` of each value the system's Jacobian writes, and
+    /// The column-major offset `col * n + row` of each value the system's Jacobian writes, and
     /// whether an offset repeats (values then add up).
     offsets: Vec<usize>,
     repeated: bool,
@@ -56,29 +68,26 @@ pub struct OrbitMonodromy {
     b: [f64; S],
     a: [f64; S * S],
     /// The state at a node, the Jacobian's values there and the dense Jacobians of the stages
-    /// (`S` blocks of `n x n`, row-major).
+    /// (`S` blocks of `n x n`, column-major).
     x: Vec<f64>,
     values: Vec<f64>,
     jac: Vec<f64>,
-    /// The stage matrix (`Sn x Sn`) and the stage right-hand sides (`Sn x n`), both
-    /// column-major, and the pivots.
+    /// The stage matrix (`Sn x Sn`) with the stage right-hand sides (`Sn x n`) appended as
+    /// further columns, column-major, and the pivots.
     stage: Vec<f64>,
     pivots: Vec<usize>,
-    k: Vec<f64>,
-    /// For each harmonic `k`, `cos(k theta_i)` then `sin(k theta_i)` at the `S` nodes of a
-    /// step (the nodes' recurrences interleaved, so they run in parallel).
-    trig: Vec<[f64; 2 * S]>,
-    /// The propagator of the coarse and of the fine integration (`n x n`, row-major) and a
-    /// step's result.
+    /// The propagator of the coarse and of the fine integration (`n x n`, column-major while
+    /// they run; the result is returned row-major).
     coarse: Vec<f64>,
     fine: Vec<f64>,
-    next: Vec<f64>,
-    /// The orbit's harmonics `(k, a_k, b_k)` of every state, each state's span of them and
-    /// its mean (gathered once per orbit), and the states at a step's nodes.
-    terms: Vec<(usize, f64, f64)>,
-    spans: Vec<(usize, usize)>,
-    means: Vec<f64>,
+    /// The orbit's harmonics, harmonic-major: `(a_k, b_k)` of state `i` at `k * dofs + i`
+    /// (`k = 0`: the mean), zero where a state does not keep harmonic `k` (gathered once per
+    /// orbit), and the states at a step's nodes.
+    coefficients: Vec<[f64; 2]>,
     nodes: Vec<[f64; S]>,
+    /// For each harmonic `k >= 1`, `cos(k theta_i)` then `sin(k theta_i)` at the `S` nodes of
+    /// a step.
+    trig: Vec<[f64; 2 * S]>,
     /// The coarse step count the next orbit starts from.
     first: usize,
     /// The accepted estimated error ([`MONODROMY_TOLERANCE`] unless set).
@@ -92,7 +101,7 @@ impl OrbitMonodromy {
         let offsets: Vec<usize> = system
             .jacobian_pattern()
             .iter()
-            .map(|e| e.row * n + e.col)
+            .map(|e| e.col * n + e.row)
             .collect();
         let mut sorted = offsets.clone();
         sorted.sort_unstable();
@@ -108,17 +117,13 @@ impl OrbitMonodromy {
             a,
             x: vec![0.0; n],
             jac: vec![0.0; S * n * n],
-            stage: vec![0.0; S * n * S * n],
+            stage: vec![0.0; S * n * (S * n + n)],
             pivots: vec![0; S * n],
-            k: vec![0.0; S * n * n],
-            trig: Vec::new(),
             coarse: vec![0.0; n * n],
             fine: vec![0.0; n * n],
-            next: vec![0.0; n * n],
-            terms: Vec::new(),
-            spans: Vec::with_capacity(n),
-            means: Vec::with_capacity(n),
+            coefficients: Vec::new(),
             nodes: vec![[0.0; S]; n],
+            trig: Vec::new(),
             first: FIRST_STEPS,
             tolerance: MONODROMY_TOLERANCE,
         }
@@ -142,15 +147,15 @@ impl OrbitMonodromy {
         self.tolerance = tolerance;
     }
 
-    /// Makes the trigonometric tables long enough for orbits with `harmonics` harmonics (the
+    /// Makes the table of harmonics long enough for orbits with `harmonics` harmonics (the
     /// only allocation, once per basis).
     pub fn reserve(&mut self, harmonics: usize) {
-        if self.trig.len() < harmonics + 1 {
-            self.trig.resize(harmonics + 1, [0.0; 2 * S]);
+        let len = (harmonics + 1) * self.n;
+        if self.coefficients.len() < len {
+            self.coefficients.resize(len, [0.0; 2]);
         }
-        let terms = self.n * harmonics;
-        if self.terms.capacity() < terms {
-            self.terms.reserve(terms - self.terms.len());
+        if self.trig.len() < harmonics {
+            self.trig.resize(harmonics, [0.0; 2 * S]);
         }
     }
 
@@ -165,22 +170,22 @@ impl OrbitMonodromy {
         p: &[f64],
     ) -> Result<(&[f64], usize), HbError> {
         let fail = |what: &str| HbError::numerical(Stage::new("the monodromy of the orbit"), what);
-        if orbit.dim() != self.n && 2 * orbit.dim() != self.n {
+        let dofs = orbit.dim();
+        if dofs != self.n && 2 * dofs != self.n {
             return Err(HbError::InvalidInput(format!(
                 "an orbit of {} states for a system of {}",
-                orbit.dim(),
-                self.n
+                dofs, self.n
             )));
         }
-        self.reserve(orbit.basis().harmonics());
-        self.terms.clear();
-        self.spans.clear();
-        self.means.clear();
-        for i in 0..orbit.dim() {
-            let start = self.terms.len();
-            self.terms.extend(orbit.harmonics(i));
-            self.spans.push((start, self.terms.len()));
-            self.means.push(orbit.mean(i));
+        let harmonics = orbit.basis().harmonics();
+        self.reserve(harmonics);
+        let table = &mut self.coefficients[..(harmonics + 1) * dofs];
+        table.fill([0.0; 2]);
+        for i in 0..dofs {
+            table[i] = [orbit.mean(i), 0.0];
+            for (k, a, b) in orbit.harmonics(i) {
+                table[k * dofs + i] = [a, b];
+            }
         }
         let period = orbit.period();
         let factor = ((1usize << (2 * S)) - 1) as f64;
@@ -209,6 +214,13 @@ impl OrbitMonodromy {
                 for (f, c) in self.fine.iter_mut().zip(&self.coarse) {
                     *f += (*f - *c) / factor;
                 }
+                // Column-major while integrated: the result row-major.
+                let n = self.n;
+                for r in 0..n {
+                    for c in r + 1..n {
+                        self.fine.swap(r * n + c, c * n + r);
+                    }
+                }
                 return Ok((&self.fine, 2 * m));
             }
             if 2 * m >= MAX_STEPS {
@@ -223,7 +235,8 @@ impl OrbitMonodromy {
         }
     }
 
-    /// Integrates `Phi` over `[0, period]` with `m` equal steps into `self.fine`.
+    /// Integrates `Phi` over `[0, period]` with `m` equal steps into `self.fine`
+    /// (column-major).
     fn propagate(
         &mut self,
         system: &dyn Dynamics,
@@ -232,65 +245,94 @@ impl OrbitMonodromy {
         period: f64,
         m: usize,
     ) -> Result<(), HbError> {
-        // The state count as a constant for the smallest systems, so that the loops over it
-        // unroll: the same code, instantiated per size.
+        // The sizes as constants for the smallest systems, so that the loops over them unroll
+        // (the same code, instantiated per size): the states `n`, the stage system's `S n`
+        // unknowns and its `S n + n` columns with the right-hand sides. All of it compiled
+        // for AVX2 and FMA where the CPU has them (`pulp`'s runtime dispatch).
+        let run = Run {
+            system,
+            orbit,
+            p,
+            period,
+            m,
+        };
+        pulp::Arch::new().dispatch(Propagate { this: self, run })
+    }
+
+    /// [`Self::propagate`] in the instruction set `pulp` chose: the sizes as constants.
+    #[inline(always)]
+    fn propagate_dispatched(&mut self, run: Run) -> Result<(), HbError> {
         match self.n {
-            1 => self.propagate_sized(Fixed::<1>, system, orbit, p, period, m),
-            2 => self.propagate_sized(Fixed::<2>, system, orbit, p, period, m),
-            3 => self.propagate_sized(Fixed::<3>, system, orbit, p, period, m),
-            4 => self.propagate_sized(Fixed::<4>, system, orbit, p, period, m),
-            n => self.propagate_sized(n, system, orbit, p, period, m),
+            1 => self.propagate_sized((Fixed::<1>, Fixed::<4>, Fixed::<5>), run),
+            2 => self.propagate_sized((Fixed::<2>, Fixed::<8>, Fixed::<10>), run),
+            3 => self.propagate_sized((Fixed::<3>, Fixed::<12>, Fixed::<15>), run),
+            4 => self.propagate_sized((Fixed::<4>, Fixed::<16>, Fixed::<20>), run),
+            n => self.propagate_sized((n, S * n, S * n + n), run),
         }
     }
 
-    /// [`Self::propagate`] with the state count `dim`.
-    fn propagate_sized(
+    /// [`Self::propagate`] with the sizes `(n, S n, S n + n)`.
+    #[inline(always)]
+    fn propagate_sized<SN: Dim>(
         &mut self,
-        dim: impl Dim,
-        system: &dyn Dynamics,
-        orbit: &Orbit,
-        p: &[f64],
-        period: f64,
-        m: usize,
+        (dim, stage_dim, width): (impl Dim, SN, impl Dim),
+        run: Run,
     ) -> Result<(), HbError> {
+        let Run {
+            system,
+            orbit,
+            p,
+            period,
+            m,
+        } = run;
         let n = dim.get();
-        let sn = S * n;
+        let sn = stage_dim.get();
+        let nn = n * n;
+        debug_assert!(sn == S * n && width.get() == sn + n);
         let h = period / m as f64;
-        self.fine.iter_mut().for_each(|v| *v = 0.0);
+        let phi = &mut self.fine[..nn];
+        phi.fill(0.0);
         for i in 0..n {
-            self.fine[i * n + i] = 1.0;
+            phi[i * n + i] = 1.0;
         }
+        let stage = &mut self.stage[..sn * width.get()];
+        let jac = &mut self.jac[..S * nn];
+        let pivots = &mut self.pivots[..sn];
         // The nodes' angles advance by `omega h` from step to step: their cosines and sines
         // are rotated, and computed afresh every `RESYNC` steps against the rotations' drift.
         let omega = orbit.omega();
         let (advance_sin, advance_cos) = (omega * h).sin_cos();
-        let mut first = [0.0; 2 * S];
+        let (mut cos, mut sin) = ([0.0; S], [0.0; S]);
+        let harmonics = orbit.basis().harmonics();
         for step in 0..m {
             let t0 = step as f64 * h;
             if step % RESYNC == 0 {
                 for i in 0..S {
-                    let (s, c) = (omega * (t0 + self.c[i] * h)).sin_cos();
-                    first[i] = c;
-                    first[S + i] = s;
+                    (sin[i], cos[i]) = (omega * (t0 + self.c[i] * h)).sin_cos();
                 }
             } else {
                 for i in 0..S {
-                    let (c, s) = (first[i], first[S + i]);
-                    first[i] = c * advance_cos - s * advance_sin;
-                    first[S + i] = s * advance_cos + c * advance_sin;
+                    let (c, s) = (cos[i], sin[i]);
+                    cos[i] = c * advance_cos - s * advance_sin;
+                    sin[i] = s * advance_cos + c * advance_sin;
                 }
             }
-            self.tables(&first);
-            self.node_states(orbit.dim(), omega);
-            for i in 0..S {
+            node_states(
+                &self.coefficients[..(harmonics + 1) * orbit.dim()],
+                &mut self.trig[..harmonics],
+                &mut self.nodes[..n],
+                orbit.dim(),
+                (&cos, &sin),
+                omega,
+            );
+            for (i, block) in jac.chunks_exact_mut(nn).enumerate() {
                 let t = t0 + self.c[i] * h;
                 for (x, node) in self.x.iter_mut().zip(&self.nodes) {
                     *x = node[i];
                 }
                 system.jacobian(t, &self.x, p, &mut self.values);
-                let block = &mut self.jac[i * n * n..(i + 1) * n * n];
                 if self.repeated {
-                    block.iter_mut().for_each(|v| *v = 0.0);
+                    block.fill(0.0);
                     for (&o, &v) in self.offsets.iter().zip(&self.values) {
                         block[o] += v;
                     }
@@ -301,117 +343,150 @@ impl OrbitMonodromy {
                     }
                 }
             }
-            // The stage matrix I - h (a_ij J_i) and the right-hand sides J_i Phi, both
-            // column-major: entry (i n + r, j n + c) at (j n + c) sn + i n + r, and column q
-            // of the right-hand sides at q sn.
-            let nn = n * n;
-            for (i, jac) in self.jac.chunks_exact(nn).enumerate() {
-                for (j, &aij) in self.a[i * S..(i + 1) * S].iter().enumerate() {
-                    let f = -h * aij;
-                    for c in 0..n {
-                        let column = &mut self.stage[(j * n + c) * sn + i * n..][..n];
-                        for (r, out) in column.iter_mut().enumerate() {
-                            *out = f * jac[r * n + c];
+            // The stage matrix I - h (a_ij J_i) and, appended, the right-hand sides J_i Phi,
+            // all column-major: entry (i n + r, j n + c) at (j n + c) sn + i n + r, and row
+            // i n + r of right-hand side q at (sn + q) sn + i n + r. Every entry is written.
+            // A column is made whole in `scratch` for the constant sizes (a store that a
+            // wider load overlaps stalls that load), in place otherwise.
+            let mut scratch = stage_dim.column();
+            let (matrix, rhs) = stage.split_at_mut(sn * sn);
+            for (j, columns) in matrix.chunks_exact_mut(n * sn).enumerate() {
+                for (c, column) in columns.chunks_exact_mut(sn).enumerate() {
+                    let out = if SN::WHOLE {
+                        scratch.as_mut()
+                    } else {
+                        &mut *column
+                    };
+                    for (i, (out, block)) in out
+                        .chunks_exact_mut(n)
+                        .zip(jac.chunks_exact(nn))
+                        .enumerate()
+                    {
+                        let f = -h * self.a[i * S + j];
+                        for (o, &v) in out.iter_mut().zip(&block[c * n..(c + 1) * n]) {
+                            *o = f * v;
                         }
                     }
-                }
-                for r in 0..n {
-                    self.stage[(i * n + r) * sn + i * n + r] += 1.0;
-                }
-                for q in 0..n {
-                    let column = &mut self.k[q * sn + i * n..][..n];
-                    for (r, kq) in column.iter_mut().enumerate() {
-                        *kq = (0..n).map(|c| jac[r * n + c] * self.fine[c * n + q]).sum();
+                    out[j * n + c] += 1.0;
+                    if SN::WHOLE {
+                        column.copy_from_slice(scratch.as_mut());
                     }
                 }
             }
-            if lu_in_place(&mut self.stage, &mut self.pivots, sn).is_none() {
+            for (q, column) in rhs.chunks_exact_mut(sn).enumerate() {
+                let out = if SN::WHOLE {
+                    scratch.as_mut()
+                } else {
+                    &mut *column
+                };
+                for (out, block) in out.chunks_exact_mut(n).zip(jac.chunks_exact(nn)) {
+                    out.fill(0.0);
+                    for (c, jc) in block.chunks_exact(n).enumerate() {
+                        let v = phi[q * n + c];
+                        for (o, &j) in out.iter_mut().zip(jc) {
+                            *o += j * v;
+                        }
+                    }
+                }
+                if SN::WHOLE {
+                    column.copy_from_slice(scratch.as_mut());
+                }
+            }
+            if eliminate(stage, pivots, stage_dim, width).is_none() {
                 return Err(HbError::numerical(
                     Stage::new("the monodromy of the orbit"),
                     "a singular collocation step (the Jacobian is too large for the step)",
                 ));
             }
-            lu_solve(&self.stage, &self.pivots, sn, &mut self.k, n);
-            self.next.copy_from_slice(&self.fine);
-            for (i, bi) in self.b.iter().enumerate() {
-                let f = h * bi;
-                for q in 0..n {
-                    let column = &self.k[q * sn + i * n..][..n];
-                    for (r, &v) in column.iter().enumerate() {
-                        self.next[r * n + q] += f * v;
+            let (matrix, rhs) = stage.split_at_mut(sn * sn);
+            upper_solve(matrix, stage_dim, rhs, dim);
+            // Phi += h sum_i b_i K_i, column q of Phi from right-hand side q.
+            for (column, k) in phi.chunks_exact_mut(n).zip(rhs.chunks_exact(sn)) {
+                for (bi, ki) in self.b.iter().zip(k.chunks_exact(n)) {
+                    let f = h * bi;
+                    for (o, &v) in column.iter_mut().zip(ki) {
+                        *o += f * v;
                     }
                 }
             }
-            std::mem::swap(&mut self.fine, &mut self.next);
         }
         Ok(())
     }
+}
 
-    /// The trigonometric tables of a step whose nodes' `cos` and `sin` (of the base frequency
-    /// times the node's time) are `first`.
-    fn tables(&mut self, first: &[f64; 2 * S]) {
-        let mut row = [0.0; 2 * S];
-        row[..S].fill(1.0);
-        for entry in self.trig.iter_mut() {
-            *entry = row;
-            let prev = row;
-            for i in 0..S {
-                let (c, s) = (prev[i], prev[S + i]);
-                row[i] = c * first[i] - s * first[S + i];
-                row[S + i] = s * first[i] + c * first[S + i];
+/// What [`OrbitMonodromy::propagate`] integrates: the system, the orbit, the parameters, the
+/// period and the step count.
+#[derive(Clone, Copy)]
+struct Run<'a> {
+    system: &'a dyn Dynamics,
+    orbit: &'a Orbit,
+    p: &'a [f64],
+    period: f64,
+    m: usize,
+}
+
+/// [`OrbitMonodromy::propagate`]'s call, for `pulp`'s dispatch (a closure would be compiled
+/// outside the function that enables the instruction set).
+struct Propagate<'a> {
+    this: &'a mut OrbitMonodromy,
+    run: Run<'a>,
+}
+
+impl pulp::WithSimd for Propagate<'_> {
+    type Output = Result<(), HbError>;
+
+    #[inline(always)]
+    fn with_simd<V: pulp::Simd>(self, _: V) -> Self::Output {
+        self.this.propagate_dispatched(self.run)
+    }
+}
+
+/// The orbit's states (and, for a structure's first-order view, velocities) at the `S` nodes
+/// of a step, into `nodes` (row `i` for state `i`, `dofs + i` for its velocity), from the
+/// harmonic-major `coefficients` and the `cos` and `sin` of the base frequency times the
+/// nodes' times: first the table `trig` of `cos` then `sin` of `k` times the nodes' angles
+/// (row `k - 1`, by rotation), then each state summed in registers (a sum kept in memory
+/// would wait on its own stores).
+#[inline(always)]
+fn node_states(
+    coefficients: &[[f64; 2]],
+    trig: &mut [[f64; 2 * S]],
+    nodes: &mut [[f64; S]],
+    dofs: usize,
+    (cos, sin): (&[f64; S], &[f64; S]),
+    omega: f64,
+) {
+    let velocities = nodes.len() == 2 * dofs;
+    let (mut ck, mut sk) = (*cos, *sin);
+    for (k, entry) in trig.iter_mut().enumerate() {
+        if k > 0 {
+            let (c, s) = (ck, sk);
+            for j in 0..S {
+                ck[j] = c[j] * cos[j] - s[j] * sin[j];
+                sk[j] = s[j] * cos[j] + c[j] * sin[j];
             }
         }
+        entry[..S].copy_from_slice(&ck);
+        entry[S..].copy_from_slice(&sk);
     }
-
-    /// The orbit's states (and, for a structure's first-order view, velocities) at the `S`
-    /// nodes of the step whose [`Self::tables`] are made, into `self.nodes` (row `i` for state
-    /// `i`, `dofs + i` for its velocity), from the terms [`Self::monodromy`] gathered.
-    #[inline(always)]
-    fn node_states(&mut self, dofs: usize, omega: f64) {
-        let velocities = 2 * dofs == self.n && dofs != self.n;
-        for i in 0..dofs {
-            let (start, end) = self.spans[i];
-            let mut x = [self.means[i]; S];
-            let mut v = [0.0; S];
-            for &(k, a, b) in &self.terms[start..end] {
-                let row = &self.trig[k];
-                for j in 0..S {
-                    let (c, s) = (row[j], row[S + j]);
-                    x[j] += a * c + b * s;
-                    if velocities {
-                        v[j] += k as f64 * (b * c - a * s);
-                    }
+    let (means, terms) = coefficients.split_at(dofs);
+    for (i, mean) in means.iter().enumerate() {
+        let mut x = [mean[0]; S];
+        let mut v = [0.0; S];
+        for (k, (entry, row)) in trig.iter().zip(terms.chunks_exact(dofs)).enumerate() {
+            let [a, b] = row[i];
+            for j in 0..S {
+                let (c, s) = (entry[j], entry[S + j]);
+                x[j] += a * c + b * s;
+                if velocities {
+                    v[j] += (k + 1) as f64 * (b * c - a * s);
                 }
             }
-            self.nodes[i] = x;
-            if velocities {
-                self.nodes[dofs + i] = v.map(|d| omega * d);
-            }
         }
-    }
-}
-
-/// A state count, known at compile time ([`Fixed`]) or not (`usize`).
-trait Dim: Copy {
-    /// The count.
-    fn get(self) -> usize;
-}
-
-/// A state count known at compile time.
-#[derive(Clone, Copy)]
-struct Fixed<const N: usize>;
-
-impl<const N: usize> Dim for Fixed<N> {
-    #[inline(always)]
-    fn get(self) -> usize {
-        N
-    }
-}
-
-impl Dim for usize {
-    #[inline(always)]
-    fn get(self) -> usize {
-        self
+        nodes[i] = x;
+        if velocities {
+            nodes[dofs + i] = v.map(|d| omega * d);
+        }
     }
 }
 
