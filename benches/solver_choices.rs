@@ -21,7 +21,7 @@
 //! 8. hb-core's small dense LU (`hb::solver::small_lu`) against faer's in-place LU with
 //!    `Par::Seq` on random matrices of 8 to 96 unknowns (where `SMALL_LU_LIMIT` sits).
 //!
-//! Run: `cargo bench --bench solver_choices`.
+//! Run: `cargo bench --bench solver_choices` (item 8 alone: `... -- small_lu`).
 
 mod common;
 
@@ -360,6 +360,10 @@ fn small_lu_vs_faer() {
 fn main() {
     if std::env::args().any(|a| a == "--list") {
         return; // `cargo bench -- --list` and friends
+    }
+    if std::env::args().any(|a| a == "small_lu") {
+        small_lu_vs_faer(); // `cargo bench --bench solver_choices -- small_lu`: item 8 alone
+        return;
     }
     dense_vs_sparse();
     sparse_parallel();

@@ -13,11 +13,12 @@
 //!
 //! [`lu_in_place`] and [`lu_solve`] run under `pulp`'s runtime dispatch: on a CPU with AVX2 and
 //! FMA (x86-64-v3) the same code is compiled 4-wide, otherwise it runs the baseline (SSE2)
-//! build. For small matrices faer's blocked, recursive LU spends most of its time on its own
-//! machinery: this one is faster up to [`SMALL_LU_LIMIT`] unknowns and slower above, where
-//! faer's wider kernels win (`cargo bench --bench solver_choices`, item 8; docs/performance.md
-//! "Small dense LU"). It also gives the sign of the determinant, which the continuation's test
-//! functions read, for free.
+//! build (no fused multiply-adds either way: the same operations, the same results). For small
+//! matrices faer's blocked, recursive LU spends most of its time on its own machinery: this one
+//! is 3.5x faster at 8 unknowns, 2.2x at 16, 1.3x at 40, even at 64 and slower above, where
+//! faer's blocking wins (`cargo bench --bench solver_choices -- small_lu`, item 8;
+//! docs/performance.md "Small dense LU and the monodromy's steps"). It also gives the sign of
+//! the determinant, which the continuation's test functions read, for free.
 
 /// The most unknowns the dense linear solver factors with [`lu_in_place`]; faer's LU above
 /// (the crossover measured in `solver_choices` item 8).
