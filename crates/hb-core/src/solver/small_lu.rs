@@ -244,15 +244,16 @@ pub fn upper_solve<D: Dim>(a: &[f64], rows: D, x: &mut [f64], cols: impl Dim) {
     }
     for y in x.chunks_exact_mut(n) {
         if D::WHOLE {
-            // Each solved entry into `solved`, and whole columns of `U` subtracted: the rows
-            // from `k` on take garbage that is never read again (and `y` sees no narrow
-            // store that a wider load would stall on).
-            let mut solved = rows.column();
-            let solved = solved.as_mut();
+            // On a stack copy `work` (kept in registers at the constant sizes), each solved
+            // entry into `solved`, and whole columns of `U` subtracted: the rows from `k` on
+            // take garbage that is never read again (and no narrow store meets a wider load).
+            let (mut solved, mut work) = (rows.column(), rows.column());
+            let (solved, work) = (solved.as_mut(), work.as_mut());
+            work.copy_from_slice(y);
             for k in (0..n).rev() {
-                let v = y[k] * reciprocals[k];
+                let v = work[k] * reciprocals[k];
                 solved[k] = v;
-                for (t, &u) in y.iter_mut().zip(&a[k * n..(k + 1) * n]) {
+                for (t, &u) in work.iter_mut().zip(&a[k * n..(k + 1) * n]) {
                     *t -= u * v;
                 }
             }
