@@ -19,6 +19,7 @@ use faer::{Conj, Mat, MatMut, Par};
 use crate::solver::analysis::SparseAnalysis;
 pub use crate::solver::analysis::{release_cached_analysis, symbolic_analyses};
 use crate::solver::condensed::CondensedSolver;
+use crate::solver::finite::all_finite;
 use crate::solver::pattern::SparsityPattern;
 use crate::solver::small_lu::{self, SMALL_LU_LIMIT};
 
@@ -205,7 +206,7 @@ impl LinearSolver {
     /// Factors the matrix whose values, in pattern order, are `values`.
     pub fn factor(&mut self, values: &[f64]) -> Result<(), LinearError> {
         self.factored = false;
-        if values.iter().any(|v| !v.is_finite()) {
+        if !all_finite(values) {
             return Err(LinearError::Singular);
         }
         match &mut self.backend {
