@@ -139,14 +139,43 @@ impl NewtonSystem for ExtendedBalance<'_> {
     }
 
     fn jacobian(&mut self, y: &[f64], values: &mut [f64]) -> Result<(), HbError> {
+        self.jacobian_with(y, None, values)
+    }
+}
+
+impl ExtendedBalance<'_> {
+    /// The Jacobian at `y` whose closing row is `border^T` (the arclength condition's with
+    /// tangent `border`), whatever the closure: the matrix a continuation's tangent solves
+    /// with. The closure is left as it is.
+    pub fn jacobian_bordered_by(
+        &mut self,
+        y: &[f64],
+        border: &[f64],
+        values: &mut [f64],
+    ) -> Result<(), HbError> {
+        self.jacobian_with(y, Some(border), values)
+    }
+
+    /// The Jacobian with the closing row `border^T`, or the closure's when `None`.
+    fn jacobian_with(
+        &mut self,
+        y: &[f64],
+        border: Option<&[f64]>,
+        values: &mut [f64],
+    ) -> Result<(), HbError> {
         self.core.jacobian_block(y, values)?;
-        match &self.closure {
-            Closure::Arclength { tangent, .. } => {
-                for (&s, &t) in self.last_row.iter().zip(tangent) {
-                    values[s] = t;
+        let row = match (border, &self.closure) {
+            (Some(t), _) => Some(t),
+            (None, Closure::Arclength { tangent, .. }) => Some(tangent.as_slice()),
+            (None, Closure::Fixed(_)) => None,
+        };
+        match row {
+            Some(t) => {
+                for (&s, &v) in self.last_row.iter().zip(t) {
+                    values[s] = v;
                 }
             }
-            Closure::Fixed(_) => values[self.last_row[self.core.layout().parameter_index(0)]] = 1.0,
+            None => values[self.last_row[self.core.layout().parameter_index(0)]] = 1.0,
         }
         let mut fd = std::mem::take(&mut self.fd);
         let cols = std::mem::take(&mut self.lambda_col);

@@ -234,16 +234,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
     /// The corrector's Jacobian `[dF/dy; t^T]` at `y`, bordered by `t`, into `self.values`;
     /// the closure Newton corrects with is left as it was.
     fn bordered_jacobian(&mut self, y: &[f64], t: &[f64]) -> Result<(), HbError> {
-        let saved = std::mem::replace(
-            &mut self.sys.closure,
-            Closure::Arclength {
-                tangent: t.to_vec(),
-                predicted: y.to_vec(),
-            },
-        );
-        let res = self.sys.jacobian(y, &mut self.values);
-        self.sys.closure = saved;
-        res
+        self.sys.jacobian_bordered_by(y, t, &mut self.values)
     }
 
     /// The unit tangent at `y`, oriented along `previous`.
@@ -277,30 +268,54 @@ impl<'p, 'a> Tracer<'p, 'a> {
         (det.is_finite() && det != 0.0).then(|| det.signum())
     }
 
+    /// Closes the corrector by the arclength condition through `y + ds t` normal to `t`
+    /// (reusing the closure's vectors when it is one already); returns the predicted point.
+    fn set_arclength(&mut self, y: &[f64], t: &[f64], ds: f64) -> &[f64] {
+        let fits = matches!(
+            &self.sys.closure,
+            Closure::Arclength { tangent, predicted }
+                if tangent.len() == t.len() && predicted.len() == y.len()
+        );
+        if !fits {
+            self.sys.closure = Closure::Arclength {
+                tangent: vec![0.0; t.len()],
+                predicted: vec![0.0; y.len()],
+            };
+        }
+        match &mut self.sys.closure {
+            Closure::Arclength { tangent, predicted } => {
+                tangent.copy_from_slice(t);
+                for ((p, a), b) in predicted.iter_mut().zip(y).zip(t) {
+                    *p = a + ds * b;
+                }
+                predicted
+            }
+            Closure::Fixed(_) => &[],
+        }
+    }
+
     /// The point at arclength `sigma` from the start of `segment` (on the hyperplane through
     /// `y0 + sigma t0` normal to `t0`), corrected, with its tangent. Newton starts from the
     /// cubic through the segment's two points ([`interpolated_guess`]) when `sigma` lies
     /// between them, else from `y0 + sigma t0`; should the first fail, from the other.
     pub fn point_at(&mut self, segment: Segment<'_>, sigma: f64) -> Option<(Vec<f64>, Vec<f64>)> {
         let (y0, t0) = segment.start;
-        let predicted: Vec<f64> = y0.iter().zip(t0).map(|(a, t)| a + sigma * t).collect();
-        let mut y = predicted.clone();
+        let mut y = vec![0.0; y0.len()];
+        let predicted = self.set_arclength(y0, t0, sigma);
         let guessed = interpolated_guess(
             segment.start,
             segment.end,
             (sigma, segment.length()),
-            &predicted,
+            predicted,
             &mut y,
         );
-        self.sys.closure = Closure::Arclength {
-            tangent: t0.to_vec(),
-            predicted: predicted.clone(),
-        };
         if self.correct(&mut y).is_none() {
             if !guessed {
                 return None;
             }
-            y.copy_from_slice(&predicted);
+            if let Closure::Arclength { predicted, .. } = &self.sys.closure {
+                y.copy_from_slice(predicted);
+            }
             self.correct(&mut y)?;
         }
         let t = self.tangent(&y, t0).ok()?;
@@ -368,14 +383,10 @@ impl<'p, 'a> Tracer<'p, 'a> {
             // Predict and correct, shrinking the step on failure: from the Hermite guess on
             // the hyperplane, then (should that fail) from the predictor itself.
             let (y_new, it) = loop {
-                let predicted: Vec<f64> = y.iter().zip(&t).map(|(a, b)| a + ds * b).collect();
+                let predicted = self.set_arclength(&y, &t, ds);
                 let guessed = before.as_ref().is_some_and(|(yb, tb)| {
-                    hermite_guess((yb, tb), (&y, &t), ds, &predicted, &mut trial)
+                    hermite_guess((yb, tb), (&y, &t), ds, predicted, &mut trial)
                 });
-                self.sys.closure = Closure::Arclength {
-                    tangent: t.clone(),
-                    predicted,
-                };
                 if guessed {
                     if let Some(it) = self.correct(&mut trial) {
                         break (Some(trial.clone()), it);
