@@ -185,17 +185,17 @@ impl<'p, 'a> Tracer<'p, 'a> {
         }
     }
 
-    /// Bisection on the arclength in `[0, sigma_b]` along `segment` for a change of `test`.
+    /// Bisection on the arclength along `segment` (from its start to its end's `sigma_b =`
+    /// [`Segment::length`]) for a change of `test`.
     fn locate(
         &mut self,
         segment: Segment<'_>,
-        sigma_b: f64,
         side_a: bool,
         test: SideTest<'_, 'p, 'a>,
     ) -> Option<(Vec<f64>, Vec<f64>)> {
         bisect(
             self,
-            sigma_b,
+            segment.length(),
             side_a,
             &|tr: &mut Self, sigma| tr.point_at(segment, sigma),
             &|tr: &mut Self, (y, t): &(Vec<f64>, Vec<f64>)| test(tr, y, t),
@@ -203,16 +203,16 @@ impl<'p, 'a> Tracer<'p, 'a> {
     }
 
     /// The fold on `segment` between its start (tangent `lambda` component `ga`) and its end
-    /// at arclength `sigma_b` (component `gb`, of the other sign): the zero of the tangent's `lambda`
+    /// at arclength `sigma_b =` [`Segment::length`] (component `gb`, of the other sign): the zero of the tangent's `lambda`
     /// component `g(sigma)`, a smooth test function with a simple zero at a fold, by the
     /// secant method ([`secant_root`], a handful of corrected trials where bisection to
     /// `1e-10` in arclength took about 30); bisection on its sign when a trial fails.
     fn locate_fold(
         &mut self,
         segment: Segment<'_>,
-        sigma_b: f64,
         (ga, gb): (f64, f64),
     ) -> Option<(Vec<f64>, Vec<f64>)> {
+        let sigma_b = segment.length();
         let last: std::cell::RefCell<Option<(Vec<f64>, Vec<f64>)>> = std::cell::RefCell::new(None);
         let g = |tr: &mut Self, sigma: f64| -> Option<f64> {
             let (yy, tt) = tr.point_at(segment, sigma)?;
@@ -225,9 +225,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
                 return Some(found);
             }
         }
-        self.locate(segment, sigma_b, ga > 0.0, &|tr, _, tt| {
-            Some(tr.lambda(tt) > 0.0)
-        })
+        self.locate(segment, ga > 0.0, &|tr, _, tt| Some(tr.lambda(tt) > 0.0))
     }
 
     /// A change of the unstable count from `count_a` within `[0, sigma_b]` along `segment`,
@@ -244,9 +242,9 @@ impl<'p, 'a> Tracer<'p, 'a> {
     fn locate_crossing(
         &mut self,
         segment: Segment<'_>,
-        sigma_b: f64,
         count_a: usize,
     ) -> Option<(Vec<f64>, Option<Complex64>)> {
+        let sigma_b = segment.length();
         let (lo, hi, coarse) = bisect_to(
             self,
             sigma_b,
@@ -315,14 +313,13 @@ impl<'p, 'a> Tracer<'p, 'a> {
             start: (y, t),
             end: (y_new, &point.tangent),
         };
-        let sigma_b = segment.length();
         let mut fold_here = false;
         // The stability at the located fold, to tell whether the fold alone explains a
         // change of the unstable count in this step.
         let mut at_fold: Option<Stability> = None;
         if prev.tangent_parameter * point.tangent_parameter < 0.0 {
             let ends = (prev.tangent_parameter, point.tangent_parameter);
-            if let Some((yf, _)) = self.locate_fold(segment, sigma_b, ends) {
+            if let Some((yf, _)) = self.locate_fold(segment, ends) {
                 // The multiplier nearest the unit circle there, computed (not assumed) when
                 // stability is on: +1 up to the location's accuracy.
                 at_fold = self.stability_at(&yf).ok().flatten();
@@ -354,7 +351,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
                 // families during the bisection, not an event.
                 let pair = outside_by_kind(sa).1 != outside_by_kind(sb).1;
                 let located = self
-                    .locate_crossing(segment, sigma_b, count_a)
+                    .locate_crossing(segment, count_a)
                     .filter(|(_, mu)| mu.is_none_or(|mu| is_real(mu) != pair));
                 if let Some((ye, mu)) = located {
                     let kind = match mu {

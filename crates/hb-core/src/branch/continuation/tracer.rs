@@ -231,6 +231,21 @@ impl<'p, 'a> Tracer<'p, 'a> {
         }
     }
 
+    /// Corrects `trial` with the arclength closure: from `trial` itself when it is a guess on
+    /// the closure's hyperplane (`guessed`), and, should that fail or there be none, from the
+    /// closure's predicted point. Returns the iterations if converged (the point in `trial`).
+    fn correct_from(&mut self, guessed: bool, trial: &mut [f64]) -> Option<usize> {
+        if guessed {
+            if let Some(it) = self.correct(trial) {
+                return Some(it);
+            }
+        }
+        if let Closure::Arclength { predicted, .. } = &self.sys.closure {
+            trial.copy_from_slice(predicted);
+        }
+        self.correct(trial)
+    }
+
     /// The corrector's Jacobian `[dF/dy; t^T]` at `y`, bordered by `t`, into `self.values`;
     /// the closure Newton corrects with is left as it was.
     fn bordered_jacobian(&mut self, y: &[f64], t: &[f64]) -> Result<(), HbError> {
@@ -309,15 +324,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
             predicted,
             &mut y,
         );
-        if self.correct(&mut y).is_none() {
-            if !guessed {
-                return None;
-            }
-            if let Closure::Arclength { predicted, .. } = &self.sys.closure {
-                y.copy_from_slice(predicted);
-            }
-            self.correct(&mut y)?;
-        }
+        self.correct_from(guessed, &mut y)?;
         let t = self.tangent(&y, t0).ok()?;
         Some((y, t))
     }
@@ -380,22 +387,14 @@ impl<'p, 'a> Tracer<'p, 'a> {
         });
         let mut trial = vec![0.0; y.len()];
         while branch.points.len() < options.max_points {
-            // Predict and correct, shrinking the step on failure: from the Hermite guess on
-            // the hyperplane, then (should that fail) from the predictor itself.
+            // Predict and correct (from the Hermite guess on the hyperplane, or from the
+            // predictor itself), shrinking the step on failure.
             let (y_new, it) = loop {
                 let predicted = self.set_arclength(&y, &t, ds);
                 let guessed = before.as_ref().is_some_and(|(yb, tb)| {
                     hermite_guess((yb, tb), (&y, &t), ds, predicted, &mut trial)
                 });
-                if guessed {
-                    if let Some(it) = self.correct(&mut trial) {
-                        break (Some(trial.clone()), it);
-                    }
-                }
-                if let Closure::Arclength { predicted, .. } = &self.sys.closure {
-                    trial.copy_from_slice(predicted);
-                }
-                if let Some(it) = self.correct(&mut trial) {
+                if let Some(it) = self.correct_from(guessed, &mut trial) {
                     break (Some(trial.clone()), it);
                 }
                 ds *= 0.5;
