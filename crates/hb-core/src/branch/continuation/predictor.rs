@@ -20,6 +20,9 @@ pub const MAX_REACH: f64 = 2.0;
 /// A plane `normal . (y - point) = 0` (`normal` a unit vector).
 type Plane<'s> = (&'s [f64], &'s [f64]);
 
+/// The cubic's two ends `(y, t)` and their distance `h` (its chord-length parameter).
+type Ends<'s> = ((&'s [f64], &'s [f64]), (&'s [f64], &'s [f64]), f64);
+
 /// Writes into `guess` the corrector's start on the hyperplane through `predicted` (`= y +
 /// ds t`) normal to `t`, extrapolated from the previous point `(y_prev, t_prev)` and the last
 /// `(y, t)` (unit tangents, oriented alike). Returns `false` and leaves `guess` as `predicted`
@@ -37,8 +40,7 @@ pub fn hermite_guess(
         return false;
     }
     cubic_on_plane(
-        previous,
-        last,
+        (previous, last, h),
         (1.0 + ds / h, false),
         (predicted, last.1),
         guess,
@@ -57,11 +59,11 @@ pub fn interpolated_guess(
     guess: &mut [f64],
 ) -> bool {
     guess.copy_from_slice(predicted);
-    let u = sigma / sigma_b;
-    if !(distance(start.0, end.0) > 0.0 && (0.0..=1.0).contains(&u)) {
+    let (u, h) = (sigma / sigma_b, distance(start.0, end.0));
+    if !(h > 0.0 && (0.0..=1.0).contains(&u)) {
         return false;
     }
-    cubic_on_plane(start, end, (u, true), (predicted, start.1), guess)
+    cubic_on_plane((start, end, h), (u, true), (predicted, start.1), guess)
 }
 
 fn distance(a: &[f64], b: &[f64]) -> f64 {
@@ -73,20 +75,18 @@ fn distance(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// The cubic Hermite curve from `(y0, t0)` (at `u = 0`) to `(y1, t1)` (at `u = 1`), unit
-/// tangents scaled by the chord length, at `u`, projected onto `plane`, into `guess`. With
+/// tangents scaled by the chord length `h` (their distance, which the callers have), at `u`, projected onto `plane`, into `guess`. With
 /// `cross`, `u` is first moved to where the cubic crosses the plane (Newton's method on the
 /// scalar cubic `normal . (p(u) - point)`, the four products with the normal taken once):
 /// better between the two points, worse beyond them, where the cubic's own parameter is the
 /// better guess of the arclength (on the Duffing curve `1.1e-5` against `2.7e-5`). `false`
 /// (and `guess` as the plane's point) when the result is not finite.
 fn cubic_on_plane(
-    (y0, t0): (&[f64], &[f64]),
-    (y1, t1): (&[f64], &[f64]),
+    ((y0, t0), (y1, t1), h): Ends<'_>,
     (mut u, cross): (f64, bool),
     (point, normal): Plane<'_>,
     guess: &mut [f64],
 ) -> bool {
-    let h = distance(y0, y1);
     let basis = |u: f64| {
         let (u2, u3) = (u * u, u * u * u);
         [
