@@ -7,7 +7,8 @@
 //! method truncates it to `n (2H + 1)` Fourier unknowns and must pick `n` of the `n (2H + 1)`
 //! eigenvalues by a sorting rule, which can fail at low `H`; its dense eigenproblem costs
 //! `O((n (2H + 1))^3)`. The monodromy matrix is the same linearisation integrated over one
-//! period to `1e-11` (Gauss-Legendre collocation with an error estimate), whose `n`
+//! period to an estimated `1e-9` relative to `max(1, |Phi|)` before its Richardson
+//! extrapolation (Gauss-Legendre collocation with an error estimate), whose `n`
 //! eigenvalues are the multipliers themselves: no sorting, and a cost of `O(n^3)` per step that
 //! hardly grows with `H`. For small `n` it is both cheaper and exact, so it is the default
 //! there; its verdicts are `trusted`, but for one doubt: an orbit that `H` does not resolve

@@ -4,6 +4,7 @@
 //! monodromy of the linearisation about an HB orbit ([`orbit_monodromy`]), and harmonic balance checked against a
 //! simulation ([`validation`]). Uses the model and the spectral basis, never the HB solvers.
 
+pub mod half_wave;
 mod integrator_error;
 pub mod measure;
 pub mod orbit_monodromy;

@@ -18,6 +18,15 @@
 //! of Hill's method on the same orbit, without the sorting of a truncated spectrum, and its
 //! cost does not grow with `H` beyond the evaluation of the orbit.
 //!
+//! # Half the period when the orbit is symmetric
+//! When each state of the orbit has odd harmonics only or even harmonics only, and the
+//! Jacobian at every node of the first half shifted by `T/2` is `S J S` (`S` the diagonal of
+//! signs, `-1` for the odd states), both integrations of the pair run over the first half only
+//! and square it: `Phi(T) = (S Phi(T/2))^2` ([`crate::time::half_wave`]). The step counts are
+//! then even, and the result is the whole integration's up to rounding; the Jacobian is still
+//! evaluated at every node of the period (for the check), the rest of a step's work is halved.
+//! [`OrbitMonodromy::halved`] says whether the last orbit was.
+//!
 //! # A step's arithmetic
 //! The orbit's states at a step's four nodes come from one pass over its harmonics (harmonic
 //! after harmonic, each node's cosine and sine rotated on), the four Jacobians are scattered
@@ -37,6 +46,7 @@ use crate::error::{HbError, Stage};
 use crate::model::dynamics::Dynamics;
 use crate::solver::small_lu::{eliminate, upper_solve, Dim, Fixed};
 use crate::spectral::orbit::Orbit;
+use crate::time::half_wave::HalfWave;
 
 /// The estimated error (relative to `max(1, max |Phi_ij|)`) of the finer of the two
 /// integrations that the result is extrapolated from; the extrapolated matrix is more accurate
@@ -92,17 +102,17 @@ pub struct OrbitMonodromy {
     first: usize,
     /// The accepted estimated error ([`MONODROMY_TOLERANCE`] unless set).
     tolerance: f64,
+    /// The half-wave symmetry of the current orbit and its check.
+    half_wave: HalfWave,
 }
 
 impl OrbitMonodromy {
     /// The set-up for orbits of `system`.
     pub fn new(system: &dyn Dynamics) -> Self {
         let n = system.info().dim();
-        let offsets: Vec<usize> = system
-            .jacobian_pattern()
-            .iter()
-            .map(|e| e.col * n + e.row)
-            .collect();
+        let pattern = system.jacobian_pattern();
+        let offsets: Vec<usize> = pattern.iter().map(|e| e.col * n + e.row).collect();
+        let half_wave = HalfWave::new(n, pattern.iter().map(|e| (e.row, e.col)).collect());
         let mut sorted = offsets.clone();
         sorted.sort_unstable();
         let repeated = sorted.windows(2).any(|w| w[0] == w[1]);
@@ -126,6 +136,7 @@ impl OrbitMonodromy {
             trig: Vec::new(),
             first: FIRST_STEPS,
             tolerance: MONODROMY_TOLERANCE,
+            half_wave,
         }
     }
 
@@ -145,6 +156,12 @@ impl OrbitMonodromy {
     /// `max(1, max |Phi_ij|)` (default [`MONODROMY_TOLERANCE`]).
     pub fn set_tolerance(&mut self, tolerance: f64) {
         self.tolerance = tolerance;
+    }
+
+    /// Whether the last orbit's integration covered half the period and squared it (the
+    /// orbit and its Jacobian have a half-wave symmetry, [`crate::time::half_wave`]).
+    pub fn halved(&self) -> bool {
+        self.half_wave.active()
     }
 
     /// Makes the table of harmonics long enough for orbits with `harmonics` harmonics (the
@@ -189,8 +206,11 @@ impl OrbitMonodromy {
         }
         let period = orbit.period();
         let factor = ((1usize << (2 * S)) - 1) as f64;
+        // A symmetric orbit integrates half of each grid, which must then have an even count.
+        let even = usize::from(self.half_wave.detect(orbit));
         let mut m = self.first;
         loop {
+            m += m & even;
             self.propagate(system, orbit, p, period, m)?;
             std::mem::swap(&mut self.coarse, &mut self.fine);
             self.propagate(system, orbit, p, period, 2 * m)?;
@@ -304,7 +324,17 @@ impl OrbitMonodromy {
         let (advance_sin, advance_cos) = (omega * h).sin_cos();
         let (mut cos, mut sin) = ([0.0; S], [0.0; S]);
         let harmonics = orbit.basis().harmonics();
+        // A symmetric orbit's first half, checked node by node, squared (`HalfWave`).
+        let half = if self.half_wave.active() && m % 2 == 0 {
+            m / 2
+        } else {
+            m
+        };
         for step in 0..m {
+            if step == half && self.half_wave.active() {
+                self.half_wave.square(phi);
+                return Ok(());
+            }
             let t0 = step as f64 * h;
             if step % RESYNC == 0 {
                 for i in 0..S {
@@ -331,6 +361,10 @@ impl OrbitMonodromy {
                     *x = node[i];
                 }
                 system.jacobian(t, &self.x, p, &mut self.values);
+                if step < half && self.half_wave.active() {
+                    self.half_wave
+                        .check(system, (t, &self.x, p), 0.5 * period, &self.values);
+                }
                 if self.repeated {
                     block.fill(0.0);
                     for (&o, &v) in self.offsets.iter().zip(&self.values) {
@@ -519,6 +553,150 @@ fn gauss_legendre() -> ([f64; S], [f64; S], [f64; S * S]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::dynamics::JacobianEntry;
+    use crate::model::info::{FrequencyKind, Parameter, SystemInfo};
+    use crate::spectral::basis::SpectralBasis;
+    use crate::spectral::selection::HarmonicSelection;
+
+    /// `u' = -u + w^2 + eps cos(Omega t) u`, `w' = -(1 + u) w + cos(Omega t)`: with
+    /// `eps = 0` the Jacobian along an orbit with `u` even and `w` odd has the half-wave
+    /// symmetry `S = diag(1, -1)` (its `(0, 1)` and `(1, 0)` entries change sign); the
+    /// parametric term at `Omega` breaks it.
+    struct Pair {
+        info: SystemInfo,
+        eps: f64,
+    }
+
+    impl Pair {
+        fn new(eps: f64) -> Self {
+            let info = SystemInfo::new(
+                "pair",
+                ["u", "w"],
+                vec![Parameter::new("Omega", 1.0, "forcing frequency")],
+                FrequencyKind::Parameter(0),
+            );
+            Self { info, eps }
+        }
+    }
+
+    impl Dynamics for Pair {
+        fn info(&self) -> &SystemInfo {
+            &self.info
+        }
+
+        fn rhs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
+            let c = (p[0] * t).cos();
+            out[0] = -x[0] + x[1] * x[1] + self.eps * c * x[0];
+            out[1] = -(1.0 + x[0]) * x[1] + c;
+        }
+
+        fn jacobian_pattern(&self) -> Vec<JacobianEntry> {
+            JacobianEntry::dense(2)
+        }
+
+        fn jacobian(&self, t: f64, x: &[f64], p: &[f64], v: &mut [f64]) {
+            v[0] = -1.0 + self.eps * (p[0] * t).cos();
+            v[1] = 2.0 * x[1];
+            v[2] = -x[1];
+            v[3] = -(1.0 + x[0]);
+        }
+    }
+
+    /// An orbit at `Omega = 1.3` (not a solution: the monodromy is that of the linearisation
+    /// about whatever orbit it is given) with `u` even and `w` odd, and `junk` added to `w`'s
+    /// second harmonic.
+    fn orbit(junk: f64) -> Orbit {
+        let basis = SpectralBasis::new(
+            3,
+            &[HarmonicSelection::All, HarmonicSelection::All],
+            Some(2),
+            None,
+        )
+        .expect("basis");
+        // Per state: mean, (cos, sin) of harmonics 1, 2, 3.
+        let u = [0.5, 0.0, 0.0, 0.2, -0.1, 0.0, 0.0];
+        let w = [0.0, 0.8, 0.3, junk, 0.0, 0.05, -0.02];
+        Orbit::new(basis, [u, w].concat(), 1.3)
+    }
+
+    /// The monodromy matrix (row-major) by classical Runge-Kutta with 8000 steps per period,
+    /// the orbit evaluated from its series at every stage.
+    fn runge_kutta(system: &dyn Dynamics, orbit: &Orbit, p: &[f64]) -> Vec<f64> {
+        let steps = 8000;
+        let h = orbit.period() / steps as f64;
+        let product = |t: f64, phi: &[f64; 4]| {
+            let x = [orbit.eval(0, t, 0), orbit.eval(1, t, 0)];
+            let mut j = [0.0; 4];
+            system.jacobian(t, &x, p, &mut j);
+            let mut out = [0.0; 4];
+            for r in 0..2 {
+                for c in 0..2 {
+                    out[r * 2 + c] = j[r * 2] * phi[c] + j[r * 2 + 1] * phi[2 + c];
+                }
+            }
+            out
+        };
+        let axpy = |phi: &[f64; 4], k: &[f64; 4], f: f64| {
+            let mut out = *phi;
+            for (o, v) in out.iter_mut().zip(k) {
+                *o += f * v;
+            }
+            out
+        };
+        let mut phi = [1.0, 0.0, 0.0, 1.0];
+        for step in 0..steps {
+            let t = step as f64 * h;
+            let k1 = product(t, &phi);
+            let k2 = product(t + h / 2.0, &axpy(&phi, &k1, h / 2.0));
+            let k3 = product(t + h / 2.0, &axpy(&phi, &k2, h / 2.0));
+            let k4 = product(t + h, &axpy(&phi, &k3, h));
+            for i in 0..4 {
+                phi[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+        phi.to_vec()
+    }
+
+    /// The monodromy of `system` about `orbit`, whether it was halved, and its largest
+    /// difference from Runge-Kutta's.
+    fn against_runge_kutta(system: &Pair, orbit: &Orbit) -> (bool, f64) {
+        let p = [orbit.omega()];
+        let reference = runge_kutta(system, orbit, &p);
+        let mut mono = OrbitMonodromy::new(system);
+        let (phi, _) = mono.monodromy(system, orbit, &p).expect("monodromy");
+        let error = phi
+            .iter()
+            .zip(&reference)
+            .fold(0.0_f64, |e, (a, b)| e.max((a - b).abs()));
+        (mono.halved(), error)
+    }
+
+    #[test]
+    fn a_half_wave_symmetric_linearisation_integrates_half_the_period() {
+        let (halved, error) = against_runge_kutta(&Pair::new(0.0), &orbit(0.0));
+        assert!(halved);
+        assert!(error < 1e-10, "{error:e}");
+    }
+
+    #[test]
+    fn a_term_that_breaks_the_symmetry_is_caught_at_the_nodes() {
+        // The orbit is symmetric, the system is not: the comparison of the Jacobians fails
+        // and the whole period is integrated (the squared half would be wrong by O(eps)).
+        let (halved, error) = against_runge_kutta(&Pair::new(0.3), &orbit(0.0));
+        assert!(!halved);
+        assert!(error < 1e-10, "{error:e}");
+    }
+
+    #[test]
+    fn an_orbit_with_both_parities_in_a_state_is_integrated_whole() {
+        let (halved, error) = against_runge_kutta(&Pair::new(0.0), &orbit(1e-6));
+        assert!(!halved);
+        assert!(error < 1e-10, "{error:e}");
+        // Rounding-sized harmonics of the other parity still count as symmetric.
+        let (halved, error) = against_runge_kutta(&Pair::new(0.0), &orbit(1e-15));
+        assert!(halved);
+        assert!(error < 1e-10, "{error:e}");
+    }
 
     #[test]
     fn the_gauss_legendre_rule_integrates_polynomials_to_degree_seven() {
