@@ -163,3 +163,46 @@ fn shoot_from(p: &BranchPoint) -> ShootingResult {
     )
     .unwrap()
 }
+
+/// The sleigh's default basis keeps the even harmonics of `u` and the odd ones of `w`: the
+/// harmonic-balance Jacobian then lives on the half-wave symmetric subspace, and the sign of
+/// its determinant is the parity of the half-period map `S Phi(T/2)` (whose squared
+/// eigenvalues are the multipliers; for the sleigh one of them is negative), not of the
+/// monodromy matrix. Its verdicts are trusted at every H, as on the full basis, and at the
+/// least resolved H that has a converged orbit the multipliers are shooting's.
+#[test]
+fn the_sleighs_one_parity_basis_checks_its_verdicts_on_the_half_period_map() {
+    use hb::systems::Sleigh;
+    use hb::HarmonicSelection;
+    for h in [2, 4, 6] {
+        let reduced = HbProblem::new(&Sleigh, h).unwrap();
+        let full = HbProblem::new(&Sleigh, h)
+            .unwrap()
+            .with_selection("u", HarmonicSelection::All)
+            .unwrap()
+            .with_selection("w", HarmonicSelection::All)
+            .unwrap();
+        for (name, problem) in [("one parity", reduced), ("all harmonics", full)] {
+            let sol = problem.solve(None).unwrap();
+            assert!(sol.orbit.tail() > 1e-6, "the parity check must run");
+            let s = hb::floquet_stability(&Sleigh, &sol.orbit, &sol.parameters).unwrap();
+            assert_eq!(s.trusted, Some(true), "{name} basis at H = {h}");
+            assert!(s.stable);
+            if h == 6 {
+                // The H = 6 orbit is within about 1e-6 of the exact one.
+                let x0 = [sol.orbit.eval(0, 0.0, 0), sol.orbit.eval(1, 0.0, 0)];
+                let shot = shoot_forced(
+                    &Sleigh,
+                    &sol.parameters,
+                    &x0,
+                    sol.orbit.period(),
+                    &ShootingOptions::default(),
+                )
+                .unwrap();
+                for (a, b) in s.multipliers.iter().zip(&shot.monodromy.multipliers) {
+                    assert!((a - b).norm() < 1e-5, "{name}: {a} against shooting's {b}");
+                }
+            }
+        }
+    }
+}

@@ -17,7 +17,9 @@
 //! checked against the branch itself (forced systems of at most [`PARITY_LIMIT`]
 //! harmonic-balance unknowns): the sign of `det(-dR/dX)` is the
 //! parity of the real multipliers in `(0, 1)` for an orbit that the HB Jacobian and the
-//! monodromy judge alike; a verdict whose parity disagrees is marked untrusted (it makes no
+//! monodromy judge alike (on a basis that keeps harmonics of one parity per state, the parity
+//! of the real eigenvalues in `(0, 1)` of the half-period map `S Phi(T/2)`, whose squares are
+//! the multipliers: [`OrbitMonodromy::half_map`]); a verdict whose parity disagrees is marked untrusted (it makes no
 //! event). When its integration fails (it does not converge within
 //! [`crate::time::orbit_monodromy::MAX_STEPS`] steps), Hill's method answers instead, for
 //! that orbit and every later one of the set-up.
@@ -35,6 +37,7 @@ use crate::model::dynamics::Dynamics;
 use crate::model::info::FrequencyKind;
 use crate::spectral::basis::SpectralBasis;
 use crate::spectral::orbit::Orbit;
+use crate::time::half_wave::kept_parity;
 use crate::time::orbit_monodromy::OrbitMonodromy;
 
 /// Orbits whose spectral tail ([`Orbit::tail`]) exceeds this have their monodromy verdicts
@@ -70,6 +73,9 @@ pub struct Floquet<'a> {
     /// under-resolved orbits (forced systems whose orbits carry every state), with its
     /// buffers.
     parity: Option<(Balance<'a>, Vec<f64>, Vec<f64>)>,
+    /// Whether each state of the basis keeps harmonics of one parity only (odd, or the mean
+    /// and even ones): the parity check then counts the half-period map's eigenvalues.
+    one_parity: bool,
     /// The monodromy matrix for faer, the eigenvalues and the eigensolver's workspace.
     matrix: Mat<f64>,
     re: Diag<f64>,
@@ -129,6 +135,7 @@ impl<'a> Floquet<'a> {
             hill,
             check: None,
             parity,
+            one_parity: basis.states().iter().all(|s| kept_parity(s).is_some()),
             matrix: Mat::zeros(n, n),
             re: Diag::zeros(n),
             im: Diag::zeros(n),
@@ -233,7 +240,10 @@ impl<'a> Floquet<'a> {
 
     /// Whether the sign of `det(-dR/dX)` at `orbit` (`known`, or computed) is `(-1)^q`, `q`
     /// the number of real multipliers in `(0, 1)`; `true` without a check (a resolved orbit,
-    /// an autonomous system, a determinant that is zero or not finite).
+    /// an autonomous system, a determinant that is zero or not finite). On a basis of one
+    /// parity per state (module docs) `q` counts the real eigenvalues in `(0, 1)` of the
+    /// half-period map instead, and there is no check when the orbit's integration was not
+    /// halved.
     fn parity_agrees(
         &mut self,
         orbit: &Orbit,
@@ -260,16 +270,31 @@ impl<'a> Floquet<'a> {
         if !(det.is_finite() && det != 0.0) {
             return Ok(true);
         }
-        let inside = multipliers
-            .iter()
-            .filter(|mu| mu.im == 0.0 && mu.re > 0.0 && mu.re < 1.0)
-            .count();
+        let inside = if self.one_parity {
+            let Some(map) = self.monodromy.as_ref().and_then(OrbitMonodromy::half_map) else {
+                return Ok(true);
+            };
+            let n = self.matrix.nrows();
+            for r in 0..n {
+                for c in 0..n {
+                    self.matrix[(r, c)] = map[r * n + c];
+                }
+            }
+            self.eigenvalues()?;
+            (0..n)
+                .filter(|&j| self.im[j] == 0.0 && self.re[j] > 0.0 && self.re[j] < 1.0)
+                .count()
+        } else {
+            multipliers
+                .iter()
+                .filter(|mu| mu.im == 0.0 && mu.re > 0.0 && mu.re < 1.0)
+                .count()
+        };
         Ok((det > 0.0) == (inside % 2 == 0))
     }
 
-    /// The verdict from the monodromy matrix in `self.matrix`.
-    fn verdict(&mut self, orbit: &Orbit) -> Result<Stability, HbError> {
-        let n = self.matrix.nrows();
+    /// The eigenvalues of `self.matrix` into `self.re` and `self.im`.
+    fn eigenvalues(&mut self) -> Result<(), HbError> {
         evd::evd_real(
             self.matrix.as_ref(),
             self.re.as_mut(),
@@ -285,7 +310,13 @@ impl<'a> Floquet<'a> {
                 Stage::new("the monodromy eigenproblem"),
                 format!("the eigenvalues of the monodromy matrix failed: {e:?}"),
             )
-        })?;
+        })
+    }
+
+    /// The verdict from the monodromy matrix in `self.matrix`.
+    fn verdict(&mut self, orbit: &Orbit) -> Result<Stability, HbError> {
+        let n = self.matrix.nrows();
+        self.eigenvalues()?;
         let period = orbit.period();
         let mut multipliers: Vec<Complex64> = (0..n)
             .map(|j| Complex64::new(self.re[j], self.im[j]))

@@ -23,9 +23,11 @@
 //! odd angular velocity.
 //!
 //! # What is checked, every orbit
-//! 1. The signs come from the orbit: a state whose mean and even harmonics are at most
-//!    [`SYMMETRY_TOLERANCE`] times its largest coefficient is odd (`-1`), one whose odd
-//!    harmonics are is even (`+1`); any other state means no symmetry.
+//! 1. The signs come from the orbit's basis where it decides them (a state that keeps odd
+//!    harmonics only is odd, `-1`; one that keeps the mean and even harmonics only is even,
+//!    `+1`), else from its coefficients: a state whose mean and even harmonics are at most
+//!    [`SYMMETRY_TOLERANCE`] times its largest coefficient is odd, one whose odd harmonics are
+//!    is even; any other state means no symmetry.
 //! 2. The Jacobian is evaluated at every node of the first half shifted by `T/2`, at the
 //!    state `S x`, and must equal `S J S` there entry by entry, to [`JACOBIAN_TOLERANCE`]
 //!    times the node's largest entry. Nothing is assumed about the system: a term that breaks
@@ -33,6 +35,7 @@
 //!    and the integration simply goes on over the second half.
 
 use crate::model::dynamics::Dynamics;
+use crate::spectral::basis::StateBasis;
 use crate::spectral::orbit::Orbit;
 
 /// How small, relative to a state's largest coefficient, the harmonics of the other parity
@@ -54,10 +57,9 @@ pub struct HalfWave {
     entries: Vec<(usize, usize)>,
     /// Whether the current orbit has the symmetry (step 1 of the module docs).
     active: bool,
-    /// The shifted state, the Jacobian's values there and a matrix of scratch.
+    /// The shifted state and the Jacobian's values there.
     state: Vec<f64>,
     values: Vec<f64>,
-    scratch: Vec<f64>,
 }
 
 impl HalfWave {
@@ -71,7 +73,6 @@ impl HalfWave {
             entries,
             active: false,
             state: vec![0.0; n],
-            scratch: vec![0.0; n * n],
         }
     }
 
@@ -82,6 +83,13 @@ impl HalfWave {
         let dofs = orbit.dim();
         self.active = orbit.basis().harmonics() > 0;
         for i in 0..dofs {
+            if let Some(sign) = kept_parity(orbit.basis().state(i)) {
+                self.signs[i] = sign;
+                if let Some(velocity) = self.signs.get_mut(dofs + i) {
+                    *velocity = sign;
+                }
+                continue;
+            }
             let mean = orbit.mean(i).abs();
             let (mut odd, mut even) = (0.0_f64, mean);
             for (k, a, b) in orbit.harmonics(i) {
@@ -142,24 +150,36 @@ impl HalfWave {
     }
 
     /// Replaces the half-period propagator `phi` (column-major `n x n`) with the whole
-    /// period's, `(S phi)^2`.
-    pub fn square(&mut self, phi: &mut [f64]) {
+    /// period's, `(S phi)^2`, and leaves the half-period map `S phi` in `map` (column-major).
+    pub fn square(&self, phi: &mut [f64], map: &mut [f64]) {
         let n = self.signs.len();
-        // scratch = S phi (row r scaled by S_rr), column-major.
-        for (column, out) in phi.chunks_exact(n).zip(self.scratch.chunks_exact_mut(n)) {
+        // map = S phi (row r scaled by S_rr), column-major.
+        for (column, out) in phi.chunks_exact(n).zip(map.chunks_exact_mut(n)) {
             for ((o, &v), &s) in out.iter_mut().zip(column).zip(&self.signs) {
                 *o = s * v;
             }
         }
-        // phi = scratch scratch, column by column.
+        // phi = map map, column by column.
         for (q, out) in phi.chunks_exact_mut(n).enumerate() {
             out.fill(0.0);
-            for (c, column) in self.scratch.chunks_exact(n).enumerate() {
-                let f = self.scratch[q * n + c];
+            for (c, column) in map.chunks_exact(n).enumerate() {
+                let f = map[q * n + c];
                 for (o, &v) in out.iter_mut().zip(column) {
                     *o += v * f;
                 }
             }
         }
+    }
+}
+
+/// The sign that the harmonics a state keeps impose on it: `-1` for odd harmonics only
+/// (no mean), `+1` for the mean and even harmonics only, `None` for both parities.
+pub fn kept_parity(state: &StateBasis) -> Option<f64> {
+    let odd = state.harmonics.iter().all(|k| k % 2 == 1);
+    let even = state.harmonics.iter().all(|k| k % 2 == 0);
+    match (state.has_mean, odd, even) {
+        (false, true, _) => Some(-1.0),
+        (true, _, true) | (false, false, true) => Some(1.0),
+        _ => None,
     }
 }

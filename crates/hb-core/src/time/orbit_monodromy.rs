@@ -90,6 +90,10 @@ pub struct OrbitMonodromy {
     /// they run; the result is returned row-major).
     coarse: Vec<f64>,
     fine: Vec<f64>,
+    /// The half-period maps `S Phi(T/2)` of the two integrations when they were halved (the
+    /// fine one extrapolated and row-major after a halved orbit).
+    half_coarse: Vec<f64>,
+    half_fine: Vec<f64>,
     /// The orbit's harmonics, harmonic-major: `(a_k, b_k)` of state `i` at `k * dofs + i`
     /// (`k = 0`: the mean), zero where a state does not keep harmonic `k` (gathered once per
     /// orbit), and the states at a step's nodes.
@@ -131,6 +135,8 @@ impl OrbitMonodromy {
             pivots: vec![0; S * n],
             coarse: vec![0.0; n * n],
             fine: vec![0.0; n * n],
+            half_coarse: vec![0.0; n * n],
+            half_fine: vec![0.0; n * n],
             coefficients: Vec::new(),
             nodes: vec![[0.0; S]; n],
             trig: Vec::new(),
@@ -162,6 +168,15 @@ impl OrbitMonodromy {
     /// orbit and its Jacobian have a half-wave symmetry, [`crate::time::half_wave`]).
     pub fn halved(&self) -> bool {
         self.half_wave.active()
+    }
+
+    /// The half-period map `S Phi(T/2)` of the last orbit (row-major `n x n`, extrapolated
+    /// like the monodromy matrix, whose square it is) when its integration was halved. On a
+    /// basis that keeps, per state, only the harmonics of that state's sign (odd for `-1`,
+    /// mean and even for `+1`), its eigenvalues are the multipliers of the harmonic-balance
+    /// problem's own linearisation: their squares are the monodromy's.
+    pub fn half_map(&self) -> Option<&[f64]> {
+        self.halved().then_some(&self.half_fine[..])
     }
 
     /// Makes the table of harmonics long enough for orbits with `harmonics` harmonics (the
@@ -213,6 +228,7 @@ impl OrbitMonodromy {
             m += m & even;
             self.propagate(system, orbit, p, period, m)?;
             std::mem::swap(&mut self.coarse, &mut self.fine);
+            std::mem::swap(&mut self.half_coarse, &mut self.half_fine);
             self.propagate(system, orbit, p, period, 2 * m)?;
             let scale = self.fine.iter().fold(1.0_f64, |s, v| s.max(v.abs()));
             let mut err = 0.0_f64;
@@ -231,15 +247,9 @@ impl OrbitMonodromy {
                 // The next orbit of a branch is alike: it starts from the count this one
                 // needed, never below the fewest.
                 self.first = (wanted.ceil() as usize).clamp(FIRST_STEPS, m.max(FIRST_STEPS));
-                for (f, c) in self.fine.iter_mut().zip(&self.coarse) {
-                    *f += (*f - *c) / factor;
-                }
-                // Column-major while integrated: the result row-major.
-                let n = self.n;
-                for r in 0..n {
-                    for c in r + 1..n {
-                        self.fine.swap(r * n + c, c * n + r);
-                    }
+                extrapolate_row_major(&mut self.fine, &self.coarse, factor, self.n);
+                if self.half_wave.active() {
+                    extrapolate_row_major(&mut self.half_fine, &self.half_coarse, factor, self.n);
                 }
                 return Ok((&self.fine, 2 * m));
             }
@@ -332,7 +342,7 @@ impl OrbitMonodromy {
         };
         for step in 0..m {
             if step == half && self.half_wave.active() {
-                self.half_wave.square(phi);
+                self.half_wave.square(phi, &mut self.half_fine);
                 return Ok(());
             }
             let t0 = step as f64 * h;
@@ -445,6 +455,19 @@ impl OrbitMonodromy {
             }
         }
         Ok(())
+    }
+}
+
+/// `fine += (fine - coarse) / factor` (Richardson), then `fine` (column-major `n x n`, as
+/// integrated) transposed to row-major.
+fn extrapolate_row_major(fine: &mut [f64], coarse: &[f64], factor: f64, n: usize) {
+    for (f, c) in fine.iter_mut().zip(coarse) {
+        *f += (*f - *c) / factor;
+    }
+    for r in 0..n {
+        for c in r + 1..n {
+            fine.swap(r * n + c, c * n + r);
+        }
     }
 }
 
@@ -619,11 +642,11 @@ mod tests {
         Orbit::new(basis, [u, w].concat(), 1.3)
     }
 
-    /// The monodromy matrix (row-major) by classical Runge-Kutta with 8000 steps per period,
-    /// the orbit evaluated from its series at every stage.
-    fn runge_kutta(system: &dyn Dynamics, orbit: &Orbit, p: &[f64]) -> Vec<f64> {
-        let steps = 8000;
-        let h = orbit.period() / steps as f64;
+    /// The propagator (row-major) over `periods` periods by classical Runge-Kutta with 8000
+    /// steps per period, the orbit evaluated from its series at every stage.
+    fn runge_kutta(system: &dyn Dynamics, orbit: &Orbit, p: &[f64], periods: f64) -> Vec<f64> {
+        let steps = (8000.0 * periods) as usize;
+        let h = periods * orbit.period() / steps as f64;
         let product = |t: f64, phi: &[f64; 4]| {
             let x = [orbit.eval(0, t, 0), orbit.eval(1, t, 0)];
             let mut j = [0.0; 4];
@@ -661,7 +684,7 @@ mod tests {
     /// difference from Runge-Kutta's.
     fn against_runge_kutta(system: &Pair, orbit: &Orbit) -> (bool, f64) {
         let p = [orbit.omega()];
-        let reference = runge_kutta(system, orbit, &p);
+        let reference = runge_kutta(system, orbit, &p, 1.0);
         let mut mono = OrbitMonodromy::new(system);
         let (phi, _) = mono.monodromy(system, orbit, &p).expect("monodromy");
         let error = phi
@@ -676,6 +699,18 @@ mod tests {
         let (halved, error) = against_runge_kutta(&Pair::new(0.0), &orbit(0.0));
         assert!(halved);
         assert!(error < 1e-10, "{error:e}");
+        // The half-period map S Phi(T/2), S = diag(1, -1): Runge-Kutta over half the period.
+        let (system, orbit) = (Pair::new(0.0), orbit(0.0));
+        let p = [orbit.omega()];
+        let mut half = runge_kutta(&system, &orbit, &p, 0.5);
+        half[2] = -half[2];
+        half[3] = -half[3];
+        let mut mono = OrbitMonodromy::new(&system);
+        mono.monodromy(&system, &orbit, &p).expect("monodromy");
+        let map = mono.half_map().expect("halved");
+        for (a, b) in map.iter().zip(&half) {
+            assert!((a - b).abs() < 1e-10, "{a} against {b}");
+        }
     }
 
     #[test]
@@ -684,6 +719,11 @@ mod tests {
         // and the whole period is integrated (the squared half would be wrong by O(eps)).
         let (halved, error) = against_runge_kutta(&Pair::new(0.3), &orbit(0.0));
         assert!(!halved);
+        let system = Pair::new(0.3);
+        let mut mono = OrbitMonodromy::new(&system);
+        mono.monodromy(&system, &orbit(0.0), &[1.3])
+            .expect("monodromy");
+        assert!(mono.half_map().is_none());
         assert!(error < 1e-10, "{error:e}");
     }
 
