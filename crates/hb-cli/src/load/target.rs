@@ -2,7 +2,7 @@
 
 use std::ops::Range;
 
-use hb_core::{Dynamics, Output};
+use hb_core::{Dynamics, FrequencyKind, Output};
 use toml::Spanned;
 
 use super::{list, Checker};
@@ -211,6 +211,22 @@ impl Checker<'_> {
                         if guess.len() == 1 { "y" } else { "ies" }
                     ),
                 ));
+            }
+        }
+        // The base frequency must stay positive: a guess for it at or below zero is refused
+        // where it is written, not when the solve sets it.
+        if let FrequencyKind::Parameter(base) = sys.info().frequency() {
+            let at = free_indices.iter().position(|(i, _)| *i == base);
+            if let Some((g, span)) = at.and_then(|k| guess.get(k)) {
+                if *g <= 0.0 {
+                    return Err(self.at(
+                        span,
+                        format!(
+                            "`guess` for `{}` must be positive: it is the base frequency, got {g}",
+                            names[base]
+                        ),
+                    ));
+                }
             }
         }
         if t.is_none() && free.is_empty() && output.is_empty() && value.is_empty() {
