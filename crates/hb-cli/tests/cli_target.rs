@@ -296,11 +296,18 @@ fn a_frequency_that_newton_pushes_off_the_axis_is_a_numerical_failure_not_bad_in
     ]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).contains("Newton on the bordered system, iteration 1"));
-    // A guess that is not a frequency at all stays bad input.
+    // A guess that is not a frequency at all stays bad input, refused at its position.
     let negative = write_spec(&dir, "negative.toml", &spec("-1"));
     let o = hb(&["target", &negative]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("the base frequency `Omega` must be positive and finite, got -1"));
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(
+            "negative.toml:11:9: `guess` for `Omega` must be positive: it is the base \
+             frequency, got -1"
+        ),
+        "{err}"
+    );
 }
 
 fn write_spec(dir: &Path, name: &str, text: &str) -> String {

@@ -19,7 +19,8 @@
 //! The contraction of a chord step is about that of the full step before it (both go as the
 //! distance between the points the Jacobian and the residual are taken at), so the rule
 //! takes one only where it nearly matches Newton's own rate. [`NewtonOptions::chord`] turns
-//! them off.
+//! them on: off by default (a solve ends with a full step and its quadratic overshoot), on in
+//! a continuation's corrector ([`crate::ContinuationOptions::chord`]).
 
 use crate::error::HbError;
 use crate::solver::condensed::Condense;
@@ -87,7 +88,11 @@ pub struct NewtonOptions {
     /// Default [`Condense::Auto`].
     pub condense: Condense,
     /// Whether an iteration after a strongly contracting one first tries a chord step with
-    /// the factorisation it has (see the module docs). Default `true`.
+    /// the factorisation it has (see the module docs). Default `false`: a solve then ends
+    /// with a full step, whose quadratic convergence leaves the root far below the tolerance
+    /// (about `1e-14` where a chord step would stop just below `1e-10`). A continuation's
+    /// corrector turns them on ([`crate::ContinuationOptions::chord`]), where the cost per
+    /// point matters and the points are defined by the tolerance.
     pub chord: bool,
 }
 
@@ -100,7 +105,7 @@ impl Default for NewtonOptions {
             min_damping: 1.0 / 4096.0,
             linear_solver: LinearSolverKind::Auto,
             condense: Condense::Auto,
-            chord: true,
+            chord: false,
         }
     }
 }

@@ -26,6 +26,10 @@ pub struct ContinuationOptions {
     pub stability: bool,
     /// The corrector's iteration cap. Default 12.
     pub max_corrector_iterations: usize,
+    /// Whether the corrector takes chord steps ([`crate::NewtonOptions::chord`]): its start is
+    /// close enough that one full step and a chord step usually converge. Default `true`; the
+    /// points then meet the corrector's tolerance without the last full step's overshoot.
+    pub chord: bool,
     /// Whether each verdict of Hill's method is checked against the monodromy matrix
     /// ([`crate::Hill::with_check`]); `None` (the default) checks systems with at most
     /// [`crate::branch::stability::CHECKED_STATES`] states (which use Hill's method only with
@@ -50,6 +54,7 @@ impl ContinuationOptions {
             max_points: DEFAULT_MAX_POINTS,
             stability: true,
             max_corrector_iterations: 12,
+            chord: true,
             check_stability: None,
             stability_method: Default::default(),
         }

@@ -82,6 +82,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
         let sys = ExtendedBalance::new(start_problem, options.parameter)?;
         let newton_opts = NewtonOptions {
             max_iterations: options.max_corrector_iterations,
+            chord: options.chord,
             ..start_problem.newton.clone()
         };
         let newton = Newton::for_system(&sys, newton_opts)?;
