@@ -220,7 +220,9 @@ pub fn galerkin_entry(c: &[Complex64], n: usize, row: Coefficient, col: Coeffici
 }
 
 /// The product-to-sum table of the module docs, with `at(m)` giving `C_m` for any `m`.
-#[inline]
+/// Always inlined: it runs once per Jacobian entry, and a call per entry (LLVM's choice in
+/// one build) cost 6 % of a continuation point.
+#[inline(always)]
 fn entry_with(at: impl Fn(i64) -> Complex64, row: Coefficient, col: Coefficient) -> f64 {
     match (row, col) {
         (Coefficient::Mean, Coefficient::Mean) => at(0).re,
