@@ -170,14 +170,9 @@ impl<'a> Floquet<'a> {
         parity: Option<f64>,
     ) -> Result<Stability, HbError> {
         if let Some(mono) = self.monodromy.as_mut() {
-            let n = self.system.info().dim();
             match mono.monodromy(self.system, orbit, p) {
                 Ok((phi, steps)) => {
-                    for r in 0..n {
-                        for c in 0..n {
-                            self.matrix[(r, c)] = phi[r * n + c];
-                        }
-                    }
+                    load(&mut self.matrix, phi);
                     let mut verdict = self.verdict(orbit)?;
                     verdict.steps = Some(steps);
                     if !self.parity_agrees(orbit, p, &verdict.multipliers, parity)? {
@@ -274,21 +269,11 @@ impl<'a> Floquet<'a> {
             let Some(map) = self.monodromy.as_ref().and_then(OrbitMonodromy::half_map) else {
                 return Ok(true);
             };
-            let n = self.matrix.nrows();
-            for r in 0..n {
-                for c in 0..n {
-                    self.matrix[(r, c)] = map[r * n + c];
-                }
-            }
+            load(&mut self.matrix, map);
             self.eigenvalues()?;
-            (0..n)
-                .filter(|&j| self.im[j] == 0.0 && self.re[j] > 0.0 && self.re[j] < 1.0)
-                .count()
+            real_in_unit_interval((0..self.re.dim()).map(|j| (self.re[j], self.im[j])))
         } else {
-            multipliers
-                .iter()
-                .filter(|mu| mu.im == 0.0 && mu.re > 0.0 && mu.re < 1.0)
-                .count()
+            real_in_unit_interval(multipliers.iter().map(|mu| (mu.re, mu.im)))
         };
         Ok((det > 0.0) == (inside % 2 == 0))
     }
@@ -329,6 +314,23 @@ impl<'a> Floquet<'a> {
         let trivial = trivial_index(self.system, &multipliers);
         Ok(verdict(multipliers, exponents, trivial, Some(true)))
     }
+}
+
+/// Copies the row-major square matrix `row_major` into `matrix`.
+fn load(matrix: &mut Mat<f64>, row_major: &[f64]) {
+    let n = matrix.nrows();
+    for r in 0..n {
+        for c in 0..n {
+            matrix[(r, c)] = row_major[r * n + c];
+        }
+    }
+}
+
+/// How many of the eigenvalues `(re, im)` are real and in `(0, 1)`.
+fn real_in_unit_interval(values: impl Iterator<Item = (f64, f64)>) -> usize {
+    values
+        .filter(|&(re, im)| im == 0.0 && re > 0.0 && re < 1.0)
+        .count()
 }
 
 /// The stability of `orbit` of `system` at parameters `p` by the default method

@@ -83,32 +83,12 @@ impl HalfWave {
         let dofs = orbit.dim();
         self.active = orbit.basis().harmonics() > 0;
         for i in 0..dofs {
-            if let Some(sign) = kept_parity(orbit.basis().state(i)) {
-                self.signs[i] = sign;
-                if let Some(velocity) = self.signs.get_mut(dofs + i) {
-                    *velocity = sign;
-                }
-                continue;
-            }
-            let mean = orbit.mean(i).abs();
-            let (mut odd, mut even) = (0.0_f64, mean);
-            for (k, a, b) in orbit.harmonics(i) {
-                let size = a.abs().max(b.abs());
-                if k % 2 == 0 {
-                    even = even.max(size);
-                } else {
-                    odd = odd.max(size);
-                }
-            }
-            let bound = SYMMETRY_TOLERANCE * odd.max(even);
-            let sign = if even <= bound {
-                -1.0
-            } else if odd <= bound {
-                1.0
-            } else {
-                self.active = false;
-                1.0
-            };
+            let sign = kept_parity(orbit.basis().state(i))
+                .or_else(|| coefficient_parity(orbit, i))
+                .unwrap_or_else(|| {
+                    self.active = false;
+                    1.0
+                });
             self.signs[i] = sign;
             if let Some(velocity) = self.signs.get_mut(dofs + i) {
                 *velocity = sign;
@@ -169,6 +149,29 @@ impl HalfWave {
                 }
             }
         }
+    }
+}
+
+/// The sign that the coefficients of state `i` of `orbit` show: `-1` when its mean and even
+/// harmonics are at most [`SYMMETRY_TOLERANCE`] times its largest coefficient, `+1` when its
+/// odd harmonics are, `None` otherwise.
+fn coefficient_parity(orbit: &Orbit, i: usize) -> Option<f64> {
+    let (mut odd, mut even) = (0.0_f64, orbit.mean(i).abs());
+    for (k, a, b) in orbit.harmonics(i) {
+        let size = a.abs().max(b.abs());
+        if k % 2 == 0 {
+            even = even.max(size);
+        } else {
+            odd = odd.max(size);
+        }
+    }
+    let bound = SYMMETRY_TOLERANCE * odd.max(even);
+    if even <= bound {
+        Some(-1.0)
+    } else if odd <= bound {
+        Some(1.0)
+    } else {
+        None
     }
 }
 
